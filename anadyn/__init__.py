@@ -21,7 +21,7 @@ def load(robot, **kw):
 
 
 def derive(model, **kw):
-    """Derive the equations of motion of ``model`` (see :mod:`anadyn.dynamics.derive`)."""
-    from anadyn.dynamics.derive import derive as _derive
+    """Derive the equations of motion of ``model`` (see :mod:`anadyn.derive`)."""
+    from anadyn.derive import derive as _derive
 
     return _derive(model, **kw)

@@ -11,7 +11,7 @@ class AnadynError(Exception):
     """Base class of every error anadyn reports to a user (exit status 2 at the command line)."""
 
 
-class InputError(AnadynError):
+class InputError(AnadynError, ValueError):
     """A description, parameter or command-line value that cannot be used.
 
     ``source`` is the file (or ``<string>``), ``body`` a 1-based body index or None, ``field`` a

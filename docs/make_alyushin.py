@@ -35,7 +35,7 @@ def _vec(v) -> str:
 def build_page() -> str:
     from anadyn import derive, load
     from anadyn.codegen.extras import render_energy, render_power, render_reactions
-    from anadyn.codegen.functions import Function
+    from anadyn.dynamics.functions import Function
     from anadyn.codegen.numpy_backend import load_module, render as render_py
     from anadyn.codegen.text import render
     from anadyn.dynamics.energy import closure_ops, drive_power, energy

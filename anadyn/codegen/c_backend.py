@@ -1,7 +1,7 @@
 """The C backend: ``anadyn_<name>.h`` and ``anadyn_<name>.c`` (C99, libm only).
 
 Printer + templates (``templates/c_header.j2``, ``templates/c_source.j2``) over the same
-straight-line programs as every backend (:mod:`anadyn.codegen.program`).  Functions:
+straight-line programs as every backend (:mod:`anadyn.symbolic.program`).  Functions:
 
     void <name>_tau(const double q[], const double dq[], const double ddq[], double tau[]);
     void <name>_H(const double q[], double H[]);          (row-major, full N×N)
@@ -21,7 +21,7 @@ from pathlib import Path
 import jinja2
 
 from anadyn.codegen.printer import Printer
-from anadyn.codegen.program import Program, best_programs
+from anadyn.symbolic.program import Program
 
 EMITTED = ("tau", "H", "h", "G", "fd")
 # with extras=True also (issue 5): energies, drive power with and without the gyroscopic forces,
@@ -95,14 +95,18 @@ def _function(prefix: str, prog: Program, has_params: bool, pr: CPrinter) -> _CF
     return _CFunction(prog.name, sig, prog.doc, body, prog.ops)
 
 
-def programs(dyn, extras: bool = False) -> list[Program]:
-    """The programs the C backend emits (also what ``anadyn ops`` counts)."""
-    progs = best_programs(dyn, names=EMITTED)
+def programs(dyn, extras=False, names=EMITTED) -> list[Program]:
+    """The programs the C backend emits (also what ``anadyn ops`` counts): the derivation's own
+    (``names``), and with ``extras`` (True, or an :class:`~anadyn.dynamics.extras.Extras`) those
+    of :data:`EXTRAS`, built over the extras' layer of definitions."""
+    progs = [dyn.program(n) for n in names]
     if extras:
-        from anadyn.codegen.extras import extra_functions
-        from anadyn.codegen.program import build
+        from anadyn.dynamics.extras import Extras, extras as build_extras
+        from anadyn.dynamics.functions import extra_functions
+        from anadyn.symbolic.program import build
 
-        progs += [build(dyn, f) for f in extra_functions(dyn) if f.name in EXTRAS]
+        ex = extras if isinstance(extras, Extras) else build_extras(dyn)
+        progs += [build(dyn, f) for f in extra_functions(ex) if f.name in EXTRAS]
     return progs
 
 
@@ -123,27 +127,30 @@ def render(dyn, progs=None, extras: bool = False) -> tuple[str, str, str]:
                       f"q in {t.coordinate}, Q in {t.unit.replace('·', '*')})")
     env = jinja2.Environment(loader=jinja2.PackageLoader("anadyn.codegen", "templates"),
                              keep_trailing_newline=True, undefined=jinja2.StrictUndefined)
+    defaults = dict(model.defaults)
+    params = [(str(s), _c_number(defaults[str(s)]) if str(s) in defaults else None)
+              for s in dyn.params]
     ctx = dict(title=model.title, version=__version__, source=Path(model.source).name,
-               N=model.N, joints=joints, params=[str(s) for s in dyn.params], functions=funcs,
+               N=model.N, joints=joints, params=params,
+               all_defaults=bool(params) and all(v is not None for _, v in params), functions=funcs,
                guard=f"ANADYN_{prefix.upper()}_H", NAME=prefix.upper(), header=f"{stem}.h")
     return stem, env.get_template("c_header.j2").render(ctx), \
         env.get_template("c_source.j2").render(ctx)
 
 
+def _c_number(x: float) -> str:
+    """A parameter default as a C double literal that reads back to the same number."""
+    return CPrinter().number(float(x))
+
+
 def write(dyn, folder, progs=None, extras: bool = False) -> list[Path]:
-    """Write the header and source into ``folder`` (through temporary files)."""
+    """Write the header and source into ``folder`` (both, or neither: atomic writes)."""
+    from anadyn.files import atomic_write_many
+
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     stem, h, c = render(dyn, progs, extras)
-    out = []
-    for suffix, text in ((".h", h), (".c", c)):
-        path = folder / f"{stem}{suffix}"
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(text)
-        out.append((tmp, path))
-    for tmp, path in out:
-        tmp.replace(path)
-    return [p for _, p in out]
+    return atomic_write_many([(folder / f"{stem}.h", h), (folder / f"{stem}.c", c)])
 
 
 CFLAGS = ("-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-O2")

@@ -1,16 +1,15 @@
 """The NumPy backend: a standalone module of straight-line, batch-vectorised functions.
 
 Every function takes arrays whose last axis is the joint (or parameter) index and any leading
-batch shape, runs its :class:`~anadyn.codegen.program.Program` (each definition computed once)
+batch shape, runs its :class:`~anadyn.symbolic.program.Program` (each definition computed once)
 and returns an array of shape ``batch + out_shape``.  The module imports nothing but NumPy.
 """
 from __future__ import annotations
 
 import keyword
 
-from anadyn.codegen.functions import Function  # noqa: F401  (re-exported)
 from anadyn.codegen.printer import NumpyPrinter
-from anadyn.codegen.program import best_programs, build
+from anadyn.symbolic.program import build
 
 HEADER = '''"""{title}
 
@@ -27,13 +26,15 @@ P_DEFAULT = np.array({p_default!r}, dtype=float)
 '''
 
 
-def render(dyn, functions=None, *, title: str, p_default=None) -> str:
-    """Python source of a module defining ``functions`` (default: every standard function, each
-    the cheapest program, :func:`~anadyn.codegen.program.best_programs`)."""
+def render(dyn, functions=None, *, title: str, p_default=None, programs=None) -> str:
+    """Python source of a module defining the derivation's programs (every standard function,
+    each the cheapest program the derivation chose), or ``programs``, or the programs of
+    ``functions`` (:class:`~anadyn.dynamics.functions.Function`, e.g. the extras)."""
     pr = NumpyPrinter()
     model = dyn.model
     params = [str(s) for s in dyn.params]
-    programs = best_programs(dyn) if functions is None else [build(dyn, f) for f in functions]
+    if programs is None:
+        programs = dyn.programs if functions is None else [build(dyn, f) for f in functions]
     ops = "; ".join(f"{p.name} {o.mul}/{o.add}/{o.div}/{o.trig}/{o.call}"
                     for p in programs for o in [p.ops])
     src = [HEADER.format(title=title, source=_source(model), N=model.N,

@@ -39,10 +39,11 @@ def _numbers(e):
     return out
 
 
-def _definitions(dyn, exprs, groups=None, skip=()) -> list[str]:
-    """The named quantities ``exprs`` need, grouped by kind under a title each, in order."""
+def _definitions(defs, exprs, groups=None, skip=()) -> list[str]:
+    """The named quantities ``exprs`` need (from the layer ``defs``), grouped by kind under a
+    title each, in order."""
     groups = GROUPS if groups is None else groups
-    closure = [d for d in dyn.defs.closure(exprs) if d.kind not in skip]
+    closure = [d for d in defs.closure(exprs) if d.kind not in skip]
     lines = []
     known = {k for k, _ in groups}
     for kind, title in groups + [("", "other intermediate quantities")]:
@@ -77,7 +78,7 @@ def _quadratic(dyn, coeffs: dict) -> str:
 def form1(dyn) -> str:
     Q = dyn.form1_written
     out = ["Form 1: driving forces and moments in quasi-accelerations and quasi-velocities", ""]
-    out += _definitions(dyn, Q)
+    out += _definitions(dyn.defs, Q)
     out.append("")
     for j, e in enumerate(Q):
         name, label = _joint_label(dyn, j)
@@ -90,7 +91,7 @@ def form2(dyn) -> str:
     H, h, G = dyn.H, dyn.h_written, dyn.G
     out = ["Form 2: H(q) ddq + h + G(q) = Q   (H symmetric: upper triangle shown, H_kj = H_jk)", ""]
     upper = [H[j][k] for j in range(N) for k in range(j, N)]
-    out += _definitions(dyn, [*upper, *h, *G])
+    out += _definitions(dyn.defs, [*upper, *h, *G])
     out.append("")
     for j in range(N):
         for k in range(j, N):
@@ -118,7 +119,7 @@ def form3(dyn) -> str:
            "S skew, g = S dq, so sum_j g_j dq_j = 0); h_j - g_j = (Hdot dq / 2)_j carries the power",
            ""]
     exprs = [x for part in (f3.c, f3.power, f3.gyro) for cj in part for x in cj.values()]
-    out += _definitions(dyn, exprs)
+    out += _definitions(dyn.defs, exprs)
     out.append("")
     for j in range(N):
         out.append(f"  h{j + 1} = {_quadratic(dyn, f3.c[j])}")
@@ -142,3 +143,25 @@ def ops_summary(exprs) -> dict:
         o = count_ops(e)
         total = o if total is None else total + o
     return total.as_dict() if total else {}
+
+
+def html_summary(dyn) -> str:
+    """A notebook view of a derivation: the robot, its size, the operation counts of its programs
+    and the printed form 2 (H, G) — what ``Dynamics._repr_html_`` shows."""
+    from html import escape
+
+    m = dyn.model
+    N = dyn.N
+    rows = "".join(
+        f"<tr><td>{escape(p.name)}</td><td>{o.mul}</td><td>{o.add}</td><td>{o.div}</td>"
+        f"<td>{o.trig}</td></tr>" for p in dyn.programs for o in [p.ops])
+    H = "".join(f"<li><code>H{j + 1}_{k + 1} = {escape(fmt(dyn.H[j][k]))}</code></li>"
+                for j in range(N) for k in range(j, N) if dyn.H[j][k] != 0)
+    G = "".join(f"<li><code>G{j + 1} = {escape(fmt(g))}</code></li>"
+                for j, g in enumerate(dyn.G) if g != 0)
+    joints = ", ".join(f"{escape(b.joint.name or str(i + 1))} {b.joint.type.name}"
+                       for i, b in enumerate(m.bodies))
+    return (f"<div><b>{escape(m.name)}</b>: {escape(m.title)}<br>N = {N}; joints: {joints}; "
+            f"{len(dyn.defs)} named definitions<br>"
+            f"<table><tr><th>function</th><th>mul</th><th>add</th><th>div</th><th>trig</th></tr>"
+            f"{rows}</table><p>Form 2, H(q) ddq + h + G(q) = Q:</p><ul>{H}{G}</ul></div>")

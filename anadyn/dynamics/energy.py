@@ -55,7 +55,7 @@ from dataclasses import dataclass
 
 import symengine as se
 
-from anadyn.dynamics.reactions import _cached, base_rotations
+from anadyn.dynamics.reactions import base_rotations
 from anadyn.kinematics.quasi import forward
 from anadyn.symbolic.algebra import PlainAlgebra, _cross, _dot, _mat, _matT
 from anadyn.symbolic.defs import PARAM
@@ -90,6 +90,7 @@ class Energy:
     Ek: se.Basic           # Σ_j E_kj
     Ep: se.Basic           # −m_1 g·R_1 − g_1·**m**_1
     Ep_sum: se.Basic       # Σ_j E_pj (the same number, body by body)
+    defs: object = None    # the layer of definitions the energies are named in
 
 
 @dataclass(frozen=True)
@@ -100,20 +101,24 @@ class Power:
     full: se.Basic         # Σ_j Q_j q̇_j, Q_j of form 1
     nogyro: se.Basic       # Σ_a q̇_a [G_a + Σ_k H_ak q̈_k + Σ_{b≥a} q̇_b Σ_{c≥b} π_abc q̇_c]
     cubic: dict
+    defs: object = None    # the layer of definitions the power is written in
 
 
-def energy(dyn, frame: str = "base") -> Energy:
-    """The closed-form kinetic and potential energy of ``dyn`` (module docstring)."""
+def energy(dyn, frame: str = "base", defs=None) -> Energy:
+    """The closed-form kinetic and potential energy of ``dyn`` (module docstring).
+
+    New definitions go into ``defs`` (default: a fresh ``dyn.defs.child()``), never into the
+    sealed derivation; the result carries the layer as ``.defs``."""
     if frame not in ("base", "body"):
         raise ValueError(f"frame must be 'base' or 'body', not {frame!r}")
-    return _cached(dyn, f"_anadyn_energy_{frame}", lambda: _energy(dyn, frame))
+    return _energy(dyn, frame, dyn.defs.child() if defs is None else defs)
 
 
-def _energy(dyn, frame: str) -> Energy:
-    model, fr, defs = dyn.model, dyn.frames, dyn.defs
+def _energy(dyn, frame: str, defs) -> Energy:
+    model, fr = dyn.model, dyn.frames
     alg = PlainAlgebra(defs, fr.pairs)
     tag = "0" if frame == "base" else ""
-    A = base_rotations(dyn)
+    A = base_rotations(dyn, defs)
     if frame == "body":
         omega_body = forward(model, fr, alg).omega        # the quasi-velocities ω_j^ξ
     w, v = (ZERO,) * 3, (ZERO,) * 3
@@ -160,17 +165,18 @@ def _energy(dyn, frame: str) -> Energy:
     mo = dyn.moments
     Ep = alg.simp(-mo.m[1] * _dot(fr.gravity[0], fr.R[1]) - _dot(fr.gravity[1], mo.mb[1]))
     return Energy(frame, tuple(bodies), se.Add(*[x.T for x in bodies]), Ep,
-                  se.Add(*V_total_parts))
+                  se.Add(*V_total_parts), defs)
 
 
-def drive_power(dyn) -> Power:
-    """The drive power Σ Q_j q̇_j, and the same with the gyroscopic forces dropped."""
-    return _cached(dyn, "_anadyn_power", lambda: _power(dyn))
+def drive_power(dyn, defs=None) -> Power:
+    """The drive power Σ Q_j q̇_j, and the same with the gyroscopic forces dropped (new
+    definitions in ``defs``, default a fresh ``dyn.defs.child()``)."""
+    return _power(dyn, dyn.defs.child() if defs is None else defs)
 
 
-def _power(dyn) -> Power:
+def _power(dyn, defs) -> Power:
     N, dq, ddq = dyn.N, dyn.dq, dyn.ddq
-    alg = PlainAlgebra(dyn.defs, dyn.frames.pairs)
+    alg = PlainAlgebra(defs, dyn.frames.pairs)
     full = se.Add(*[dyn.tau[j] * dq[j] for j in range(N)])
     H = dyn.H
     # ½ q̇ᵀ Ḣ q̇ = Σ_j q̇_j (h_j − g_j), collected by cubic monomial
@@ -189,17 +195,17 @@ def _power(dyn) -> Power:
             if c_terms:
                 inner.append(dq[b] * se.Add(*c_terms))
         rows.append(dq[a] * se.Add(*inner))
-    return Power(full, se.Add(*rows), cubic)
+    return Power(full, se.Add(*rows), cubic, defs)
 
 
-def closure_ops(dyn, exprs) -> Ops:
-    """count_ops of ``exprs`` plus every definition they need (each counted once), leaving out
-    parameter-only definitions (computed once per model, not per evaluation)."""
+def closure_ops(defs, exprs) -> Ops:
+    """count_ops of ``exprs`` plus every definition they need in ``defs`` (each counted once),
+    leaving out parameter-only definitions (computed once per model, not per evaluation)."""
     exprs = list(exprs)
     total = Ops()
     for e in exprs:
         total += count_ops(e)
-    for d in dyn.defs.closure(exprs):
+    for d in defs.closure(exprs):
         if d.level > PARAM:
             total += count_ops(d.expr)
     return total

@@ -71,6 +71,7 @@ class Reactions:
     """All joints; ``joints[j-1]`` is joint j."""
 
     joints: tuple
+    defs: object = None     # the layer of definitions the wrenches are named in
 
     def __iter__(self):
         return iter(self.joints)
@@ -82,10 +83,11 @@ class Reactions:
         return self.joints[i]
 
 
-def base_rotations(dyn) -> tuple:
+def base_rotations(dyn, defs) -> tuple:
     """A_j = D_1 D_2 ⋯ D_j (frame j → base), j = 0..N, entries named as the paper's direction
-    cosines ξ_j^η (row η, column ξ), the same definitions :func:`build_frames` made."""
-    defs, fr = dyn.defs, dyn.frames
+    cosines ξ_j^η (row η, column ξ), the same definitions :func:`build_frames` made (new ones go
+    into ``defs``, a child layer of ``dyn.defs``)."""
+    fr = dyn.frames
     eye = tuple(tuple(se.Integer(int(r == k)) for k in range(3)) for r in range(3))
     A = [eye]
     for j in range(1, dyn.N + 1):
@@ -102,24 +104,19 @@ def base_rotations(dyn) -> tuple:
     return tuple(A)
 
 
-def _cached(dyn, key, make):
-    # Dynamics is a frozen dataclass with an instance __dict__ (like functools.cached_property)
-    store = dyn.__dict__
-    if key not in store:
-        store[key] = make()
-    return store[key]
+def joint_reactions(dyn, defs=None) -> Reactions:
+    """F_j, M_j of every joint, split into driving and reaction wrenches (module docstring).
+
+    New definitions go into ``defs`` (default: a fresh ``dyn.defs.child()``), never into the
+    sealed derivation; the result carries the layer as ``.defs``."""
+    return _build(dyn, dyn.defs.child() if defs is None else defs)
 
 
-def joint_reactions(dyn) -> Reactions:
-    """F_j, M_j of every joint, split into driving and reaction wrenches (module docstring)."""
-    return _cached(dyn, "_anadyn_reactions", lambda: _build(dyn))
-
-
-def _build(dyn) -> Reactions:
-    model, fr, defs = dyn.model, dyn.frames, dyn.defs
+def _build(dyn, defs) -> Reactions:
+    model, fr = dyn.model, dyn.frames
     alg = PlainAlgebra(defs, fr.pairs)
     jf = backward(model, fr, forward(model, fr, alg), alg)
-    A = base_rotations(dyn)
+    A = base_rotations(dyn, defs)
     out = []
     for j in range(1, dyn.N + 1):
         b = model.bodies[j - 1]
@@ -143,4 +140,4 @@ def _build(dyn) -> Reactions:
         M0 = tuple(alg.define(f"M{j}{ax}0", x, "reaction") for ax, x in zip("xyz", _mat(A[j], M)))
         out.append(JointReaction(j, b.joint.type.name, a, rho, F, M, F0, M0, Q, Fd, Md, Fr, Mr,
                                  Fa, Ma))
-    return Reactions(tuple(out))
+    return Reactions(tuple(out), defs)

@@ -819,7 +819,8 @@ class Memo:
 
 @dataclass
 class ReuseReport:
-    """What one derivation took from the cache (returned by :func:`derive_cached`)."""
+    """What one derivation took from the cache (returned by
+    :func:`anadyn.derive.derive_with_reuse`)."""
 
     robot: str
     N: int
@@ -879,40 +880,5 @@ class ReuseReport:
                f"{m.keys[k][:12]}{first}); {done}; {stored}"
 
 
-# -- the entry points -----------------------------------------------------------------------------
-FORCE = {"1": ("form1_written",), "2": ("form2", "h_written"), "3": ("form3",)}
-
-
-def derive_cached(model, cache_dir=None, *, forms=("1", "2", "3"), cache: ReuseCache | None = None,
-                  write: bool = True):
-    """Derive ``model`` reusing cached subsystem formulas: (Dynamics, ReuseReport).
-
-    ``cache_dir``: the cache folder (default :func:`default_cache_dir`); ``cache``: a
-    :class:`ReuseCache` to share between derivations instead; ``write=False`` reads only.  The
-    written-out ``forms`` (those ``anadyn derive`` prints) are computed before returning, so that
-    their results are stored too; what is computed later from the returned Dynamics (the C,
-    NumPy and LaTeX programs, …) also uses the cache and is stored by ``report.save()``.  The
-    equations are those of ``derive(model)``, byte for byte.  ``report.summary()`` is the line
-    for ``anadyn derive`` ("reuse: bodies 3-6 of telegin-fig2 from the cache (subsystem key …)").
-
-    For the command line::
-
-        dyn, report = derive_cached(model, cache_dir, forms=forms)   # --cache DIR (or None)
-        ... render the text, write --c/--python/--latex ...
-        report.save()
-        typer.echo(report.summary(), err=True)
-        # --no-cache: dyn = derive(model) as before
-    """
-    from anadyn.dynamics.derive import derive
-
-    cache = cache if cache is not None else ReuseCache(cache_dir, write=write)
-    dyn = derive(model, reuse=cache)
-    for f in forms:
-        for attr in FORCE[f]:
-            getattr(dyn, attr)
-    cache.save()
-    return dyn, ReuseReport(model.name, model.N, cache, dyn.defs.memo)
-
-
-__all__ = ["ReuseCache", "ReuseReport", "derive_cached", "default_cache_dir", "subsystem_key",
+__all__ = ["ReuseCache", "ReuseReport", "default_cache_dir", "subsystem_key",
            "scheme", "encode", "decode", "fingerprint"]

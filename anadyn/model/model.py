@@ -81,8 +81,15 @@ class Model:
     def parameter_values(self, values: Mapping[str, float] | None = None) -> dict[str, float]:
         """Numeric values of every parameter: the model's defaults overridden by ``values``.
 
-        Raises InputError naming the first parameter left without a value.
+        Raises InputError naming a value given for a name that is not a parameter of the model
+        (a misspelling), or the first parameter left without a value.
         """
+        known = {str(s) for s in self.parameters}
+        unknown = sorted(k for k in (values or {}) if k not in known)
+        if unknown:
+            raise InputError(
+                f"'{unknown[0]}' is not a parameter of {self.name} (its parameters: "
+                f"{', '.join(sorted(known)) or 'none'})", source=self.source)
         merged = dict(self.defaults)
         merged.update(values or {})
         missing = [str(s) for s in self.parameters if str(s) not in merged]

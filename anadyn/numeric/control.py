@@ -246,16 +246,16 @@ def velocity_terms(dyn, gyro: bool = True) -> tuple[str, tuple]:
     Form 3 is taken as derived (``dyn.form3_raw``) and, where that is small (≤ 1500 operations,
     so writing it out is quick), also written out (``dyn.form3``).  Returns (form, expressions).
     """
-    from anadyn.codegen.functions import quadratic
+    from anadyn.symbolic.polynomial import quadratic_rows
 
     forms = [("", getattr(dyn, "form3_raw", None) or dyn.form3)]
 
     def cands(f3, tag):
         if gyro:
-            return [("h (form 3" + tag + ")", quadratic(dyn, f3.c))]
-        g = quadratic(dyn, f3.gyro)
+            return [("h (form 3" + tag + ")", quadratic_rows(f3.c, dyn.dq))]
+        g = quadratic_rows(f3.gyro, dyn.dq)
         return [("h - g (forms 2, 3" + tag + ")", tuple(dyn.h[j] - g[j] for j in range(dyn.N))),
-                ("(1/2) dH/dt dq (form 3" + tag + ")", quadratic(dyn, f3.power))]
+                ("(1/2) dH/dt dq (form 3" + tag + ")", quadratic_rows(f3.power, dyn.dq))]
 
     cache = dyn.__dict__.setdefault("_anadyn_velocity_terms", {})
     if gyro in cache:

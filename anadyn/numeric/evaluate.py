@@ -1,7 +1,7 @@
-"""Fast numeric functions of the derived equations.
+"""Fast numeric functions of the derived equations, in NumPy.
 
-:class:`Evaluator` turns the symbolic results of a :class:`~anadyn.dynamics.derive.Dynamics`
-into straight-line NumPy code (the NumPy backend, every definition computed once) for
+:class:`Evaluator` prints the programs of a sealed :class:`~anadyn.derive.Dynamics` with the
+NumPy backend (straight-line code, every definition computed once) and offers
 
     tau(q, dq, ddq)   Q of the first form
     H(q)              the inertia matrix of the second form
@@ -12,8 +12,10 @@ into straight-line NumPy code (the NumPy backend, every definition computed once
     C(q, dq)          the Christoffel matrix, h = C q̇ (C = ½Ḣ + S)
     fd(q, dq, Q)      forward dynamics q̈ = H⁻¹(Q − h − G)
 
-Each accepts one state (1-D arrays) or a batch (arrays with a leading batch axis).  Parameters
-without a value raise InputError before anything is compiled.
+Each accepts one state (1-D arrays) or a batch (arrays with a leading batch axis).  A value for
+a name that is not a parameter of the model, or a parameter without a value, raises InputError
+(a ValueError) before anything is compiled.  It never derives: the programs are the
+derivation's.  (:func:`anadyn.compile` runs the generated C instead.)
 """
 from __future__ import annotations
 
@@ -25,11 +27,17 @@ import numpy as np
 from anadyn.codegen.numpy_backend import load_module, render
 
 
+def parameter_vector(dyn, values: Mapping[str, float] | None = None):
+    """(values of every parameter, p[] in the derivation's order): the model's defaults
+    overridden by ``values``; misspelled or missing names raise InputError."""
+    vals = dyn.model.parameter_values(values)
+    return vals, np.array([vals[str(s)] for s in dyn.params], dtype=float)
+
+
 class Evaluator:
     def __init__(self, dyn, values: Mapping[str, float] | None = None):
         self.dyn = dyn
-        self.values = dyn.model.parameter_values(values)
-        self.p = np.array([self.values[str(s)] for s in dyn.params], dtype=float)
+        self.values, self.p = parameter_vector(dyn, values)
         self.N = dyn.N
 
     @cached_property

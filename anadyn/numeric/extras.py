@@ -1,7 +1,9 @@
 """Numbers from the closed-form energy, power and joint reactions (a sibling of Evaluator).
 
-:class:`ExtraEvaluator` compiles :func:`anadyn.codegen.extras.extra_functions` with the NumPy
-backend (every definition computed once) and offers
+:class:`ExtraEvaluator` builds the extras of a sealed derivation once
+(:func:`anadyn.dynamics.extras.extras`: a child layer of its definitions, the derivation is
+never changed), prints :func:`anadyn.dynamics.functions.extra_functions` with the NumPy backend
+(every definition computed once) and offers
 
     Ek(q, dq), Ep(q)                   kinetic and potential energy (E_p zero at the base origin)
     Ek_bodies(q, dq), Ep_bodies(q)     the same per body, shape (…, N)
@@ -28,36 +30,29 @@ __all__ = ["ExtraEvaluator", "eval_extras"]
 
 
 class ExtraEvaluator:
-    def __init__(self, dyn, values: Mapping[str, float] | None = None):
+    def __init__(self, dyn, values: Mapping[str, float] | None = None, extras=None):
+        from anadyn.numeric.evaluate import parameter_vector
+
         self.dyn = dyn
-        self.values = dyn.model.parameter_values(values)
-        self.p = np.array([self.values[str(s)] for s in dyn.params], dtype=float)
+        self.values, self.p = parameter_vector(dyn, values)
         self.N = dyn.N
-
-    def _compile(self, functions, tag):
-        src = render(self.dyn, functions, title=self.dyn.model.title, p_default=self.p)
-        return load_module(src, f"anadyn_{tag}_" + self.dyn.model.name.replace("-", "_"))
+        self._extras = extras
 
     @cached_property
-    def energy_module(self):
-        """E_k, E_p and the power (compiled on first use)."""
-        from anadyn.codegen.extras import energy_functions
+    def extras(self):
+        """The :class:`~anadyn.dynamics.extras.Extras` (built on first use)."""
+        from anadyn.dynamics.extras import extras
 
-        return self._compile(energy_functions(self.dyn, nogyro=False), "energy")
-
-    @cached_property
-    def nogyro_module(self):
-        """The power with the gyroscopic forces dropped (needs form 3 written out)."""
-        from anadyn.codegen.extras import power_nogyro_function
-
-        return self._compile([power_nogyro_function(self.dyn)], "nogyro")
+        return self._extras if self._extras is not None else extras(self.dyn)
 
     @cached_property
-    def reaction_module(self):
-        """The joint wrenches (compiled on first use)."""
-        from anadyn.codegen.extras import reaction_functions
+    def module(self):
+        """Every extra function, in one module (compiled on first use)."""
+        from anadyn.dynamics.functions import extra_functions
 
-        return self._compile(reaction_functions(self.dyn), "reactions")
+        src = render(self.dyn, extra_functions(self.extras), title=self.dyn.model.title,
+                     p_default=self.p)
+        return load_module(src, "anadyn_extras_" + self.dyn.model.name.replace("-", "_"))
 
     @cached_property
     def _evaluator(self):
@@ -71,34 +66,34 @@ class ExtraEvaluator:
         return float(x) if x.ndim == 0 else x
 
     def Ek(self, q, dq):
-        return self._scalar(self.energy_module.Ek(q, dq, self.p))
+        return self._scalar(self.module.Ek(q, dq, self.p))
 
     def Ep(self, q):
-        return self._scalar(self.energy_module.Ep(q, self.p))
+        return self._scalar(self.module.Ep(q, self.p))
 
     def Ek_bodies(self, q, dq):
-        return self.energy_module.Ek_bodies(q, dq, self.p)
+        return self.module.Ek_bodies(q, dq, self.p)
 
     def Ep_bodies(self, q):
-        return self.energy_module.Ep_bodies(q, self.p)
+        return self.module.Ep_bodies(q, self.p)
 
     def power(self, q, dq, ddq):
-        return self._scalar(self.energy_module.power(q, dq, ddq, self.p))
+        return self._scalar(self.module.power(q, dq, ddq, self.p))
 
     def power_nogyro(self, q, dq, ddq):
-        return self._scalar(self.nogyro_module.power_nogyro(q, dq, ddq, self.p))
+        return self._scalar(self.module.power_nogyro(q, dq, ddq, self.p))
 
     def reactions(self, q, dq, ddq):
-        m = self.reaction_module
+        m = self.module
         return m.joint_F(q, dq, ddq, self.p), m.joint_M(q, dq, ddq, self.p)
 
     def reactions_body(self, q, dq, ddq):
-        m = self.reaction_module
+        m = self.module
         return m.joint_F_body(q, dq, ddq, self.p), m.joint_M_body(q, dq, ddq, self.p)
 
     def reaction_split(self, q, dq, ddq):
         """(Q, F_r, M_r): driving components (…, N) and reaction wrenches (…, N, 3), frame j."""
-        m = self.reaction_module
+        m = self.module
         Q = self._evaluator.tau(q, dq, ddq)
         return Q, m.joint_F_reaction(q, dq, ddq, self.p), m.joint_M_reaction(q, dq, ddq, self.p)
 

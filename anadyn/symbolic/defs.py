@@ -60,6 +60,37 @@ class Defs:
         self._inline_memo: dict[se.Basic, se.Basic] = {}
         # the derivation's cache of simplifications (anadyn.dynamics.reuse), or None
         self.memo = None
+        self._sealed = False
+
+    def seal(self) -> None:
+        """Refuse every further definition: the derivation that built these is finished."""
+        self._sealed = True
+
+    @property
+    def sealed(self) -> bool:
+        return self._sealed
+
+    def child(self) -> "Defs":
+        """A new, open layer over these definitions: it sees every one of them (the same names,
+        shared by hash-consing) and adds its own, leaving this one untouched — what the extras
+        (energy, reactions, …) of a sealed derivation are built in."""
+        c = Defs.__new__(Defs)
+        c._levels = self._levels
+        c._items = list(self._items)
+        c._by_symbol = dict(self._by_symbol)
+        c._by_expr = dict(self._by_expr)
+        c._taken = set(self._taken)
+        c._inline_memo = dict(self._inline_memo)
+        c.memo = None
+        c._sealed = False
+        return c
+
+    def __getstate__(self):
+        # the memo of inlined expressions and the reuse binding are working state, not results
+        state = dict(self.__dict__)
+        state["_inline_memo"] = {}
+        state["memo"] = None
+        return state
 
     # -- building -----------------------------------------------------------------------------
     def level(self, e: se.Basic) -> int:
@@ -85,6 +116,12 @@ class Defs:
         if is_trivial(expr):
             return expr
         sym = self._by_expr.get(expr)
+        if sym is None and self._sealed:
+            neg = self._by_expr.get(-expr)
+            if neg is not None:
+                return -neg
+            raise RuntimeError(f"the definitions are sealed: cannot define {name} = {expr} "
+                               "(build extras on defs.child())")
         if sym is not None:
             return sym
         neg = self._by_expr.get(-expr)

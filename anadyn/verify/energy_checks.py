@@ -73,10 +73,10 @@ def energy_flow(dyn, values: Mapping[str, float] | None = None, n_samples: int =
 
 
 def energy_flow_check(dyn, values: Mapping[str, float] | None = None, n_samples: int = 200,
-                      seed: int = 0, duration: float = 4.0) -> Check:
+                      seed: int = 0, duration: float = 4.0, ev=None) -> Check:
     """W_e = dE_k/dt + dE_p/dt along a prescribed motion; the worst relative residual
     max |W_e − dE/dt| / max(|W_e|, |dE/dt|) over ``n_samples`` instants of ``duration`` s."""
-    t, W, dE = energy_flow(dyn, values, n_samples, seed, duration)
+    t, W, dE = energy_flow(dyn, values, n_samples, seed, duration, ev=ev)
     err = rel_error(W, dE)
     return Check("energy flow: power = dEk/dt + dEp/dt", err, tol=ENERGY_FLOW_TOL,
                  detail=f"{n_samples} instants of a prescribed motion, dE/dt by 8th-order "
@@ -84,10 +84,11 @@ def energy_flow_check(dyn, values: Mapping[str, float] | None = None, n_samples:
 
 
 def extra_checks(dyn, values: Mapping[str, float] | None = None, n_states: int = 100,
-                 seed: int = 0, pinocchio: bool = True) -> list[Check]:
-    """The energy, power and reaction checks of the module docstring, at random states."""
+                 seed: int = 0, pinocchio: bool = True, extras=None) -> list[Check]:
+    """The energy, power and reaction checks of the module docstring, at random states
+    (``extras``: the :class:`~anadyn.dynamics.extras.Extras` if the caller has built them)."""
     ev = Evaluator(dyn, values)
-    ex = ExtraEvaluator(dyn, ev.values)
+    ex = ExtraEvaluator(dyn, ev.values, extras)
     nm = dyn.model.numeric(ev.values)
     N = dyn.N
     q, dq, ddq = random_states(N, n_states, seed)
@@ -131,7 +132,7 @@ def extra_checks(dyn, values: Mapping[str, float] | None = None, n_states: int =
             pF, pM = zip(*(pin_joint_wrenches(pm, pd, *s) for s in zip(q, dq, ddq)))
             out += [Check("reactions F = Pinocchio data.f", rel_error(F, np.array(pF), s_w)),
                     Check("reactions M = Pinocchio data.f", rel_error(M, np.array(pM), s_w))]
-    out.append(energy_flow_check(dyn, ev.values, seed=seed))
+    out.append(energy_flow_check(dyn, ev.values, seed=seed, ev=ex))
     return out
 
 
@@ -143,28 +144,29 @@ def _ep_scale(nm) -> float:
 
 def _observer_Ek(dyn, values, q, dq):
     """E_k from the observer-frame (paper 2) definitions, compiled on their own."""
-    from anadyn.codegen.functions import Function
+    from anadyn.dynamics.functions import Function
     from anadyn.codegen.numpy_backend import load_module, render
     from anadyn.dynamics.energy import energy
 
     en = energy(dyn, "base")
     p = np.array([values[str(s)] for s in dyn.params], dtype=float)
-    mod = load_module(render(dyn, [Function("Ek", ("q", "dq"), (en.Ek,), (1,))],
+    mod = load_module(render(dyn, [Function("Ek", ("q", "dq"), (en.Ek,), (1,), defs=en.defs)],
                              title="observer-frame kinetic energy", p_default=p))
     return mod.Ek(q, dq, p)[..., 0]
 
 
-def energy_proofs(dyn, max_terms: int = 20000, max_size: int = 150_000):
+def energy_proofs(dyn, max_terms: int = 20000, max_size: int = 150_000, ex=None):
     """Symbolic proofs (:class:`anadyn.verify.proofs.Proof`) of the energy identities.
 
     A proof whose written-out form would exceed ``max_size`` operations (counted as a tree,
     before expanding) or ``max_terms`` terms is reported as skipped; the numeric checks of
     :func:`extra_checks` cover those robots.
     """
-    from anadyn.dynamics.energy import drive_power, energy
+    from anadyn.dynamics.extras import extras
     from anadyn.verify.proofs import Proof, Prover
 
-    pr = Prover(dyn, max_terms=max_terms)
+    ex = extras(dyn) if ex is None else ex
+    pr = Prover(dyn, max_terms=max_terms, defs=ex.defs)
     N, dq = dyn.N, dyn.dq
     trig = {x for p in dyn.frames.pairs for x in p}
     memo: dict = {}
@@ -172,7 +174,7 @@ def energy_proofs(dyn, max_terms: int = 20000, max_size: int = 150_000):
     def size(e) -> int:
         total = cost(e)
         for s in se.sympify(e).free_symbols:
-            d = dyn.defs.get(s)
+            d = ex.defs.get(s)
             if d is None or s in trig:
                 continue
             if s not in memo:
@@ -189,7 +191,7 @@ def energy_proofs(dyn, max_terms: int = 20000, max_size: int = 150_000):
                          items=len(items))
         return pr._run(name, items)
 
-    en = energy(dyn)
+    en = ex.energy
     quad = se.Add(*[dyn.H[j][k] * dq[j] * dq[k] for j in range(N) for k in range(N)]) / 2
     out = [run("Ek = 1/2 dq.H.dq", [("Ek", en.Ek - quad)])]
     # G_j ≡ ∂E_p/∂q_j, written out only when E_p is small
@@ -199,6 +201,6 @@ def energy_proofs(dyn, max_terms: int = 20000, max_size: int = 150_000):
     else:
         out.append(Proof("G = dEp/dq", status="skipped", detail="written-out form too large"))
     out.append(run("Ep = sum of bodies", [("Ep", en.Ep - en.Ep_sum)]))
-    pw = drive_power(dyn)
+    pw = ex.power
     out.append(run("power = power without gyroscopic forces", [("W", pw.full - pw.nogyro)]))
     return out

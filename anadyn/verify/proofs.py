@@ -34,8 +34,10 @@ class Proof:
 
 
 class Prover:
-    def __init__(self, dyn, max_terms: int = 20000):
+    def __init__(self, dyn, max_terms: int = 20000, defs=None):
         self.dyn = dyn
+        # the layer of definitions expressions are written out from (extras: their child layer)
+        self.defs = defs if defs is not None else dyn.defs
         self.pairs = dyn.frames.pairs
         self.trig = [s for p in self.pairs for s in p]
         self.max_terms = max_terms
@@ -43,7 +45,7 @@ class Prover:
 
     def written(self, e):
         """``e`` with every definition but s_i, c_i substituted."""
-        d = self.dyn.defs
+        d = self.defs
         e = se.sympify(e)
         sub = {}
         for s in e.free_symbols:

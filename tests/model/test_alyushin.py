@@ -58,7 +58,7 @@ def test_kinetic_energy_per_link_equals_the_integral_over_the_mass(dyn):
     for j in range(3):
         assert rel_error(closed[:, j], brute[:, j]) < 1e-12, j + 1
     # the observer-frame (paper 2) form, body by body
-    from anadyn.codegen.functions import Function
+    from anadyn.dynamics.functions import Function
     from anadyn.codegen.numpy_backend import load_module, render
 
     en = energy(dyn, "base")

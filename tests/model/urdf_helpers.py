@@ -73,7 +73,7 @@ states = random_states
 
 def derived_functions(dyn):
     """tau, H, h, G of a derivation, as NumPy functions (only those four are compiled)."""
-    from anadyn.codegen.functions import standard_functions
+    from anadyn.dynamics.functions import standard_functions
     from anadyn.codegen.numpy_backend import load_module, render
 
     p = np.array([dyn.model.parameter_values()[str(s)] for s in dyn.params], dtype=float)

@@ -1,6 +1,6 @@
 """Straight-line programs: what every backend prints.
 
-:func:`build` turns a :class:`~anadyn.codegen.functions.Function` over a derivation's named
+:func:`build` turns a :class:`~anadyn.dynamics.functions.Function` over a derivation's named
 definitions into a :class:`Program` — an ordered list of assignments ``name = expr`` followed by
 the outputs — in three steps:
 
@@ -52,7 +52,8 @@ def build(dyn, f, *, cse: bool = True, extra_inputs: dict | None = None,
               "Q": tuple(se.Symbol(f"fd_Q{j + 1}") for j in range(dyn.N))}
     inputs.update(extra_inputs or {})
     extra = [(s, _fold(e)) for s, e in f.extra]
-    closure = dyn.defs.closure(list(f.outputs) + [e for _, e in extra])
+    defs = f.defs if getattr(f, "defs", None) is not None else dyn.defs
+    closure = defs.closure(list(f.outputs) + [e for _, e in extra])
     names = [d.symbol for d in closure] + [s for s, _ in extra]
     rhs = [_fold(d.expr) for d in closure] + [e for _, e in extra]
     outs = [_fold(se.sympify(e)) for e in f.outputs]
@@ -139,33 +140,6 @@ def weight(prog: Program) -> int:
     """The cost used to choose between programs: operations, calls and divisions weighted."""
     o = prog.ops
     return o.mul + o.add + 4 * o.div + 10 * (o.trig + o.call)
-
-
-def best_programs(dyn, functions=None, names=None) -> list[Program]:
-    """For every function, the cheaper of the programs from the derivation of ``dyn.model`` and
-    of its regrouped model (:mod:`anadyn.dynamics.regroup`: same τ, fewer parameters).  Both
-    are derived afresh, so the result depends on the model only (deterministic)."""
-    from anadyn.codegen.functions import standard_functions
-    from anadyn.dynamics.derive import derive
-    from anadyn.dynamics.regroup import regroup
-
-    functions = functions or standard_functions
-    # fresh derivations: the generated code never depends on what was printed before (a cache
-    # of simplifications the printed derivation used is used again: it changes no result)
-    memo = dyn.defs.memo
-    reuse = memo.cache if memo is not None else None
-    base = derive(dyn.model, reuse=reuse)
-    alt = derive(regroup(dyn.model), reuse=reuse)
-    out = []
-    fs = functions(base, names) if functions is standard_functions else functions(base)
-    fa = functions(alt, names) if functions is standard_functions else functions(alt)
-    for f0, f1 in zip(fs, fa):
-        if names is not None and f0.name not in names:
-            continue
-        p0 = build(base, f0)
-        p1 = build(alt, f1, params=dyn.params)
-        out.append(p1 if weight(p1) < weight(p0) else p0)
-    return out
 
 
 def ops_table(programs) -> dict:

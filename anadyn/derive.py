@@ -1,0 +1,341 @@
+"""The driver: model → frames → kinematics → joint forces → the three forms → programs, sealed.
+
+:func:`derive` runs every stage once, in one fixed order, and returns a :class:`Dynamics`: the
+immutable result that holds the named definitions, the equations in the paper's three forms and
+the straight-line programs every backend prints.  Nothing is computed later and nothing is added
+to it afterwards (its definitions are sealed), so what a backend prints never depends on what
+was printed before.  The order is
+
+1. the recursion of form 1 over the plain algebra (eqs. 1.1–1.2 with the kinematics 1.8–1.10),
+   and the same recursion with q̈ = 0, g = 0 for h of form 2 (quasi-velocities kept);
+2. form 1 written out in quasi-velocities and quasi-accelerations;
+3. the recursion over the channel algebra: H_jk (both triangles) and the coefficients c_jkl of
+   q̇_k q̇_l in h_j;
+4. form 2 written out (H, G), h of form 2 written out, form 3 written out with the gyroscopic
+   split (Christoffel rule, :mod:`anadyn.dynamics.forms`);
+5. the code: H from the composite subsystems, the functions τ, H, h, G, h₃, g, C, q̈
+   (:mod:`anadyn.dynamics.functions`), each as the cheaper straight-line program of this
+   derivation and of the regrouped model's (:mod:`anadyn.dynamics.regroup`);
+
+then the definitions are sealed.  Extras (energy, power, joint reactions) are computed by their
+own functions into a child layer of the definitions and returned as their own result objects.
+
+``derive(model, cache=...)`` keeps the sealed result on disk (:mod:`anadyn.store`), keyed by the
+model's content and a fingerprint of anadyn's code, and returns the kept one when there is one.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import symengine as se
+
+from anadyn.dynamics.forms import Form1, Form2, Form3, split_gyroscopic
+from anadyn.dynamics.joint_forces import backward
+from anadyn.dynamics.moments import Moments, subsystem_moments
+from anadyn.kinematics.frames import Frames, build_frames
+from anadyn.kinematics.quasi import forward
+from anadyn.model.model import Model
+from anadyn.symbolic.algebra import ChannelAlgebra, PlainAlgebra
+from anadyn.symbolic.compact import Compactor
+from anadyn.symbolic.defs import ACCEL, CONFIG, PARAM, VELOCITY, Defs
+from anadyn.symbolic.notation import joint_symbols
+from anadyn.symbolic.ops import cost
+
+# named quantities an equation of the written-out forms keeps as atoms
+CONFIG_ATOMS = ("trig", "dc", "mass", "param")
+VELOCITY_ATOMS = CONFIG_ATOMS + ("omega",)
+ACCEL_ATOMS = VELOCITY_ATOMS + ("domega",)
+
+# the stages, in order, as the progress callback names them
+STAGES = ("recursion", "form 1", "channels", "form 2", "form 3", "code", "regrouped code")
+
+
+@dataclass(frozen=True, eq=False)
+class Stages:
+    """What the recursions produce, before anything is written out (for a model and for its
+    regrouped twin).  Symbols: ``q``, ``dq``, ``ddq``, ``params``."""
+
+    model: Model
+    defs: Defs
+    frames: Frames
+    moments: Moments
+    q: tuple
+    dq: tuple
+    ddq: tuple
+    params: tuple
+    form1: Form1
+    h_quasi: tuple          # h_j of form 2 with quasi-velocities, as derived
+    H_rows: tuple = ()      # H_rows[j][k]: the channel q̈_k of Q_j (both triangles)
+    c_raw: tuple = ()       # c_raw[j]: {(k, l): coefficient of q̇_k q̇_l in h_j}, as derived
+    H_composite: tuple = ()  # H from the composite subsystems (for code)
+    form3_raw: Form3 | None = None   # the gyroscopic split of the coefficients as derived
+
+    @property
+    def N(self) -> int:
+        return self.model.N
+
+    @property
+    def tau(self):
+        """Q_j of the first form (the cheapest way to the driving forces)."""
+        return self.form1.Q
+
+
+@dataclass(frozen=True, eq=False)
+class Dynamics(Stages):
+    """The sealed result of :func:`derive`: every form and every program, computed once.
+
+    ``form1_written`` (Q_j written out in quasi-velocities and quasi-accelerations where short),
+    ``form2`` (H, h, G; H the cheaper of rows j and k for H_jk = H_kj), ``h_written`` (h of form
+    2 written out), ``form3`` (h in q̇ only, with the gyroscopic forces singled out),
+    ``programs`` (one :class:`~anadyn.symbolic.program.Program` per function of
+    :data:`~anadyn.dynamics.functions.STANDARD`, the cheapest of the plain and the regrouped
+    model).  The definitions are sealed: extras build on ``defs.child()``.
+    """
+
+    form1_written: tuple = ()
+    form2: Form2 | None = None
+    h_written: tuple = ()
+    form3: Form3 | None = None
+    programs: tuple = ()
+
+    @property
+    def H(self):
+        return self.form2.H
+
+    @property
+    def h(self):
+        return self.form2.h
+
+    @property
+    def G(self):
+        return self.form2.G
+
+    def program(self, name: str):
+        """The straight-line program of function ``name`` (``tau``, ``H``, ``h``, …)."""
+        for p in self.programs:
+            if p.name == name:
+                return p
+        raise KeyError(f"no program {name!r}; there are {', '.join(p.name for p in self.programs)}")
+
+    def inline(self, expr):
+        """``expr`` in parameters and joint variables only (every definition substituted)."""
+        return self.defs.inline(expr)
+
+    # -- display ----------------------------------------------------------------------------
+    def _repr_latex_(self) -> str:
+        from anadyn.codegen.latex_backend import display_forms
+
+        return display_forms(self)
+
+    def _repr_html_(self) -> str:
+        from anadyn.codegen.text import html_summary
+
+        return html_summary(self)
+
+    def __repr__(self) -> str:
+        m = self.model
+        return (f"<Dynamics of {m.name}: N = {m.N}, {len(self.defs)} named definitions, "
+                f"programs {', '.join(p.name for p in self.programs)}>")
+
+
+def _levels(model: Model):
+    q, dq, ddq = joint_symbols(model.N)
+    lv = {s: PARAM for s in model.parameters}
+    lv.update({s: CONFIG for s in q})
+    lv.update({s: VELOCITY for s in dq})
+    lv.update({s: ACCEL for s in ddq})
+    return q, dq, ddq, lv
+
+
+def _recursion(model: Model, reuse=None) -> Stages:
+    """Stage 1: the recursion of form 1, and h of form 2 (q̈ = 0, no gravity)."""
+    q, dq, ddq, lv = _levels(model)
+    defs = Defs(lv, taken=[str(s) for s in model.parameters])
+    if reuse is not None:
+        defs.memo = reuse.bind(model, defs)
+    fr = build_frames(model, defs)
+    mo = subsystem_moments(model, fr, defs)
+    plain = PlainAlgebra(defs, fr.pairs)
+    f1 = backward(model, fr, forward(model, fr, plain), plain)
+    hpass = PlainAlgebra(defs, fr.pairs, tag="h")
+    fh = backward(model, fr, forward(model, fr, hpass, accelerations=False, gravity=False), hpass,
+                  name_prefix=("F", "M", "h"))
+    h = tuple(hpass.simp(e) for e in fh.Q[1:])
+    form1 = Form1(tuple(plain.simp(e) for e in f1.Q[1:]))
+    return Stages(model, defs, fr, mo, tuple(q), tuple(dq), tuple(ddq), model.parameters,
+                  form1, h)
+
+
+def _channels(st: Stages) -> tuple[tuple, tuple]:
+    """Stage 3: the recursion over the channel algebra — the channel q̈_k of Q_j is H_jk, the
+    channel (q̇_k, q̇_l) the coefficient of q̇_k q̇_l in h_j."""
+    model, fr, defs, N = st.model, st.frames, st.defs, st.N
+    chan = ChannelAlgebra(defs, fr.pairs)
+    fc = backward(model, fr, forward(model, fr, chan, gravity=False), chan,
+                  name_prefix=("F", "M", "Q"))
+    zero = se.Integer(0)
+    rows = tuple(tuple(chan.simp(fc.Q[j + 1].get((st.ddq[k],), zero)) for k in range(N))
+                 for j in range(N))
+    index = {s: i for i, s in enumerate(st.dq)}
+    c = []
+    for j in range(N):
+        cj = {}
+        for key, x in fc.Q[j + 1].items():
+            if len(key) == 2 and key[0] in index:
+                x = chan.simp(x)
+                if x != 0:
+                    cj[tuple(sorted((index[key[0]], index[key[1]])))] = x
+        c.append(cj)
+    return rows, tuple(c)
+
+
+def _with_code_parts(st: Stages) -> Stages:
+    """The channels, the composite-subsystem H and the split of the raw coefficients."""
+    from anadyn.dynamics.inertia import composite_H
+
+    if not st.H_rows:
+        rows, c = _channels(st)
+        st = dataclasses.replace(st, H_rows=rows, c_raw=c)
+    power, gyro = split_gyroscopic(st.c_raw, lambda e: se.expand(e))
+    st = dataclasses.replace(st, form3_raw=Form3(st.c_raw, power, gyro))
+    return dataclasses.replace(st, H_composite=composite_H(st))
+
+
+def _written_forms(st: Stages, step) -> dict:
+    """Stages 2–4: the forms written out (each entry the shortest form found)."""
+    defs, fr, N = st.defs, st.frames, st.N
+
+    def compactor(atoms):
+        return Compactor(defs, fr.pairs, atoms, angle_sums=fr.angle_sums)
+
+    step("form 1")
+    form1_written = tuple(map(compactor(ACCEL_ATOMS), st.form1.Q))
+    step("channels")
+    rows, c_raw = _channels(st)
+    step("form 2")
+    comp = compactor(CONFIG_ATOMS)
+    H = [[None] * N for _ in range(N)]
+    for j in range(N):
+        for k in range(j, N):
+            a, b = comp(rows[j][k]), comp(rows[k][j])
+            H[j][k] = H[k][j] = a if _closure_cost(defs, a) <= _closure_cost(defs, b) else b
+    lower = tuple(tuple(rows[j][k] if j >= k else rows[k][j] for k in range(N)) for j in range(N))
+    upper = tuple(tuple(rows[j][k] if j <= k else rows[k][j] for k in range(N)) for j in range(N))
+    G = tuple(comp(g) for g in st.moments.G[1:])
+    form2 = Form2(tuple(map(tuple, H)), lower, upper, st.h_quasi, G)
+    h_written = tuple(map(compactor(VELOCITY_ATOMS), st.h_quasi))
+    step("form 3")
+    c = tuple({kl: y for kl, x in cj.items() for y in [comp(x)] if y != 0} for cj in c_raw)
+    power, gyro = split_gyroscopic(c, comp)
+    return dict(H_rows=rows, c_raw=c_raw, form1_written=form1_written, form2=form2,
+                h_written=h_written, form3=Form3(c, power, gyro))
+
+
+def _programs(st: Stages, reuse, step) -> tuple:
+    """Stage 5: every standard function as the cheaper program of ``st`` and of the regrouped
+    model (same τ, fewer parameters), compared by :func:`~anadyn.symbolic.program.weight`."""
+    from anadyn.dynamics.functions import standard_functions
+    from anadyn.dynamics.regroup import regroup
+    from anadyn.symbolic.program import build, weight
+
+    step("code")
+    mine = [build(st, f) for f in standard_functions(st)]
+    step("regrouped code")
+    alt = _with_code_parts(_recursion(regroup(st.model), reuse))
+    theirs = [build(alt, f, params=st.params) for f in standard_functions(alt)]
+    return tuple(b if weight(b) < weight(a) else a for a, b in zip(mine, theirs))
+
+
+def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = None,
+            bound: list | None = None) -> tuple[Dynamics, bytes | None]:
+    """One fresh derivation of ``model``, every stage in the order of the module docstring:
+    (the sealed result, its encoding for the store); ``bound`` receives the reuse binding of
+    its definitions, for a report."""
+    step = progress or (lambda stage: None)
+    step("recursion")
+    st = _recursion(model, reuse)
+    if bound is not None:
+        bound.append(st.defs.memo)
+    written = _written_forms(st, step)
+    st = dataclasses.replace(st, H_rows=written.pop("H_rows"), c_raw=written.pop("c_raw"))
+    st = _with_code_parts(st)
+    programs = _programs(st, reuse, step)
+    st.defs.memo = None
+    st.defs.seal()
+    dyn = Dynamics(**{f.name: getattr(st, f.name) for f in dataclasses.fields(Stages)},
+                   **written, programs=programs)
+    return _relaid(dyn)
+
+
+def _relaid(dyn: Dynamics) -> tuple[Dynamics, bytes | None]:
+    """(``dyn`` rebuilt from its encoding, the encoding): a kept result is rebuilt from the same
+    bytes, so a fresh result and a kept one print the same bytes (:mod:`anadyn.store`);
+    (``dyn``, None) if it cannot be kept."""
+    from anadyn.store import decode, encode
+
+    try:
+        data = encode(dataclasses.replace(dyn, model=None))
+    except ValueError:
+        return dyn, None
+    return dataclasses.replace(decode(data), model=dyn.model), data
+
+
+def derive(model, *, cache=None, reuse=None, progress=None) -> Dynamics:
+    """Derive the three forms and the programs of ``model`` (a :class:`Model`, a built-in
+    robot's name or a description's path), sealed.
+
+    ``cache``: None or False — derive in memory only; True — keep and reuse the result in the
+    default cache folder (``$ANADYN_CACHE_DIR`` or ``~/.cache/anadyn``); a path — in that folder.
+    A kept result is returned only if it was derived from the same model content by the same
+    anadyn code (:mod:`anadyn.store`); a fresh derivation then also reuses the subsystem
+    formulas kept there (:mod:`anadyn.dynamics.reuse`).  ``reuse``: an explicit
+    :class:`~anadyn.dynamics.reuse.ReuseCache`.  ``progress(stage)`` is called as each stage
+    starts.  The result is the same whatever the cache holds.
+    """
+    if not isinstance(model, Model):
+        from anadyn.model.library import load_robot
+
+        model = load_robot(model)
+    if cache is None or cache is False:
+        return _derive(model, reuse, progress)[0]
+    from anadyn.store import Store
+
+    store = Store(None if cache is True else Path(cache))
+    dyn = store.load_dynamics(model)
+    if dyn is not None:
+        return dyn
+    if reuse is None:
+        from anadyn.dynamics.reuse import ReuseCache
+
+        reuse = ReuseCache(store.root)
+    dyn, data = _derive(model, reuse, progress)
+    reuse.save()
+    if data is not None:
+        store.save_encoded(model, data)
+    return dyn
+
+
+def derive_with_reuse(model: Model, cache_dir=None, *, cache=None, write: bool = True,
+                      progress=None):
+    """Derive ``model`` afresh, reusing cached subsystem formulas: (Dynamics, ReuseReport).
+
+    ``cache_dir``: the folder (default ``$ANADYN_CACHE_DIR`` or ``~/.cache/anadyn``); ``cache``:
+    a :class:`~anadyn.dynamics.reuse.ReuseCache` to share between derivations instead;
+    ``write=False`` reads only.  The result is ``derive(model)``'s, byte for byte; the new
+    results are saved before returning.  ``report.summary()`` is the line ``anadyn derive
+    --cache`` prints ("reuse: bodies 3-6 of telegin-fig2 from the cache (subsystem key …)").
+    """
+    from anadyn.dynamics.reuse import ReuseCache, ReuseReport
+
+    cache = cache if cache is not None else ReuseCache(cache_dir, write=write)
+    bound: list = []
+    dyn = _derive(model, cache, progress, bound)[0]
+    cache.save()
+    return dyn, ReuseReport(model.name, model.N, cache, bound[0])
+
+
+def _closure_cost(defs: Defs, e) -> int:
+    return cost(e) + sum(cost(d.expr) for d in defs.closure([e]) if d.level > PARAM)

@@ -1,0 +1,158 @@
+"""The functions every backend emits, defined once over a derivation's definitions.
+
+A :class:`Function` names its inputs (among ``q``, ``dq``, ``ddq``, ``Q``), its flat list of
+output expressions (row-major for a matrix) and the output shape; the driver
+(:mod:`anadyn.derive`) turns each into a straight-line program, and each backend (NumPy, C, …)
+is a printer plus a template over those programs, so all backends emit the same functions.
+
+:data:`STANDARD` are the equations of motion (computed by every derivation);
+:func:`extra_functions` the energies, drive powers and joint wrenches, over the layer of
+definitions of an :class:`~anadyn.dynamics.extras.Extras`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import symengine as se
+
+from anadyn.symbolic.polynomial import quadratic_rows
+
+
+@dataclass(frozen=True)
+class Function:
+    name: str
+    inputs: tuple        # argument names among "q", "dq", "ddq"
+    outputs: tuple       # flat list of expressions (row-major for a matrix)
+    shape: tuple         # output shape
+    doc: str = ""
+    extra: tuple = ()    # ((symbol, expr), …): further assignments after the definitions
+    defs: object = None  # the layer of definitions the outputs use (None: the derivation's)
+
+
+STANDARD = ("tau", "H", "h", "G", "h3", "gyro", "C", "fd")
+EXTRAS = ("Ek", "Ep", "Ek_bodies", "Ep_bodies", "power", "power_nogyro", "joint_F", "joint_M",
+          "joint_F_body", "joint_M_body", "joint_F_reaction", "joint_M_reaction")
+
+
+def forward_dynamics(dyn) -> Function:
+    """q̈ = H⁻¹ (Q − h − G), by an unrolled LDLᵀ factorisation of H that skips structural zeros.
+
+    D_j = H_jj − Σ_{k<j} L_jk² D_k,  L_ij = (H_ij − Σ_{k<j} L_ik L_jk D_k) / D_j  (i > j);
+    then L y = b, z = y / D, Lᵀ q̈ = z with b = Q − h − G.
+    """
+    N = dyn.N
+    Qs = [se.Symbol(f"fd_Q{j + 1}") for j in range(N)]
+    extra = []
+
+    def name(base, e):
+        e = se.sympify(e)
+        if e.is_Atom or (e.is_Mul and len(e.args) == 2 and e.args[0] == -1):
+            return e
+        s = se.Symbol(base)
+        extra.append((s, e))
+        return s
+
+    H = dyn.H_composite
+    L = [[se.Integer(0)] * N for _ in range(N)]
+    D = [None] * N
+    for j in range(N):
+        D[j] = name(f"fd_D{j + 1}", H[j][j] - se.Add(*[L[j][k] ** 2 * D[k] for k in range(j)]))
+        for i in range(j + 1, N):
+            num = H[i][j] - se.Add(*[L[i][k] * L[j][k] * D[k] for k in range(j)])
+            L[i][j] = name(f"fd_L{i + 1}_{j + 1}", num / D[j]) if num != 0 else se.Integer(0)
+    y = []
+    for j in range(N):
+        b = Qs[j] - dyn.h_quasi[j] - dyn.moments.G[j + 1]
+        y.append(name(f"fd_y{j + 1}", b - se.Add(*[L[j][k] * y[k] for k in range(j)])))
+    x = [None] * N
+    for j in reversed(range(N)):
+        x[j] = name(f"fd_x{j + 1}", y[j] / D[j] - se.Add(*[L[k][j] * x[k]
+                                                           for k in range(j + 1, N)]))
+    return Function("fd", ("q", "dq", "Q"), tuple(x), (N,),
+                    "Forward dynamics: ddq = H^-1 (Q - h - G) (unrolled LDL^T).",
+                    extra=tuple(extra))
+
+
+def standard_functions(dyn, names=None):
+    """τ, H, h, G (forms 1–2), h and the gyroscopic forces of form 3, the Christoffel matrix and
+    forward dynamics — only those in ``names`` when given (each built only when asked for)."""
+    N = dyn.N
+
+    def christoffel():
+        f3 = dyn.form3_raw          # the coefficients as derived: no writing-out needed for code
+        C = [se.Add(*[f3.Gamma(j, k, l) * dyn.dq[l] for l in range(N)])
+             for j in range(N) for k in range(N)]
+        return Function("C", ("q", "dq"), tuple(C), (N, N), "Christoffel matrix: h = C dq.")
+
+    builders = {
+        "tau": lambda: Function("tau", ("q", "dq", "ddq"), dyn.tau, (N,),
+                                "Q = H(q) ddq + h(q, dq) + G(q) (form 1)."),
+        "H": lambda: Function("H", ("q",), tuple(x for row in dyn.H_composite for x in row),
+                              (N, N), "Inertia matrix H(q) (form 2, from the composite "
+                              "subsystems), symmetric."),
+        "h": lambda: Function("h", ("q", "dq"), dyn.h_quasi, (N,),
+                              "h(q, dq) through the quasi-velocities (form 2)."),
+        "G": lambda: Function("G", ("q",), dyn.moments.G[1:], (N,),
+                              "Generalized gravity forces G(q)."),
+        "h3": lambda: Function("h3", ("q", "dq"), quadratic_rows(dyn.form3_raw.c, dyn.dq), (N,),
+                               "h(q, dq) in generalized velocities (form 3)."),
+        "gyro": lambda: Function("gyro", ("q", "dq"), quadratic_rows(dyn.form3_raw.gyro, dyn.dq), (N,),
+                                 "Gyroscopic forces g(q, dq) of form 3 (zero power)."),
+        "C": christoffel,
+        "fd": lambda: forward_dynamics(dyn),
+    }
+    return [build() for name, build in builders.items() if names is None or name in names]
+
+
+def energy_functions(ex):
+    """E_k, E_p (total and per body) and the drive power two ways, over ``ex.defs``.
+
+    E_k is the body-frame form (the quasi-velocities and the constant tensors: the fewest
+    operations; :mod:`anadyn.dynamics.energy`)."""
+    dyn, en, N = ex.dynamics, ex.energy, ex.dynamics.N
+    full = se.Add(*[dyn.tau[j] * dyn.dq[j] for j in range(N)])     # Σ Q_j q̇_j, form 1
+    d = ex.defs
+    return [
+        Function("Ek", ("q", "dq"), (en.Ek,), (1,),
+                 "Kinetic energy E_k = sum_j E_kj (König's theorem about the poles, with the "
+                 "cross term).", defs=d),
+        Function("Ep", ("q",), (en.Ep,), (1,),
+                 "Potential energy E_p = -m_1 g.R_1 - g.mb_1 (zero at the base origin).", defs=d),
+        Function("Ek_bodies", ("q", "dq"), tuple(b.T for b in en.bodies), (N,),
+                 "Kinetic energy of each body E_kj.", defs=d),
+        Function("Ep_bodies", ("q",), tuple(b.V for b in en.bodies), (N,),
+                 "Potential energy of each body E_pj = -m_oj g.r_Cj.", defs=d),
+        Function("power", ("q", "dq", "ddq"), (full,), (1,),
+                 "Drive power W_e = sum_j Q_j dq_j, Q of form 1.", defs=d),
+        Function("power_nogyro", ("q", "dq", "ddq"), (ex.power.nogyro,), (1,),
+                 "Drive power with the gyroscopic forces dropped: "
+                 "dq.H.ddq + dq.Hdot.dq/2 + G.dq.", defs=d),
+    ]
+
+
+def reaction_functions(ex):
+    """Joint wrenches (force on body j from body j-1, moment about O_j), (N, 3) each."""
+    N, R, d = ex.dynamics.N, ex.reactions, ex.defs
+
+    def flat(attr):
+        return tuple(x for jr in R for x in getattr(jr, attr))
+
+    return [
+        Function("joint_F", ("q", "dq", "ddq"), flat("F_base"), (N, 3),
+                 "F_j: force on body j from body j-1, base frame.", defs=d),
+        Function("joint_M", ("q", "dq", "ddq"), flat("M_base"), (N, 3),
+                 "M_j: moment on body j from body j-1 about the pole O_j, base frame.", defs=d),
+        Function("joint_F_body", ("q", "dq", "ddq"), flat("F"), (N, 3),
+                 "F_j in frame j.", defs=d),
+        Function("joint_M_body", ("q", "dq", "ddq"), flat("M"), (N, 3),
+                 "M_j about O_j in frame j.", defs=d),
+        Function("joint_F_reaction", ("q", "dq", "ddq"), flat("F_react"), (N, 3),
+                 "Reaction force (F_j less the driving force), frame j.", defs=d),
+        Function("joint_M_reaction", ("q", "dq", "ddq"), flat("M_react"), (N, 3),
+                 "Reaction moment (M_j less the driving moment), frame j.", defs=d),
+    ]
+
+
+def extra_functions(ex):
+    """Every function of :data:`EXTRAS`, in that order."""
+    return energy_functions(ex) + reaction_functions(ex)

@@ -1,0 +1,305 @@
+"""The on-disk store of sealed derivations and of their compiled C.
+
+A derivation is a pure function of the model's content and of anadyn's code, so its result can
+be kept and used again.  Entries live under
+
+    <root>/derived-<FORMAT>/<fingerprint>/<key>/dynamics.pickle      the sealed Dynamics
+    <root>/derived-<FORMAT>/<fingerprint>/<key>/c-<flags>/…          its compiled C library
+
+``root`` is ``--cache-dir``, else ``$ANADYN_CACHE_DIR``, else ``$XDG_CACHE_HOME/anadyn``, else
+``~/.cache/anadyn``.  The **fingerprint** hashes every source file of the installed anadyn
+package (and the SymEngine and Python versions): a changed anadyn never sees the entries of
+another.  The **key** hashes the model's content — every field of every body, the gravity, the
+defaults, the names — but not the path it was read from (the result does not depend on it; the
+caller's model is put back into the loaded result).
+
+An entry is one header line (JSON: format, fingerprint, key, the SHA-256 of the rest), one line
+with the table of expression nodes (JSON) and a pickle of the result whose expressions refer to
+that table.  Expressions are kept as nodes (symbol, number, sum, product, power, sin, cos, …),
+each sum and product with its arguments in SymEngine's own order of iteration, and rebuilt by
+inserting them in the reverse of that order.  The order in which SymEngine iterates (and
+prints) the arguments of a sum depends on how the sum was built; a fresh derivation therefore
+returns its result rebuilt from the very bytes it keeps (:func:`decode` of :func:`encode`), so that a fresh and a
+kept result are built by the same code from the same bytes and print the same bytes (the text,
+the C, the NumPy code; tested).  Loading checks
+the header and the digest before anything is read, builds the expressions from the table with
+SymEngine's constructors (nothing is evaluated), and unpickles the rest with an allow-list
+(anadyn's own classes and plain containers), so a truncated, corrupt or foreign entry is ignored
+— and rebuilt by the caller — never trusted and never a crash.  Writes are atomic (:mod:`anadyn.files`): concurrent processes
+may both derive, the last one's complete entry wins, and a reader never sees half a file.
+The cache folder is the user's own: it is protected against accidents, not against someone who
+can write into it and forge a digest.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import io
+import json
+import os
+import pickle
+import sys
+from pathlib import Path
+
+FORMAT = 1
+_FINGERPRINT: str | None = None
+
+
+def default_root() -> Path:
+    """``$ANADYN_CACHE_DIR``, else ``$XDG_CACHE_HOME/anadyn``, else ``~/.cache/anadyn``."""
+    if os.environ.get("ANADYN_CACHE_DIR"):
+        return Path(os.environ["ANADYN_CACHE_DIR"]).expanduser()
+    if os.environ.get("XDG_CACHE_HOME"):
+        return Path(os.environ["XDG_CACHE_HOME"]).expanduser() / "anadyn"
+    return Path.home() / ".cache" / "anadyn"
+
+
+def fingerprint() -> str:
+    """A hash of anadyn's own code (every .py and template of the package), SymEngine's and
+    Python's versions."""
+    global _FINGERPRINT
+    if _FINGERPRINT is None:
+        import symengine
+
+        pkg = Path(__file__).resolve().parent
+        h = hashlib.blake2b(digest_size=12)
+        h.update(f"{FORMAT}|{symengine.__version__}|{sys.version_info[:2]}|".encode())
+        for path in sorted(pkg.rglob("*")):
+            if path.suffix in (".py", ".j2") and "__pycache__" not in path.parts:
+                h.update(str(path.relative_to(pkg)).encode() + b"\0")
+                h.update(path.read_bytes() + b"\0")
+        _FINGERPRINT = h.hexdigest()
+    return _FINGERPRINT
+
+
+def _canonical(x) -> object:
+    """A JSON-able, deterministic image of a model (dataclasses, containers, expressions)."""
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
+        return {"@": type(x).__name__,
+                **{f.name: _canonical(getattr(x, f.name)) for f in dataclasses.fields(x)
+                   if f.name != "source"}}
+    if isinstance(x, (tuple, list)):
+        return [_canonical(v) for v in x]
+    if hasattr(x, "items"):
+        return {str(k): _canonical(v) for k, v in sorted(x.items(), key=lambda kv: str(kv[0]))}
+    if isinstance(x, float):
+        return float.hex(x)
+    if x is None or isinstance(x, (bool, int, str)):
+        return x
+    return f"{type(x).__name__}:{x}"          # SymEngine expressions: their canonical text
+
+
+def model_key(model) -> str:
+    """The hash of a model's content (not of the path it came from)."""
+    text = json.dumps(_canonical(model), sort_keys=True, separators=(",", ":"))
+    return hashlib.blake2b(text.encode(), digest_size=16).hexdigest()
+
+
+_FUNCTIONS = ("sin", "cos", "tan", "log", "asin", "acos", "atan", "sinh", "cosh", "tanh")
+
+
+class _Unencodable(Exception):
+    pass
+
+
+class _Pickler(pickle.Pickler):
+    """Pickles a result with every SymEngine expression replaced by its node in ``table``."""
+
+    def __init__(self, f):
+        super().__init__(f, protocol=5)
+        self.table: list = []
+        self._index: dict = {}
+
+    def persistent_id(self, obj):
+        return self._node(obj) if isinstance(obj, _Basic()) else None
+
+    def _add(self, node) -> int:
+        i = self._index.get(node)
+        if i is None:
+            i = self._index[node] = len(self.table)
+            self.table.append(node)
+        return i
+
+    def _node(self, e) -> int:
+        kind = type(e).__name__
+        if e.is_Symbol:
+            return self._add(("s", str(e)))
+        if e.is_Integer:
+            return self._add(("i", str(e)))
+        if e.is_Rational:
+            p, q = e.get_num_den()
+            return self._add(("q", str(p), str(q)))
+        if kind == "RealDouble":
+            return self._add(("f", float(e).hex()))
+        if e == _pi() or e == _E():
+            return self._add(("c", str(e)))
+        args = tuple(self._node(a) for a in e.args)
+        if e.is_Add:
+            return self._add(("+", args))
+        if e.is_Mul:
+            return self._add(("*", args))
+        if e.is_Pow:
+            return self._add(("^", args))
+        name = kind.lower()
+        if name in _FUNCTIONS and len(args) == 1:
+            return self._add(("F", name, args))
+        raise _Unencodable(kind)
+
+
+def _Basic():
+    import symengine
+
+    return symengine.Basic
+
+
+def _pi():
+    import symengine
+
+    return symengine.pi
+
+
+def _E():
+    import symengine
+
+    return symengine.E
+
+
+def _build(table) -> list:
+    """The expressions of a node table (children precede their parents)."""
+    import symengine as se
+
+    out: list = []
+    for node in table:
+        tag = node[0]
+        if tag == "s":
+            e = se.Symbol(node[1])
+        elif tag == "i":
+            e = se.Integer(int(node[1]))
+        elif tag == "q":
+            e = se.Rational(int(node[1]), int(node[2]))
+        elif tag == "f":
+            e = se.RealDouble(float.fromhex(node[1]))
+        elif tag == "c":
+            e = se.pi if node[1] == "pi" else se.E
+        elif tag == "+":
+            e = se.Add(*[out[i] for i in reversed(node[1])])
+        elif tag == "*":
+            e = se.Mul(*[out[i] for i in reversed(node[1])])
+        elif tag == "^":
+            e = se.Pow(out[node[1][0]], out[node[1][1]])
+        elif tag == "F" and node[1] in _FUNCTIONS:
+            e = getattr(se, node[1])(out[node[2][0]])
+        else:
+            raise ValueError(f"unknown node {tag!r}")
+        out.append(e)
+    return out
+
+
+def encode(obj) -> bytes:
+    """``obj`` as bytes: the node table of its expressions (JSON) and a pickle of the rest.
+    Raises ValueError if an expression has a kind the table does not know."""
+    buf = io.BytesIO()
+    pk = _Pickler(buf)
+    try:
+        pk.dump(obj)
+    except _Unencodable as e:
+        raise ValueError(f"cannot keep an expression of kind {e}") from None
+    return json.dumps(pk.table, separators=(",", ":")).encode() + b"\n" + buf.getvalue()
+
+
+def decode(data: bytes):
+    """The object of :func:`encode`; raises on anything malformed or not allowed."""
+    table, pickled = data.split(b"\n", 1)
+    return _Unpickler(io.BytesIO(pickled), _build(json.loads(table))).load()
+
+
+class _Unpickler(pickle.Unpickler):
+    """Unpickles only anadyn's own classes and plain containers; expressions come from the
+    node table."""
+
+    SAFE_BUILTINS = {"set", "frozenset", "tuple", "list", "dict", "complex", "slice"}
+
+    def __init__(self, f, nodes):
+        super().__init__(f)
+        self.nodes = nodes
+
+    def persistent_load(self, pid):
+        return self.nodes[pid]
+
+    def find_class(self, module, name):
+        if module == "builtins" and name in self.SAFE_BUILTINS:
+            return super().find_class(module, name)
+        if module.startswith("anadyn."):
+            obj = super().find_class(module, name)
+            if isinstance(obj, type) and obj.__module__.startswith("anadyn."):
+                return obj
+        raise pickle.UnpicklingError(f"{module}.{name} is not allowed in a cache entry")
+
+
+class Store:
+    """The cache folder of derived results (module docstring)."""
+
+    def __init__(self, root=None):
+        self.root = Path(root).expanduser() if root is not None else default_root()
+        self.base = self.root / f"derived-{FORMAT}" / fingerprint()
+
+    def entry(self, model) -> Path:
+        """The folder of ``model``'s entry (not created)."""
+        return self.base / model_key(model)
+
+    # -- sealed results -------------------------------------------------------------------
+    def save_encoded(self, model, data: bytes) -> Path | None:
+        """Keep the :func:`encode`-d Dynamics of ``model`` (its model left out); None if the
+        folder cannot be written."""
+        return self._write(self.entry(model) / "dynamics.pickle", model, data)
+
+    def load_dynamics(self, model):
+        """The kept Dynamics of ``model`` (its own model put back), or None."""
+        from anadyn.derive import Dynamics
+
+        state = self.load_object(self.entry(model) / "dynamics.pickle", model)
+        if type(state) is not Dynamics:
+            return None
+        try:
+            return dataclasses.replace(state, model=model)
+        except (TypeError, ValueError):
+            return None
+
+    # -- any object -----------------------------------------------------------------------
+    def save_object(self, path: Path, model, obj) -> Path | None:
+        """Keep ``obj`` for ``model`` at ``path``; None if it cannot be kept (the folder is not
+        writable, or an expression has a kind the node table does not know)."""
+        try:
+            payload = encode(obj)
+        except ValueError:
+            return None
+        return self._write(path, model, payload)
+
+    def _write(self, path: Path, model, payload: bytes) -> Path | None:
+        from anadyn.files import atomic_write
+
+        head = {"format": FORMAT, "fingerprint": fingerprint(), "key": model_key(model),
+                "sha256": hashlib.sha256(payload).hexdigest()}
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            return atomic_write(path, json.dumps(head, sort_keys=True).encode() + b"\n" + payload)
+        except OSError:
+            return None
+
+    def load_object(self, path: Path, model):
+        """The object kept at ``path`` for ``model``, or None (missing, corrupt, foreign)."""
+        try:
+            data = path.read_bytes()
+        except OSError:
+            return None
+        try:
+            line, payload = data.split(b"\n", 1)
+            head = json.loads(line)
+            if not isinstance(head, dict) or head.get("format") != FORMAT or \
+                    head.get("fingerprint") != fingerprint() or \
+                    head.get("key") != model_key(model) or \
+                    head.get("sha256") != hashlib.sha256(payload).hexdigest():
+                return None
+            return decode(payload)
+        except Exception:          # anything wrong with an entry means: derive again
+            return None
