@@ -105,7 +105,7 @@ def derive(robot: str,
                                                     "$ANADYN_CACHE_DIR)")):
     """Write out the equations of motion in the paper's three forms."""
     from anadyn.codegen.text import render
-    from anadyn.derive import derive as run
+    from anadyn.derivation import derive as run
 
     forms = {"1": ("1",), "2": ("2",), "3": ("3",), "all": ("1", "2", "3")}.get(form)
     if forms is None:
@@ -118,7 +118,7 @@ def derive(robot: str,
     model = _load(robot, base, tip, gravity)
     report = None
     if cache or cache_dir is not None:
-        from anadyn.derive import derive_with_reuse
+        from anadyn.derivation import derive_with_reuse
 
         dyn, report = derive_with_reuse(model, cache_dir)
     else:
@@ -173,7 +173,7 @@ def eval_cmd(robot: str,
     """Evaluate H, h, G and tau = H ddq + h + G from the derived equations."""
     import numpy as np
 
-    from anadyn.derive import derive as run
+    from anadyn.derivation import derive as run
     from anadyn.numeric.evaluate import Evaluator
 
     model = _load(robot, base, tip, gravity)
@@ -211,7 +211,7 @@ def ops(robot: str, as_json: bool = typer.Option(False, "--json", help="print on
     """Operation counts of the generated functions (counted on the straight-line code)."""
     from anadyn.codegen.c_backend import programs
     from anadyn.symbolic.program import ops_table
-    from anadyn.derive import derive as run
+    from anadyn.derivation import derive as run
 
     model = _load(robot, base, tip, gravity)
     table = ops_table(programs(run(model)))
@@ -235,7 +235,7 @@ def verify(robot: str,
     from rich.console import Console
     from rich.table import Table
 
-    from anadyn.derive import derive as run
+    from anadyn.derivation import derive as run
     from anadyn.verify.checks import numeric_checks
     from anadyn.verify.proofs import Prover
 

@@ -255,7 +255,7 @@ class Store:
 
     def load_dynamics(self, model):
         """The kept Dynamics of ``model`` (its own model put back), or None."""
-        from anadyn.derive import Dynamics
+        from anadyn.derivation import Dynamics
 
         state = self.load_object(self.entry(model) / "dynamics.pickle", model)
         if type(state) is not Dynamics:

@@ -153,6 +153,32 @@ def write(dyn, folder, progs=None, extras: bool = False) -> list[Path]:
     return atomic_write_many([(folder / f"{stem}.h", h), (folder / f"{stem}.c", c)])
 
 
+def render_batch(dyn, progs, stem: str) -> str:
+    """The batch entry points ``<name>_<f>_batch(n, inputs…, out, p)`` over the functions of
+    ``progs`` (template ``c_batch.j2``): each calls ``<name>_<f>`` on n consecutive states of
+    row-major arrays — one call from Python for a whole batch (:mod:`anadyn.numeric.compiled`)."""
+    from anadyn import __version__
+
+    prefix = c_name(dyn.model.name)
+    N = dyn.N
+    has_params = bool(dyn.params)
+    funcs = []
+    for prog in progs:
+        size = 1
+        for d in prog.shape:
+            size *= d
+        args = [f"const double *{a}" for a in prog.inputs] + ["double *out", "const double *p"]
+        call = [f"{a} + i * {N}" for a in prog.inputs] + [f"out + i * {size}"]
+        if has_params:
+            call.append("p")
+        funcs.append(dict(batch_signature=f"{prefix}_{prog.name}_batch(long n, {', '.join(args)})",
+                          call=f"{prefix}_{prog.name}({', '.join(call)})"))
+    env = jinja2.Environment(loader=jinja2.PackageLoader("anadyn.codegen", "templates"),
+                             keep_trailing_newline=True, undefined=jinja2.StrictUndefined)
+    return env.get_template("c_batch.j2").render(version=__version__, header=f"{stem}.h",
+                                                 functions=funcs, has_params=has_params)
+
+
 CFLAGS = ("-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "-O2")
 
 

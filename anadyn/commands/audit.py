@@ -23,7 +23,7 @@ from anadyn.errors import InputError
 
 def run_audit(robot: str, file: str, seed: int = 0, base=None, tip=None, gravity=None):
     """The :class:`~anadyn.verify.audit.Report` of ``anadyn audit ROBOT FILE``."""
-    from anadyn.derive import derive
+    from anadyn.derivation import derive
     from anadyn.model.library import load_robot
     from anadyn.verify.audit import audit
 

@@ -2,7 +2,7 @@
 
 A :class:`Function` names its inputs (among ``q``, ``dq``, ``ddq``, ``Q``), its flat list of
 output expressions (row-major for a matrix) and the output shape; the driver
-(:mod:`anadyn.derive`) turns each into a straight-line program, and each backend (NumPy, C, …)
+(:mod:`anadyn.derivation`) turns each into a straight-line program, and each backend (NumPy, C, …)
 is a printer plus a template over those programs, so all backends emit the same functions.
 
 :data:`STANDARD` are the equations of motion (computed by every derivation);

@@ -820,7 +820,7 @@ class Memo:
 @dataclass
 class ReuseReport:
     """What one derivation took from the cache (returned by
-    :func:`anadyn.derive.derive_with_reuse`)."""
+    :func:`anadyn.derivation.derive_with_reuse`)."""
 
     robot: str
     N: int

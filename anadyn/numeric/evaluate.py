@@ -1,6 +1,6 @@
 """Fast numeric functions of the derived equations, in NumPy.
 
-:class:`Evaluator` prints the programs of a sealed :class:`~anadyn.derive.Dynamics` with the
+:class:`Evaluator` prints the programs of a sealed :class:`~anadyn.derivation.Dynamics` with the
 NumPy backend (straight-line code, every definition computed once) and offers
 
     tau(q, dq, ddq)   Q of the first form

@@ -40,12 +40,12 @@ _DERIVED: dict = {}
 
 
 def dynamics_of(robot):
-    """A :class:`~anadyn.derive.Dynamics` for a name, a path, a Model or a Dynamics.
+    """A :class:`~anadyn.derivation.Dynamics` for a name, a path, a Model or a Dynamics.
 
     Derivations of built-in names and files are cached for the session (keyed by the file's
     path and modification time).
     """
-    from anadyn.derive import Dynamics, derive
+    from anadyn.derivation import Dynamics, derive
     from anadyn.model.model import Model
 
     if isinstance(robot, Dynamics):

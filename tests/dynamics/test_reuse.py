@@ -18,7 +18,7 @@ import symengine as se
 from anadyn import derive, load
 from anadyn.codegen import c_backend, text
 from anadyn.dynamics import reuse
-from anadyn.derive import derive_with_reuse as derive_cached
+from anadyn.derivation import derive_with_reuse as derive_cached
 from anadyn.dynamics.reuse import ReuseCache, decode, encode, subsystem_key
 from anadyn.model.joints import JOINT_TYPES
 from anadyn.model.model import Body, Joint, Model

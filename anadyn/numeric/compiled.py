@@ -1,0 +1,333 @@
+"""``anadyn.compile``: the generated C of a derivation, compiled, cached and called on batches.
+
+:func:`compile` returns a :class:`Compiled` whose functions take NumPy arrays of shape ``(N,)``
+(one state) or ``(B, N)`` (a batch) and run the generated C over the whole batch in one call:
+
+    tau(q, dq, ddq)   Q = H(q) q̈ + h(q, q̇) + G(q)  (form 1)          → (B, N)
+    H(q)              the inertia matrix (composite subsystems)         → (B, N, N)
+    h(q, dq)          h of form 2;  G(q) gravity forces                 → (B, N)
+    h3(q, dq)         h of form 3; gyro(q, dq) the gyroscopic forces    → (B, N)
+    C(q, dq)          the Christoffel matrix, h = C q̇                  → (B, N, N)
+    fd(q, dq, Q)      q̈ = H⁻¹(Q − h − G) (unrolled LDLᵀ)               → (B, N)
+
+and the extras (compiled on first use): ``Ek(q, dq)``, ``Ep(q)``, ``power(q, dq, ddq)``,
+``power_nogyro(q, dq, ddq)`` (→ (B,)), ``joint_F(q, dq, ddq)``, ``joint_M(q, dq, ddq)``
+(→ (B, N, 3): force on body j from body j−1 and its moment about the pole, base frame).
+
+The library is built with the system C compiler (``$CC`` or ``cc``; C99, ``-O2``) from the
+programs of the sealed derivation, loaded with :mod:`ctypes`, and kept in the derivation's
+entry of the store (:mod:`anadyn.store`) with a manifest (joint count, parameter order,
+functions and shapes): a later ``compile`` of the same robot loads it without deriving or
+compiling again — it does not even read the derivation.  Without a compiler the NumPy backend
+is used instead, with a warning.  Bad shapes, unknown or missing parameter names raise
+``ValueError`` (:class:`~anadyn.errors.InputError`).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+import warnings
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+from anadyn.errors import InputError
+
+MANIFEST = 1
+MAIN = ("tau", "H", "h", "G", "h3", "gyro", "C", "fd")
+EXTRA = ("Ek", "Ep", "power", "power_nogyro", "joint_F", "joint_M")
+FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared")
+
+
+def _compiler(cc=None) -> str | None:
+    cc = cc or os.environ.get("CC") or "cc"
+    return shutil.which(cc)
+
+
+class _Library:
+    """One compiled library: its ctypes handle and, per function, (inputs, output shape)."""
+
+    def __init__(self, folder: Path, manifest: dict):
+        import ctypes
+
+        self.folder = folder
+        self.manifest = manifest
+        self.lib = ctypes.CDLL(str(folder / manifest["lib"]))
+        self.functions = {}
+        dp = ctypes.POINTER(ctypes.c_double)
+        for name, spec in manifest["functions"].items():
+            f = getattr(self.lib, f"{manifest['prefix']}_{name}_batch")
+            f.restype = None
+            f.argtypes = [ctypes.c_long] + [dp] * (len(spec["inputs"]) + 2)
+            self.functions[name] = (f, tuple(spec["inputs"]), tuple(spec["shape"]))
+        self._dp = dp
+
+    def call(self, name, arrays, p):
+        f, inputs, shape = self.functions[name]
+        n = arrays[0].shape[0]
+        out = np.empty((n, *shape))
+        ptr = [a.ctypes.data_as(self._dp) for a in arrays]
+        f(n, *ptr, out.ctypes.data_as(self._dp), p.ctypes.data_as(self._dp))
+        return out
+
+
+def _read_manifest(folder: Path, key: str):
+    try:
+        m = json.loads((folder / "manifest.json").read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(m, dict) or m.get("format") != MANIFEST or m.get("key") != key or \
+            not (folder / str(m.get("lib", ""))).is_file():
+        return None
+    return m
+
+
+def _build_library(dyn, progs, folder: Path, cc: str, key: str, tag: str) -> Path:
+    """Write, compile and keep the library of ``progs`` in ``folder`` (atomically: built in a
+    temporary folder beside it and renamed; if another process got there first, its is kept)."""
+    from anadyn.codegen.c_backend import c_name, render, render_batch
+
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
+    try:
+        stem, h, c = render(dyn, progs)
+        (tmp / f"{stem}.h").write_text(h)
+        (tmp / f"{stem}.c").write_text(c)
+        (tmp / f"{stem}_batch.c").write_text(render_batch(dyn, progs, stem))
+        lib = f"{stem}{tag}.so"
+        cmd = [cc, *FLAGS, str(tmp / f"{stem}.c"), str(tmp / f"{stem}_batch.c"),
+               "-o", str(tmp / lib), "-lm"]
+        res = subprocess.run(cmd, capture_output=True, text=True)
+        if res.returncode != 0:
+            raise RuntimeError(f"the C compiler failed: {' '.join(cmd)}\n{res.stderr}")
+        manifest = {"format": MANIFEST, "key": key, "prefix": c_name(dyn.model.name),
+                    "lib": lib, "N": dyn.N, "params": [str(s) for s in dyn.params],
+                    "functions": {p.name: {"inputs": list(p.inputs), "shape": list(p.shape)}
+                                  for p in progs}}
+        (tmp / "manifest.json").write_text(json.dumps(manifest, indent=1))
+        try:
+            os.rename(tmp, folder)
+        except OSError:                  # another process kept its library first: use that one
+            if _read_manifest(folder, key) is None:
+                shutil.rmtree(folder, ignore_errors=True)
+                os.rename(tmp, folder)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+    return folder
+
+
+class Compiled:
+    """The compiled functions of one robot with its parameter values bound (module docstring).
+
+    ``backend`` is ``"c"`` or ``"numpy"``; ``params`` the parameter names in the order of
+    ``p``; ``values`` their values.  :meth:`with_values` rebinds the parameters.
+    """
+
+    def __init__(self, model, values, *, main, extras_loader, fallback=None):
+        self.model = model
+        self.N = model.N
+        self.values = model.parameter_values(values)
+        self._main = main                  # a _Library, or None with the NumPy fallback
+        self._extras_loader = extras_loader
+        self._extras = None
+        self._fallback = fallback          # (Evaluator, ExtraEvaluator factory) without C
+        names = main.manifest["params"] if main is not None else \
+            [str(s) for s in fallback[0].dyn.params]
+        self.params = tuple(names)
+        self.p = np.array([self.values[k] for k in names] or [0.0], dtype=float)
+        self.backend = "c" if main is not None else "numpy"
+
+    def with_values(self, values: Mapping[str, float] | None = None) -> "Compiled":
+        """The same library with other parameter values (the model's defaults, then ``values``)."""
+        new = object.__new__(Compiled)
+        new.__dict__.update(self.__dict__)
+        new.values = self.model.parameter_values(values)
+        new.p = np.array([new.values[k] for k in self.params] or [0.0], dtype=float)
+        return new
+
+    def __repr__(self) -> str:
+        return (f"<anadyn.compile of {self.model.name}: N = {self.N}, backend {self.backend}, "
+                f"parameters {', '.join(self.params) or 'none'}>")
+
+    # -- arguments ----------------------------------------------------------------------------
+    def _states(self, fname, names, arrays):
+        out = []
+        batch = None
+        for name, a in zip(names, arrays):
+            x = np.asarray(a, dtype=float)
+            if x.ndim not in (1, 2) or x.shape[-1] != self.N:
+                raise InputError(f"{fname}: {name} must have shape ({self.N},) or (B, {self.N}), "
+                                 f"got {x.shape}")
+            if batch is None:
+                batch = x.shape if x.ndim == 2 else None
+                single = x.ndim == 1
+            if (x.ndim == 1) != single or (x.ndim == 2 and x.shape != batch):
+                raise InputError(f"{fname}: the arguments must all be single states or batches "
+                                 f"of the same size, got shapes "
+                                 f"{', '.join(str(np.shape(b)) for b in arrays)}")
+            out.append(np.ascontiguousarray(x.reshape(-1, self.N)))
+        return out, single
+
+    def _run(self, fname, names, arrays, extra=False):
+        xs, single = self._states(fname, names, arrays)
+        if self._main is None:
+            res = self._numpy(fname, [x for x in xs], extra)
+        else:
+            lib = self._main if not extra else self._extra_library()
+            res = lib.call(fname, xs, self.p)
+        if extra and fname in ("Ek", "Ep", "power", "power_nogyro"):
+            res = res[:, 0]
+        elif extra:
+            res = res.reshape(res.shape[0], self.N, 3)
+        return res[0] if single else res
+
+    def _extra_library(self):
+        if self._extras is None:
+            self._extras = self._extras_loader()
+        return self._extras
+
+    def _numpy(self, fname, xs, extra):
+        ev, make_extra = self._fallback
+        if not extra:
+            return getattr(ev.module, fname)(*xs, self.p)
+        if self._extras is None:
+            self._extras = make_extra()
+        return getattr(self._extras.module, fname)(*xs, self.p)
+
+    # -- the equations of motion ----------------------------------------------------------------
+    def tau(self, q, dq, ddq):
+        """Q = H(q) q̈ + h(q, q̇) + G(q)."""
+        return self._run("tau", ("q", "dq", "ddq"), (q, dq, ddq))
+
+    def H(self, q):
+        """The inertia matrix H(q), (…, N, N)."""
+        return self._run("H", ("q",), (q,)).reshape(*np.shape(q)[:-1], self.N, self.N)
+
+    def h(self, q, dq):
+        """h(q, q̇) of form 2."""
+        return self._run("h", ("q", "dq"), (q, dq))
+
+    def G(self, q):
+        """The generalized gravity forces G(q)."""
+        return self._run("G", ("q",), (q,))
+
+    def h3(self, q, dq):
+        """h of form 3, Σ c_jkl q̇_k q̇_l."""
+        return self._run("h3", ("q", "dq"), (q, dq))
+
+    def gyro(self, q, dq):
+        """The gyroscopic forces g(q, q̇) (Σ g_j q̇_j = 0)."""
+        return self._run("gyro", ("q", "dq"), (q, dq))
+
+    def C(self, q, dq):
+        """The Christoffel matrix C(q, q̇), h = C q̇, (…, N, N)."""
+        return self._run("C", ("q", "dq"), (q, dq)).reshape(*np.shape(q)[:-1], self.N, self.N)
+
+    def fd(self, q, dq, Q):
+        """Forward dynamics q̈ = H⁻¹(Q − h − G)."""
+        return self._run("fd", ("q", "dq", "Q"), (q, dq, Q))
+
+    # -- the extras -----------------------------------------------------------------------------
+    def Ek(self, q, dq):
+        """Kinetic energy E_k."""
+        return self._run("Ek", ("q", "dq"), (q, dq), extra=True)
+
+    def Ep(self, q):
+        """Potential energy E_p (zero at the base origin)."""
+        return self._run("Ep", ("q",), (q,), extra=True)
+
+    def power(self, q, dq, ddq):
+        """Drive power Σ Q_j q̇_j."""
+        return self._run("power", ("q", "dq", "ddq"), (q, dq, ddq), extra=True)
+
+    def power_nogyro(self, q, dq, ddq):
+        """The drive power with the gyroscopic forces dropped (the same number)."""
+        return self._run("power_nogyro", ("q", "dq", "ddq"), (q, dq, ddq), extra=True)
+
+    def joint_F(self, q, dq, ddq):
+        """F_j, force on body j from body j−1, base frame, (…, N, 3)."""
+        return self._run("joint_F", ("q", "dq", "ddq"), (q, dq, ddq), extra=True)
+
+    def joint_M(self, q, dq, ddq):
+        """M_j, moment on body j from body j−1 about the pole O_j, base frame, (…, N, 3)."""
+        return self._run("joint_M", ("q", "dq", "ddq"), (q, dq, ddq), extra=True)
+
+
+def compile(robot, values: Mapping[str, float] | None = None, *, cache=True, cc=None,
+            progress=None) -> Compiled:
+    """Compile the equations of ``robot`` (a built-in name, a description's path, a
+    :class:`~anadyn.model.model.Model` or a derived :class:`~anadyn.derivation.Dynamics`) and bind
+    the parameter ``values`` (the model's defaults fill the rest).
+
+    ``cache``: True (the default folder, :mod:`anadyn.store`), a folder, or False (build in a
+    temporary folder, keep nothing).  ``cc``: the C compiler (default ``$CC`` or ``cc``).
+    """
+    from anadyn.derivation import Dynamics, derive
+    from anadyn.model.model import Model
+
+    dyn = robot if isinstance(robot, Dynamics) else None
+    if dyn is not None:
+        model = dyn.model
+    elif isinstance(robot, Model):
+        model = robot
+    else:
+        from anadyn.model.library import load_robot
+
+        model = load_robot(robot)
+    model.parameter_values(values)          # misspelled or missing names: before any work
+    compiler = _compiler(cc)
+    store_cache = cache if cache is not False else None
+
+    def derived():
+        nonlocal dyn
+        if dyn is None:
+            dyn = derive(model, cache=store_cache if store_cache is not None else None,
+                         progress=progress)
+        return dyn
+
+    if compiler is None:
+        warnings.warn("anadyn.compile: no C compiler found ($CC or cc); using the NumPy backend "
+                      "(slower)", RuntimeWarning, stacklevel=2)
+        from anadyn.numeric.evaluate import Evaluator
+        from anadyn.numeric.extras import ExtraEvaluator
+
+        d = derived()
+        ev = Evaluator(d, values)
+        return Compiled(model, values, main=None, extras_loader=None,
+                        fallback=(ev, lambda: ExtraEvaluator(d, ev.values)))
+
+    from anadyn.store import Store, model_key
+
+    if cache is False:
+        root = Path(tempfile.mkdtemp(prefix="anadyn-compile-"))
+    else:
+        root = Store(None if cache is True else cache).entry(model)
+    flags = hashlib.blake2b(" ".join([compiler, *FLAGS]).encode(), digest_size=6).hexdigest()
+    key = model_key(model)
+
+    def library(tag: str, names):
+        folder = root / f"c-{flags}{tag}"
+        manifest = _read_manifest(folder, key)
+        if manifest is not None:
+            try:
+                return _Library(folder, manifest)
+            except (OSError, AttributeError):       # a damaged entry: build it again
+                shutil.rmtree(folder, ignore_errors=True)
+        d = derived()
+        if tag:
+            from anadyn.codegen.c_backend import programs
+
+            progs = [p for p in programs(d, extras=True, names=()) if p.name in names]
+        else:
+            progs = [d.program(n) for n in names]
+        _build_library(d, progs, folder, compiler, key, tag)
+        return _Library(folder, _read_manifest(folder, key))
+
+    main = library("", MAIN)
+    return Compiled(model, values, main=main, extras_loader=lambda: library("-extras", EXTRA))
