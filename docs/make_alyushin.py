@@ -39,6 +39,7 @@ def build_page() -> str:
     from anadyn.codegen.numpy_backend import load_module, render as render_py
     from anadyn.codegen.text import render
     from anadyn.dynamics.energy import closure_ops, drive_power, energy
+    from anadyn.dynamics.reactions import joint_reactions
     from anadyn.numeric.extras import ExtraEvaluator
     from anadyn.verify import alyushin as al
     from anadyn.verify.energy_checks import energy_flow, prescribed_motion
@@ -48,8 +49,11 @@ def build_page() -> str:
     forms = render(dyn)          # first, so that its names are those of `anadyn derive`
     ex = ExtraEvaluator(dyn)
     vals = ex.values
-    en = energy(dyn, "base")
-    pw = drive_power(dyn)
+    layer = dyn.defs.child()     # every extra below in one layer over the sealed derivation
+    en = energy(dyn, "base", layer)
+    en_body = energy(dyn, "body", layer)
+    pw = drive_power(dyn, layer)
+    rs = joint_reactions(dyn, layer)
     out = []
     w = out.append
 
@@ -103,10 +107,10 @@ def build_page() -> str:
       "link turning about y and z constant: its eq. (33) holds for one rotation, not for "
       "composed ones.\n")
     w("```text")
-    w(render_energy(dyn))
+    w(render_energy(dyn, en))
     w("```\n")
-    ob = closure_ops(dyn, [en.Ek])
-    bo = closure_ops(dyn, [energy(dyn, "body").Ek])
+    ob = closure_ops(layer, [en.Ek])
+    bo = closure_ops(layer, [en_body.Ek])
     w(f"Operations per evaluation of E_k: observer-frame form {ob.mul} mul / {ob.add} add / "
       f"{ob.trig} trig; the same energy in body-frame components (quasi-velocities, constant "
       f"tensors; what the generated `Ek` uses) {bo.mul} / {bo.add} / {bo.trig}.\n")
@@ -119,7 +123,8 @@ def build_page() -> str:
         pieces += [b.translational, b.cross, b.rotational]
     p = np.array([vals[str(s)] for s in dyn.params])
     mod = load_module(render_py(dyn, [Function("pieces", ("q", "dq"), tuple(pieces),
-                                               (len(pieces),))], title="pieces", p_default=p))
+                                               (len(pieces),), defs=layer)], title="pieces",
+                                p_default=p))
     P = mod.pieces(q, dq, p).reshape(dyn.N, 3)
     Tq = al.kinetic_energy(q, dq)
     Tb = ex.Ek_bodies(q, dq)
@@ -142,9 +147,9 @@ def build_page() -> str:
     w("E_p = −Σ m_oj g·r_Cj, zero at the base origin; the generalized gravity forces are "
       "G_j = ∂E_p/∂q_j (proved symbolically by the tests).\n")
     w("```text")
-    w(render_power(dyn))
+    w(render_power(dyn, pw))
     w("```\n")
-    full, ng = closure_ops(dyn, [pw.full]), closure_ops(dyn, [pw.nogyro])
+    full, ng = closure_ops(layer, [pw.full]), closure_ops(layer, [pw.nogyro])
     w(f"Both formulas give the same number (proved symbolically); Σ Q_j q̇_j from form 1 costs "
       f"{full.mul} mul / {full.add} add / {full.div} div, the formula with the gyroscopic "
       f"forces dropped {ng.mul} / {ng.add} / {ng.div}.\n")
@@ -155,7 +160,7 @@ def build_page() -> str:
       "the pair, the rest the reaction wrench (for the screw pair: F_3 whole — its axial part "
       "loads the thread — and M_3 − Q_3 x_3).\n")
     w("```text")
-    w(render_reactions(dyn))
+    w(render_reactions(dyn, rs))
     w("```\n")
     ddq = np.array([0.5, 1.0, -3.0])
     F, M = ex.reactions(q, dq, ddq)

@@ -77,14 +77,14 @@ class LatexPrinter:
 
 
 def _definitions(pr, exprs) -> list[str]:
-    closure = pr.defs.closure(exprs)
-    known = {k for k, _ in GROUPS}
+    """The named quantities ``exprs`` need, grouped by kind, in dependency order."""
+    from anadyn.symbolic.defs import grouped
+
+    titles = dict(GROUPS)
     out = []
-    for kind, title in GROUPS + [("", "Intermediate quantities")]:
-        ds = [d for d in closure if (d.kind == kind if kind else d.kind not in known)]
-        if not ds:
-            continue
-        out.append(f"\\paragraph{{{title}}}")
+    for kind, continued, ds in grouped(pr.defs.closure(exprs), [k for k, _ in GROUPS]):
+        title = titles.get(kind, "Intermediate quantities")
+        out.append(f"\\paragraph{{{title}{' (continued)' if continued else ''}}}")
         out.append("\\begin{align*}")
         out += [f"  {pr.name(d.symbol)} &= {pr(d.expr)} \\\\" for d in ds]
         out[-1] = out[-1].rstrip(" \\")

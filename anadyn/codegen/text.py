@@ -41,16 +41,16 @@ def _numbers(e):
 
 def _definitions(defs, exprs, groups=None, skip=()) -> list[str]:
     """The named quantities ``exprs`` need (from the layer ``defs``), grouped by kind under a
-    title each, in order."""
+    title each, in dependency order (:func:`anadyn.symbolic.defs.grouped`)."""
+    from anadyn.symbolic.defs import grouped
+
     groups = GROUPS if groups is None else groups
+    titles = dict(groups)
     closure = [d for d in defs.closure(exprs) if d.kind not in skip]
     lines = []
-    known = {k for k, _ in groups}
-    for kind, title in groups + [("", "other intermediate quantities")]:
-        ds = [d for d in closure if (d.kind == kind if kind else d.kind not in known)]
-        if not ds:
-            continue
-        lines.append(f"  # {title}")
+    for kind, continued, ds in grouped(closure, [k for k, _ in groups]):
+        title = titles.get(kind, "other intermediate quantities")
+        lines.append(f"  # {title}{' (continued)' if continued else ''}")
         lines += [f"  {d.name} = {fmt(d.expr)}" for d in ds]
     return lines
 

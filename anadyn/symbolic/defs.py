@@ -182,3 +182,40 @@ class Defs:
                 memo[s] = self.inline(d.expr, max_level, keep)
             sub[s] = memo[s]
         return expr.xreplace(sub) if sub else expr
+
+
+def grouped(closure: list[Definition], kinds) -> list[tuple[str, bool, list[Definition]]]:
+    """``closure`` (in dependency order) as (kind, continued, definitions) groups for printing:
+    the kinds in the order of ``kinds`` (the empty kind gathers the rest), each definition in
+    the first group after everything it uses, so that the groups read in dependency order.  A
+    kind reappears, ``continued``, when one of its definitions uses a later kind (UR5's s234 =
+    c4 s23 + s4 z3z is a sine that needs the direction cosine z3z)."""
+    known = set(kinds)
+    order = list(kinds) + [""] if "" not in known else list(kinds)
+    names = {d.symbol for d in closure}
+    pending = list(closure)
+    done: set = set()
+    seen: set = set()
+    out = []
+    while pending:
+        progressed = False
+        for kind in order:
+            group = []
+            rest = []
+            for d in pending:
+                k = d.kind if d.kind in known else ""
+                deps = d.expr.free_symbols & names
+                if k == kind and deps <= done | {x.symbol for x in group}:
+                    group.append(d)
+                else:
+                    rest.append(d)
+            if group:
+                out.append((kind, kind in seen, group))
+                seen.add(kind)
+                done |= {d.symbol for d in group}
+                pending = rest
+                progressed = True
+        if not progressed:           # cannot happen for a closure in dependency order
+            out.append(("", True, pending))
+            break
+    return out

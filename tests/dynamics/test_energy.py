@@ -78,8 +78,9 @@ def test_observer_frame_form_equals_body_frame_form_symbolically():
     """The paper-2 form (observer axes, current products of inertia) ≡ the body-frame form."""
     for name in ("telegin-fig3", "alyushin-rrh"):
         dyn = derive(load(name))
-        pr = Prover(dyn)
-        base, body = energy(dyn, "base"), energy(dyn, "body")
+        layer = dyn.defs.child()            # both energies in one layer of the sealed derivation
+        base, body = energy(dyn, "base", layer), energy(dyn, "body", layer)
+        pr = Prover(dyn, defs=layer)
         for b0, b1 in zip(base.bodies, body.bodies):
             assert pr.zero(b0.T - b1.T), (name, b0.j)
 
@@ -91,7 +92,7 @@ def test_dropping_the_cross_term_is_caught():
     en = energy(dyn, "base")
     N, dq = dyn.N, dyn.dq
     quad = se.Add(*[dyn.H[j][k] * dq[j] * dq[k] for j in range(N) for k in range(N)]) / 2
-    pr = Prover(dyn)
+    pr = Prover(dyn, defs=en.defs)
     assert pr.zero(en.Ek - quad)
     no_cross = se.Add(*[b.translational + b.rotational for b in en.bodies])
     assert not pr.zero(no_cross - quad)
@@ -149,32 +150,32 @@ bodies:
 def test_potential_energy_closed_form_is_two_products():
     """E_p = −m_1 g·R_1 − g_1·**m**_1: for Fig. 3 (R_1 = 0) one product of g with a bold moment."""
     dyn = derive(load("telegin-fig3"))
-    Ep = energy(dyn).Ep
-    assert closure_ops(dyn, [Ep]).mul <= 2 + closure_ops(dyn, dyn.moments.mb[1]).mul
+    en = energy(dyn)
+    assert closure_ops(en.defs, [en.Ep]).mul <= 2 + closure_ops(dyn.defs, dyn.moments.mb[1]).mul
 
 
 def test_power_without_gyroscopic_forces_is_cheaper_than_form3_with_them():
     """The paper's remark (§5): dropping the gyroscopic forces shortens the power formula."""
-    from anadyn.codegen.functions import quadratic
+    from anadyn.symbolic.polynomial import quadratic_rows
 
     for name in ("telegin-fig1", "telegin-fig3", "alyushin-rrh"):
         dyn = derive(load(name))
         N, dq, ddq = dyn.N, dyn.dq, dyn.ddq
-        h3 = quadratic(dyn, dyn.form3.c)
+        h3 = quadratic_rows(dyn.form3.c, dq)
         with_gyro = se.Add(*[(se.Add(*[dyn.H[j][k] * ddq[k] for k in range(N)]) + h3[j]
                               + dyn.G[j]) * dq[j] for j in range(N)])
         pw = drive_power(dyn)
-        assert closure_ops(dyn, [pw.nogyro]).arith < closure_ops(dyn, [with_gyro]).arith
-        assert Prover(dyn).zero(with_gyro - pw.nogyro)
+        assert closure_ops(pw.defs, [pw.nogyro]).arith < closure_ops(pw.defs, [with_gyro]).arith
+        assert Prover(dyn, defs=pw.defs).zero(with_gyro - pw.nogyro)
 
 
 def test_generated_module_is_standalone_and_batched():
-    from anadyn.codegen.extras import extra_functions
     from anadyn.codegen.numpy_backend import load_module, render
+    from anadyn.dynamics.functions import extra_functions
 
     dyn = derive(load("telegin-fig2"))
     ex = ExtraEvaluator(dyn)
-    src = render(dyn, extra_functions(dyn), title="extras", p_default=ex.p)
+    src = render(dyn, extra_functions(ex.extras), title="extras", p_default=ex.p)
     assert "import anadyn" not in src
     mod = load_module(src, "extras_test")
     q, dq, ddq = random_states(dyn.N, 7, 1)

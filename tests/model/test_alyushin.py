@@ -63,12 +63,13 @@ def test_kinetic_energy_per_link_equals_the_integral_over_the_mass(dyn):
 
     en = energy(dyn, "base")
     mod = load_module(render(dyn, [Function("T", ("q", "dq"), tuple(b.T for b in en.bodies),
-                                            (3,))], title="observer", p_default=ex.p))
+                                            (3,), defs=en.defs)], title="observer",
+                             p_default=ex.p))
     assert rel_error(mod.T(q, dq, ex.p), brute) < 1e-12
     # without the cross term (the paper's eq. 39 for a moving pole) link 3 is wrong
     mod = load_module(render(dyn, [Function("T", ("q", "dq"),
                                             tuple(b.translational + b.rotational
-                                                  for b in en.bodies), (3,))],
+                                                  for b in en.bodies), (3,), defs=en.defs)],
                              title="no cross term", p_default=ex.p))
     assert rel_error(mod.T(q, dq, ex.p)[:, 2], brute[:, 2]) > 1e-2
 

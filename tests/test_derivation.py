@@ -1,0 +1,141 @@
+"""The sealed derivation: computed once, in one order, never changed afterwards.
+
+Printed output must not depend on what was printed before (checked in separate processes with
+different hash seeds), nothing may add definitions to a sealed result, the extras live in their
+own layer, and a result kept in the store prints exactly what a fresh one prints.
+"""
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import symengine as se
+
+import anadyn
+from anadyn import load
+from anadyn.codegen import c_backend, latex_backend, numpy_backend, text
+from anadyn.derivation import Dynamics, derive
+from anadyn.dynamics.extras import extras
+
+
+@pytest.fixture(scope="module")
+def fig3():
+    return derive(load("telegin-fig3"))
+
+
+def test_derive_accepts_names_paths_and_models(tmp_path):
+    from anadyn.model.library import robot_path
+
+    a = anadyn.derive("telegin-fig3")
+    b = anadyn.derive(robot_path("telegin-fig3"))
+    assert isinstance(a, Dynamics) and isinstance(b, Dynamics)
+    assert text.render(a) == text.render(b).replace(str(b.model.source), str(a.model.source))
+
+
+def test_the_result_is_complete_and_sealed(fig3):
+    dyn = fig3
+    assert dyn.form1_written and dyn.form2 is not None and dyn.form3 is not None
+    assert [p.name for p in dyn.programs] == ["tau", "H", "h", "G", "h3", "gyro", "C", "fd"]
+    n = len(dyn.defs)
+    with pytest.raises(RuntimeError, match="sealed"):
+        dyn.defs.define("brand_new", se.Symbol("q1") * se.Symbol("mo4") + se.Symbol("q2"))
+    with pytest.raises(Exception):
+        dyn.form1 = None                     # frozen
+    # rendering everything adds nothing
+    text.render(dyn)
+    c_backend.render(dyn, extras=True)
+    numpy_backend.render(dyn, title="x")
+    latex_backend.render(dyn)
+    assert len(dyn.defs) == n
+    assert "_anadyn" not in "".join(vars(dyn))
+
+
+def test_extras_live_in_their_own_layer(fig3):
+    n = len(fig3.defs)
+    ex = extras(fig3)
+    assert len(ex.defs) > n and len(fig3.defs) == n
+    # the extras' layer sees the derivation's names (hash-consing: the recursion is not redone)
+    assert all(ex.defs.get(d.symbol) is d for d in fig3.defs)
+    ex2 = extras(fig3)
+    assert [d.name for d in ex2.defs] == [d.name for d in ex.defs]
+
+
+RENDER = r"""
+import sys
+from anadyn import load
+from anadyn.derivation import derive
+from anadyn.codegen import text
+dyn = derive(load(sys.argv[1]))
+out = []
+for f in sys.argv[2].split(","):
+    out.append(text.render(dyn, tuple(f)))
+sys.stdout.write("\x00".join(out))
+"""
+
+
+def _render(robot, order, seed):
+    env = dict(os.environ, PYTHONHASHSEED=str(seed))
+    p = subprocess.run([sys.executable, "-c", RENDER, robot, order], capture_output=True,
+                       text=True, env=env, timeout=600)
+    assert p.returncode == 0, p.stderr
+    return p.stdout.split("\x00")
+
+
+@pytest.mark.parametrize("robot", ["telegin-fig3", "telegin-fig1"])
+def test_printed_forms_do_not_depend_on_what_was_printed_first(robot):
+    # each form alone, then all, in one process; all first, then each, in another (other seed)
+    a = _render(robot, "1,2,3,123", seed=1)
+    b = _render(robot, "123,3,2,1", seed=2)
+    one, two, three, every = a
+    every_b, three_b, two_b, one_b = b
+    assert (one, two, three, every) == (one_b, two_b, three_b, every_b)
+    head = every.split("Form 1:")[0]
+    assert every == head + "\n\n".join(x[len(head):].rstrip("\n") for x in (one, two, three)) + "\n"
+
+
+def test_a_kept_result_prints_the_same_bytes(tmp_path):
+    for robot in ("telegin-fig1", "puma560"):
+        model = load(robot)
+        fresh = derive(model)
+        first = derive(model, cache=tmp_path)
+        kept = derive(model, cache=tmp_path)
+        assert kept is not first
+        for render in (text.render, lambda d: c_backend.render(d), latex_backend.render,
+                       lambda d: numpy_backend.render(d, title="t")):
+            assert render(fresh) == render(first) == render(kept)
+
+
+def test_counts_derivations(monkeypatch, tmp_path):
+    import anadyn.derivation as dv
+
+    calls = []
+    real = dv._derive
+    monkeypatch.setattr(dv, "_derive", lambda *a, **k: calls.append(1) or real(*a, **k))
+    model = load("telegin-fig3")
+    d1 = derive(model, cache=tmp_path)
+    d2 = derive(model, cache=tmp_path)
+    assert len(calls) == 1 and d2.model is model
+    derive(model)
+    assert len(calls) == 2
+
+
+def test_numbers_of_a_kept_result_are_the_fresh_ones(tmp_path):
+    from anadyn.numeric.evaluate import Evaluator
+
+    model = load("alyushin-rrh")              # pi in the pitch: constants survive the store
+    a, b = derive(model), (derive(model, cache=tmp_path), derive(model, cache=tmp_path))[1]
+    rng = np.random.default_rng(3)
+    q, dq, ddq = rng.normal(size=(3, 20, model.N))
+    assert np.array_equal(Evaluator(a).tau(q, dq, ddq), Evaluator(b).tau(q, dq, ddq))
+
+
+def test_repr_for_notebooks(fig3):
+    html = fig3._repr_html_()
+    assert "telegin-fig3" in html and "<table>" in html and "H1_1" in html
+    tex = fig3._repr_latex_()
+    assert tex.startswith("$$") and "H_{11}" in tex and "\\ddot q_{1}" in tex
+    from latex2mathml.converter import convert
+
+    convert(tex.strip("$"))                  # parses
+    assert "telegin-fig3" in repr(fig3)

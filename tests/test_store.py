@@ -1,0 +1,119 @@
+"""The store of sealed derivations: keyed by content and code, never trusting a bad entry."""
+import dataclasses
+import json
+import multiprocessing as mp
+import pickle
+
+import pytest
+import symengine as se
+
+from anadyn import load
+from anadyn.codegen import text
+from anadyn.derivation import derive
+from anadyn.store import Store, decode, encode, model_key
+
+
+@pytest.fixture()
+def model():
+    return load("telegin-fig3")
+
+
+def _entry(tmp_path, model):
+    return Store(tmp_path).entry(model) / "dynamics.pickle"
+
+
+def test_the_key_is_the_content_not_the_path(model):
+    moved = dataclasses.replace(model, source="/elsewhere/fig3.yaml")
+    assert model_key(moved) == model_key(model)
+    b = model.bodies[3]
+    heavier = dataclasses.replace(model, bodies=model.bodies[:3] + (
+        dataclasses.replace(b, mass=b.mass * 2),))
+    assert model_key(heavier) != model_key(model)
+    renamed = dataclasses.replace(model, name="other")
+    assert model_key(renamed) != model_key(model)
+    assert model_key(dataclasses.replace(model, defaults={**model.defaults, "g": 1.0})) != \
+        model_key(model)
+
+
+def _fresh_text(model):
+    return text.render(derive(model))
+
+
+@pytest.mark.parametrize("damage", ["truncate", "flip", "garbage", "empty", "foreign",
+                                    "other-model", "evil-pickle"])
+def test_a_bad_entry_is_ignored_and_rebuilt(tmp_path, model, damage, monkeypatch):
+    import anadyn.derivation as dv
+
+    derive(model, cache=tmp_path)
+    path = _entry(tmp_path, model)
+    data = path.read_bytes()
+    head, payload = data.split(b"\n", 1)
+    h = json.loads(head)
+    if damage == "truncate":
+        path.write_bytes(data[: len(data) // 2])
+    elif damage == "flip":
+        path.write_bytes(data[:-10] + bytes([data[-10] ^ 0xFF]) + data[-9:])
+    elif damage == "garbage":
+        path.write_bytes(b"\x00\xff" * 1000)
+    elif damage == "empty":
+        path.write_bytes(b"")
+    elif damage == "foreign":              # another anadyn's entry
+        h["fingerprint"] = "0" * 24
+        path.write_bytes(json.dumps(h).encode() + b"\n" + payload)
+    elif damage == "other-model":
+        h["key"] = "f" * 32
+        path.write_bytes(json.dumps(h).encode() + b"\n" + payload)
+    elif damage == "evil-pickle":          # a consistent digest over a pickle that calls os.system
+        import hashlib
+
+        class Evil:
+            def __reduce__(self):
+                import os
+                return (os.system, ("touch " + str(tmp_path / "pwned"),))
+
+        evil = b"[]\n" + pickle.dumps(Evil())
+        h["sha256"] = hashlib.sha256(evil).hexdigest()
+        path.write_bytes(json.dumps(h).encode() + b"\n" + evil)
+    calls = []
+    real = dv._derive
+    monkeypatch.setattr(dv, "_derive", lambda *a, **k: calls.append(1) or real(*a, **k))
+    dyn = derive(model, cache=tmp_path)
+    assert calls == [1]                              # derived again
+    assert not (tmp_path / "pwned").exists()
+    assert text.render(dyn) == _fresh_text(model)
+    monkeypatch.setattr(dv, "_derive", lambda *a, **k: pytest.fail("derived a third time"))
+    derive(model, cache=tmp_path)                    # the rebuilt entry is good
+
+
+def test_an_unwritable_cache_still_derives(tmp_path, model):
+    ro = tmp_path / "ro"
+    ro.write_text("a file where a folder should be")
+    dyn = derive(model, cache=ro)
+    assert dyn.form2 is not None
+
+
+def test_encoding_keeps_every_kind_of_expression():
+    x, y = se.symbols("x y")
+    exprs = [x + 2 * y, se.Rational(3, 7) * x ** 3, se.RealDouble(0.1) * se.sin(x) * se.cos(y),
+             se.pi * x / 2, se.sqrt(2) * y, se.Integer(-1) * x, se.E ** x, se.log(y) + se.tan(x)]
+    back = decode(encode(exprs))
+    assert back == exprs and [str(e) for e in back] == [str(e) for e in exprs]
+
+
+def _derive_in_child(root, barrier):
+    barrier.wait()                       # both processes derive and write at the same moment
+    derive(load("telegin-fig3"), cache=root)
+
+
+def test_concurrent_writers_leave_one_good_entry(tmp_path, model):
+    ctx = mp.get_context("spawn")
+    barrier = ctx.Barrier(2)
+    ps = [ctx.Process(target=_derive_in_child, args=(tmp_path, barrier)) for _ in range(2)]
+    for p in ps:
+        p.start()
+    for p in ps:
+        p.join(600)
+        assert p.exitcode == 0
+    leftovers = [p for p in _entry(tmp_path, model).parent.iterdir() if p.suffix == ".tmp"]
+    assert not leftovers
+    assert Store(tmp_path).load_dynamics(model) is not None
