@@ -14,7 +14,7 @@ accelerate it are
     helical    F = a_k × **m**_k + ρ m_k a_k,  M = I^c_k a_k + ρ **m**_k × a_k
 
 and, carried down the chain (F ← D F,  M ← D M + R × D F), their driving component at joint
-j ≤ k is H_jk — the cheapest way to H for code (a composite-rigid-body algorithm written in the
+j ≤ k (``JointType.drive``) is H_jk — the cheapest way to H for code (a composite-rigid-body algorithm written in the
 paper's subsystem quantities).
 """
 from __future__ import annotations
@@ -78,10 +78,6 @@ def composite_H(dyn) -> tuple:
             F = list(alg.name(F, f"Fc{k}_{j}", "composite"))
             M = list(alg.name(M, f"Mc{k}_{j}", "composite"))
             bj = model.bodies[j - 1]
-            e = ZERO
-            if bj.joint.type.rotates:
-                e += _dot(fr.axis[j], M)
-            if fr.rho[j] != 0:
-                e += fr.rho[j] * _dot(fr.axis[j], F)
-            H[j - 1][k - 1] = H[k - 1][j - 1] = alg.simp(e)
+            H[j - 1][k - 1] = H[k - 1][j - 1] = alg.simp(
+                bj.joint.type.drive(fr.axis[j], F, M, fr.rho[j], alg))
     return tuple(tuple(r) for r in H)

@@ -9,7 +9,7 @@ which shares every subsystem sum between the joints.  In frame-j components:
     K̇_j = I_j ω̇_j + ω_j × (I_j ω_j)                                    (1.5, 1.7)
 
 with F_{N+1} = M_{N+1} = 0, F_j the force on body j from body j−1 and M_j its moment about O_j.
-Unrolled, these are exactly (1.1)–(1.2).  The driving component (joints.py):
+Unrolled, these are exactly (1.1)–(1.2).  The driving component (``JointType.drive``):
 
     Q_j = [rotating] a_j·M_j + ρ_j a_j·F_j.
 """
@@ -47,10 +47,5 @@ def backward(model: Model, fr: Frames, mo: Motion, alg, *, name_prefix=("F", "M"
         K = alg.add(alg.mat(I, dw), alg.cross(w, alg.mat(I, w)))
         M[j] = alg.name(alg.add(K, alg.ccross(ms, ddr), Mn, alg.ccross(fr.R[j + 1], Fn)),
                         f"{pm}{j}", "moment")
-        parts = []
-        if b.joint.type.rotates:
-            parts.append(alg.dot(fr.axis[j], M[j]))
-        if fr.rho[j] != 0:
-            parts.append(alg.sscale(alg.dot(fr.axis[j], F[j]), fr.rho[j]))
-        Q[j] = alg.sadd(*parts)
+        Q[j] = b.joint.type.drive(fr.axis[j], F[j], M[j], fr.rho[j], alg)
     return JointForces(tuple(F[:N + 1]), tuple(M[:N + 1]), tuple(Q))

@@ -10,7 +10,7 @@ subsystem as the force m_j g at its mass centre; the joint must supply (eqs. 1.1
     F_j^G = −m_j g,   M_j^G = −**m**_j × g   (= g **m**_j × y for g = −g y),
 
 and the generalized gravity force is their driving component
-G_j = [rotating] a_j·M_j^G + ρ_j a_j·F_j^G.
+G_j = [rotating] a_j·M_j^G + ρ_j a_j·F_j^G (``JointType.drive``).
 """
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ import symengine as se
 
 from anadyn.kinematics.frames import Frames
 from anadyn.model.model import Model
-from anadyn.symbolic.algebra import PlainAlgebra, _cross, _dot, _mat
+from anadyn.symbolic.algebra import PlainAlgebra, _cross, _mat
 from anadyn.symbolic.defs import Defs
 
 
@@ -52,10 +52,5 @@ def subsystem_moments(model: Model, fr: Frames, defs: Defs) -> Moments:
         FG = tuple(-m[j] * x for x in g)
         MG = tuple(-x for x in _cross(mb[j], g))
         b = model.bodies[j - 1]
-        e = se.Integer(0)
-        if b.joint.type.rotates:
-            e += _dot(fr.axis[j], MG)
-        if fr.rho[j] != 0:
-            e += fr.rho[j] * _dot(fr.axis[j], FG)
-        G.append(alg.simp(e))
+        G.append(alg.simp(b.joint.type.drive(fr.axis[j], FG, MG, fr.rho[j], alg)))
     return Moments(tuple(m[:N + 1]), tuple(mb[:N + 1]), tuple(G))

@@ -15,7 +15,9 @@ helical    yes      h/(2π)            Q_j = a_j·M_j + ρ a_j·F_j    (moment)
 =========  =======  ================  ==========================================
 
 The helical row is the power-conjugate drive of a screw pair with u = h·θ/(2π): the virtual work
-of F_j, M_j on (δθ a_j, ρ δθ a_j) is (a_j·M_j + ρ a_j·F_j)·δθ.
+of F_j, M_j on (δθ a_j, ρ δθ a_j) is (a_j·M_j + ρ a_j·F_j)·δθ.  :meth:`JointType.drive` is that
+last column, written once: the joint forces, the gravity forces G_j and the columns of H all
+project their wrenches on the drive through it.
 """
 from __future__ import annotations
 
@@ -32,6 +34,25 @@ class JointType:
     unit: str          # SI unit of the drive Q_j
     coordinate: str    # SI unit of q_j
 
+    def drive(self, a, F, M, rho, alg=None):
+        """The driving component of the wrench (F, M) at joint j (module docstring):
+
+            Q_j = [rotates] a·M + ρ a·F
+                = a·M (revolute),  a·F (prismatic, ρ = 1),  a·M + (h/2π) a·F (helical).
+
+        ``rho`` is ρ_j as the caller names it (a number or a defined symbol); a term whose ρ is
+        0 is left out.  ``alg`` supplies ``dot(a, v)``, ``sscale(s, k)`` (= k s) and
+        ``sadd(*s)`` for the caller's kind of value (the algebras of
+        :mod:`anadyn.symbolic.algebra`); by default plain SymEngine scalars.
+        """
+        alg = alg or _PLAIN
+        parts = []
+        if self.rotates:
+            parts.append(alg.dot(a, M))
+        if rho != 0:
+            parts.append(alg.sscale(alg.dot(a, F), rho))
+        return alg.sadd(*parts)
+
     def rho(self, pitch) -> se.Basic:
         """ρ in R_j = offset_j + ρ q_j a_j."""
         if self.name == "prismatic":
@@ -40,6 +61,24 @@ class JointType:
             return pitch / (2 * se.pi)
         return se.Integer(0)
 
+
+class _Scalars:
+    """Plain SymEngine scalars for :meth:`JointType.drive`."""
+
+    @staticmethod
+    def dot(a, v):
+        return a[0] * v[0] + a[1] * v[1] + a[2] * v[2]
+
+    @staticmethod
+    def sscale(s, k):
+        return k * s
+
+    @staticmethod
+    def sadd(*ss):
+        return se.Add(*ss)
+
+
+_PLAIN = _Scalars()
 
 JOINT_TYPES: dict[str, JointType] = {
     "revolute": JointType("revolute", rotates=True, needs_pitch=False, unit="N·m", coordinate="rad"),
