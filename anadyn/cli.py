@@ -182,7 +182,7 @@ def eval_cmd(robot: str,
     qv, dqv, ddqv = _vector(q, N, "--q"), _vector(dq, N, "--dq"), _vector(ddq, N, "--ddq")
     values = _params(model, param)
     model.parameter_values(values)          # a missing value is an error before deriving
-    from anadyn.model.loader import check_physical
+    from anadyn.model.checks import check_physical
 
     check_physical(model, values)
     dyn = run(model)

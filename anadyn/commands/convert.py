@@ -7,7 +7,7 @@ ROBOT is a built-in name or a path (.yaml formal description or DH table, .urdf)
 goes to FILE, or to standard output.  ``--base``/``--tip`` choose the chain of a URDF tree;
 ``--gravity`` replaces the gravity vector (base frame; a URDF's default is 0,0,-9.81).  The YAML
 is what anadyn understood (every body frame parallel to the base frame at q = 0, inertia about
-the mass centre); it loads back into the same model.  See :mod:`anadyn.model.export`.
+the mass centre); it loads back into the same model.  See :mod:`anadyn.model.io.export`.
 """
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ from anadyn.errors import InputError
 def convert_text(robot: str, to: str = "yaml", base: Optional[str] = None,
                  tip: Optional[str] = None, gravity: Optional[str] = None) -> str:
     """The text ``anadyn convert`` writes (see the module docstring)."""
-    from anadyn.model.export import model_to_urdf, model_to_yaml
+    from anadyn.model.io.export import model_to_urdf, model_to_yaml
     from anadyn.model.library import load_robot
 
     fmt = to.lower().lstrip(".")

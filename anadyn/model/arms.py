@@ -7,7 +7,7 @@ what :func:`arm_yaml` writes.  After editing a source, regenerate with::
 
     python -m anadyn.model.arms          # rewrites robots/ur5.yaml, panda.yaml, iiwa14.yaml
 
-(``puma560``, ``stanford`` and ``rx90`` are DH tables, read directly by :mod:`anadyn.model.dh`.)
+(``puma560``, ``stanford`` and ``rx90`` are DH tables, read directly by :mod:`anadyn.model.io.dh`.)
 """
 from __future__ import annotations
 
@@ -45,7 +45,7 @@ ARMS = {
 
 def arm_model(name: str):
     """The Model of built-in arm ``name`` converted from its URDF source."""
-    from anadyn.model.urdf import load_urdf
+    from anadyn.model.io.urdf import load_urdf
 
     src, opts, title, _ = ARMS[name]
     model = load_urdf(SOURCES_DIR / src, source=f"robots/sources/{src}", **opts)
@@ -54,7 +54,7 @@ def arm_model(name: str):
 
 def arm_yaml(name: str) -> str:
     """The text of ``robots/<name>.yaml``: the citation header and the converted description."""
-    from anadyn.model.export import model_to_yaml
+    from anadyn.model.io.export import model_to_yaml
 
     src, opts, title, cite = ARMS[name]
     chain = "".join(f" --{k} {v}" for k, v in opts.items())

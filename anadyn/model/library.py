@@ -3,24 +3,46 @@
 The built-in robots are the YAML descriptions in ``anadyn/model/robots/`` (formal descriptions
 or DH tables); a robot's name is its file stem (and the ``name`` field inside it).
 :func:`load_robot` also takes a path: the loader is picked by the file suffix from
-:data:`LOADERS` (``.yaml``/``.yml``: :func:`anadyn.model.loader.load_yaml`, which also reads DH
-tables; ``.urdf``: :func:`anadyn.model.urdf.load_urdf`).
+:data:`LOADERS` (``.yaml``/``.yml``: :func:`load_yaml`, which reads a formal description with
+:mod:`anadyn.model.io.description` or a DH table with :mod:`anadyn.model.io.dh`; ``.urdf``:
+:func:`anadyn.model.io.urdf.load_urdf`).
 """
 from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable
 
 from anadyn.errors import InputError
-from anadyn.model.loader import load_yaml, parse_yaml_text
+from anadyn.model.io.description import model_from_dict
+from anadyn.model.io.dh import is_dh, model_from_dh
+from anadyn.model.io.fields import parse_gravity, parse_yaml_text, read_yaml
 from anadyn.model.model import Model
 
 ROBOTS_DIR = Path(__file__).resolve().parent / "robots"
 
 
+def model_from_data(data: Any, source: str = "<model>") -> Model:
+    """The Model of the data of a YAML description: a DH table (a ``dh`` key and no ``bodies``)
+    or the formal description."""
+    if is_dh(data) and "bodies" not in data:
+        return model_from_dh(data, source)
+    return model_from_dict(data, source)
+
+
+def load_yaml(path_or_text: str | os.PathLike, *, source: str | None = None) -> Model:
+    """Load a formal description or a DH table from a file path or from YAML text.
+
+    A :class:`os.PathLike`, or a one-line string ending in ``.yaml``/``.yml`` or naming an
+    existing file, is read as a file (``Model.source`` = the path); anything else is YAML text
+    (``Model.source`` = ``source`` or ``"<string>"``).
+    """
+    data, src = read_yaml(path_or_text, source)
+    return model_from_data(data, src)
+
+
 def _load_urdf(path, **kw) -> Model:
-    from anadyn.model.urdf import load_urdf
+    from anadyn.model.io.urdf import load_urdf
 
     return load_urdf(path, **kw)
 
@@ -101,8 +123,6 @@ def _with_gravity(model: Model, gravity) -> Model:
     if gravity is None:
         return model
     import dataclasses
-
-    from anadyn.model.urdf import parse_gravity
 
     return dataclasses.replace(model, gravity=parse_gravity(gravity, model.source))
 

@@ -7,6 +7,13 @@ components in frame j); the inertia tensor of body i is taken about its pole O_i
 stored as the physical tensor, whose off-diagonal entries are −I^{xy}, −I^{xz}, −I^{yz} with the
 paper's products of inertia.  The mass centre enters only through the first mass moment
 ``first_moment`` = m_oi·O_iC_i = m_ci·c_i (frame i), which is all the dynamics need.
+
+The parallel-axis theorem (Huygens–Steiner) lives here, once: :func:`parallel_axis` is the
+tensor m(|d|²E − d dᵀ) of a point mass m at d, and every reader, writer and numeric model moves
+tensors between the pole and the mass centre with it.
+
+A model shows itself: ``repr(model)`` is one line, :meth:`Model.summary` a text table, and in a
+notebook ``_repr_html_`` / ``_repr_latex_`` give a table of the bodies.
 """
 from __future__ import annotations
 
@@ -22,6 +29,48 @@ from anadyn.model.joints import JointType
 
 Vec3 = tuple[se.Basic, se.Basic, se.Basic]
 Mat3 = tuple[Vec3, Vec3, Vec3]
+
+
+def parallel_axis(mass, d=None, *, first_moment=None) -> tuple:
+    """The inertia tensor about a point O of a point mass m at d = OC (3×3 tuples):
+
+        m(|d|²E − d dᵀ)  =  (|f|²E − f fᵀ)/m   with f = m d, the first moment,
+
+    given either ``d`` or ``first_moment`` (the form that keeps the input exact).  Steiner's
+    theorem: I_O = I_C + parallel_axis(m, d).  Entries are expanded SymEngine expressions for
+    symbolic input and plain floats for float input.
+    """
+    if (d is None) == (first_moment is None):
+        raise TypeError("give exactly one of d and first_moment")
+    if d is not None:
+        v, scale = tuple(d), (lambda e: mass * e)
+    else:
+        v, scale = tuple(first_moment), (lambda e: e / mass)
+    v2 = sum(c * c for c in v)
+
+    def entry(i: int, j: int):
+        e = scale((v2 if i == j else 0) - v[i] * v[j])
+        return se.expand(e) if isinstance(e, se.Basic) else e
+
+    return tuple(tuple(entry(i, j) for j in range(3)) for i in range(3))
+
+
+def _shifted(tensor, shift, sign: int) -> tuple:
+    def entry(x, y):
+        e = x + y if sign > 0 else x - y
+        return se.expand(e) if isinstance(e, se.Basic) else e
+
+    return tuple(tuple(entry(tensor[i][j], shift[i][j]) for j in range(3)) for i in range(3))
+
+
+def inertia_about_pole(inertia_com, mass, d) -> tuple:
+    """I_O = I_C + m(|d|²E − d dᵀ), d = OC (the parallel-axis theorem)."""
+    return _shifted(inertia_com, parallel_axis(mass, d), +1)
+
+
+def inertia_about_com(inertia_pole, mass, d=None, *, first_moment=None) -> tuple:
+    """I_C = I_O − m(|d|²E − d dᵀ) = I_O − (|f|²E − f fᵀ)/m (the parallel-axis theorem)."""
+    return _shifted(inertia_pole, parallel_axis(mass, d, first_moment=first_moment), -1)
 
 
 @dataclass(frozen=True)
@@ -50,6 +99,18 @@ class Body:
     first_moment: Vec3      # m_oi · O_iC_i  (= m_ci c_i), frame i
     inertia: Mat3           # tensor about O_i, frame i (off-diagonals −I^{xy}, …)
 
+    @property
+    def com(self) -> Vec3:
+        """O_iC_i = first_moment / m_oi, frame i."""
+        return tuple(se.expand(se.sympify(c) / self.mass) for c in self.first_moment)
+
+    @property
+    def inertia_com(self) -> Mat3:
+        """The tensor about the mass centre, I_C = I_O − (|f|²E − f fᵀ)/m, f the first moment."""
+        return inertia_about_com(tuple(tuple(se.sympify(x) for x in row) for row in self.inertia),
+                                 se.sympify(self.mass),
+                                 first_moment=tuple(se.sympify(c) for c in self.first_moment))
+
 
 @dataclass(frozen=True)
 class Model:
@@ -65,6 +126,103 @@ class Model:
     @property
     def N(self) -> int:
         return len(self.bodies)
+
+    # ---------------------------------------------------------------------------------------
+    # showing the model
+
+    def __repr__(self) -> str:
+        joints = "".join(_JOINT_LETTER.get(b.joint.type.name, "?") for b in self.bodies)
+        params = self.parameters
+        shown = ", ".join(str(p) for p in params[:8]) + (", …" if len(params) > 8 else "")
+        return (f"Model({self.name!r}, N={self.N}, joints={joints}, "
+                f"gravity=[{', '.join(_text(g) for g in self.gravity)}], "
+                f"parameters=[{shown}])")
+
+    def _rows(self) -> list[dict[str, str]]:
+        """One dict of display texts per body (the columns of :data:`_COLUMNS`)."""
+        rows = []
+        for i, b in enumerate(self.bodies, start=1):
+            j = b.joint
+            I = b.inertia
+            rows.append({
+                "i": str(i), "body": b.name, "joint": j.name, "type": j.type.name,
+                "axis": _axis_text(j.axis),
+                "pitch": _text(j.pitch) if j.pitch is not None else "",
+                "offset": _vec_text(b.offset), "mass": _text(b.mass),
+                "com": _vec_text(b.com) if any(se.sympify(c) != 0 for c in b.first_moment)
+                else "0",
+                "inertia": ", ".join(f"{k}={_text(v)}" for k, v in _inertia_entries(I)
+                                     if k in ("xx", "yy", "zz") or se.sympify(v) != 0),
+            })
+        return rows
+
+    def summary(self) -> str:
+        """A text table of the model: title, source, gravity, parameters and one row per body
+        (joint name, type, axis, pitch, offset, mass, mass centre O_iC_i and the inertia about
+        the pole, products with the paper's sign)."""
+        rows = self._rows()
+        head = [c for c, _ in _COLUMNS]
+        width = {c: max([len(t) for t, k in _COLUMNS if k == c] + [len(r[c]) for r in rows])
+                 for c in head}
+        titles = dict(_COLUMNS)
+        lines = [f"{self.name}: {self.title}", f"source: {self.source}",
+                 f"gravity: [{', '.join(_text(g) for g in self.gravity)}]",
+                 "parameters: " + (", ".join(_param_text(p, self.defaults)
+                                             for p in self.parameters) or "none"),
+                 "  ".join(titles[c].ljust(width[c]) for c in head).rstrip()]
+        lines += ["  ".join(r[c].ljust(width[c]) for c in head).rstrip() for r in rows]
+        return "\n".join(lines)
+
+    def _repr_html_(self) -> str:
+        """An HTML table of the bodies under the title, source, gravity and parameters
+        (every text escaped)."""
+        from html import escape
+
+        params = ", ".join(_param_text(p, self.defaults) for p in self.parameters) or "none"
+        out = [f"<div><strong>{escape(self.name)}</strong>: {escape(self.title)}<br>",
+               f"<small>source: {escape(self.source)}; gravity: "
+               f"[{escape(', '.join(_text(g) for g in self.gravity))}]; "
+               f"parameters: {escape(params)}</small>",
+               "<table>", "<thead><tr>"
+               + "".join(f"<th>{escape(t)}</th>" for _, t in _COLUMNS) + "</tr></thead>",
+               "<tbody>"]
+        for r in self._rows():
+            out.append("<tr>" + "".join(f"<td>{escape(r[c])}</td>" for c, _ in _COLUMNS)
+                       + "</tr>")
+        out += ["</tbody>", "</table>", "</div>"]
+        return "\n".join(out)
+
+    def _repr_latex_(self) -> str:
+        """A LaTeX array of the bodies: i, name, joint type and axis, ρ_i, offset, m_oi,
+        O_iC_i and the inertia about the pole."""
+        def tex(e) -> str:
+            import sympy
+
+            e = se.sympify(e)
+            if e.is_Number and not e.is_Integer:
+                return _text(e)
+            return sympy.latex(e._sympy_())
+
+        def vec(v) -> str:
+            return r"\left(" + ", ".join(tex(c) for c in v) + r"\right)"
+
+        lines = [r"\begin{array}{rllllll}",
+                 r"\multicolumn{7}{l}{\text{" + _tex_text(f"{self.name}: {self.title}")
+                 + r"}}\\",
+                 r"\multicolumn{7}{l}{\mathbf{g} = " + vec(self.gravity) + r"}\\",
+                 r"i & \text{body} & \text{joint} & a_i & \text{offset} & m_{oi} & "
+                 r"O_iC_i,\ I_{O_i}\\ \hline"]
+        for i, b in enumerate(self.bodies, start=1):
+            j = b.joint
+            jt = _tex_text(j.type.name) + (f", h = {tex(j.pitch)}" if j.pitch is not None
+                                           else "")
+            ent = ", ".join(f"I^{{{k}}} = {tex(v)}" for k, v in _inertia_entries(b.inertia)
+                            if k in ("xx", "yy", "zz") or se.sympify(v) != 0)
+            lines.append(f"{i} & \\text{{{_tex_text(b.name)}}} & \\text{{{jt}}} & "
+                         f"{vec(j.axis)} & {vec(b.offset)} & {tex(b.mass)} & "
+                         f"{vec(b.com)};\\ {ent}\\\\")
+        lines.append(r"\end{array}")
+        return "$$" + "\n".join(lines) + "$$"
 
     @property
     def parameters(self) -> tuple[se.Symbol, ...]:
@@ -147,8 +305,57 @@ class NumericModel:
     @property
     def inertia_com(self) -> np.ndarray:
         """(N, 3, 3) inertia tensors about the mass centres, frame i (parallel-axis theorem)."""
-        out = np.empty_like(self.inertia)
-        for i in range(self.N):
-            d = self.com[i]
-            out[i] = self.inertia[i] - self.mass[i] * (d @ d * np.eye(3) - np.outer(d, d))
-        return out
+        com = self.com
+        return np.array([inertia_about_com(self.inertia[i], float(self.mass[i]), com[i])
+                         for i in range(self.N)], dtype=float).reshape(self.N, 3, 3)
+
+
+# ------------------------------------------------------------------------------------------------
+# display helpers
+
+_JOINT_LETTER = {"revolute": "R", "prismatic": "P", "helical": "H"}
+_COLUMNS = (("i", "i"), ("body", "body"), ("joint", "joint"), ("type", "type"), ("axis", "axis"),
+            ("pitch", "pitch"), ("offset", "offset"), ("mass", "mass"), ("com", "com O_iC_i"),
+            ("inertia", "inertia about the pole"))
+_AXIS_NAMES = {(1, 0, 0): "x", (-1, 0, 0): "-x", (0, 1, 0): "y", (0, -1, 0): "-y",
+               (0, 0, 1): "z", (0, 0, -1): "-z"}
+
+
+def _text(e) -> str:
+    """A value for display: a number to 6 significant digits, an expression as written."""
+    e = se.sympify(e)
+    if e.is_Number and not e.is_Integer:
+        return f"{float(e):.6g}"
+    return str(e)
+
+
+def _vec_text(v) -> str:
+    return "[" + ", ".join(_text(c) for c in v) + "]"
+
+
+def _axis_text(a) -> str:
+    key = tuple(se.sympify(c) for c in a)
+    if all(c.is_Integer for c in key) and tuple(int(c) for c in key) in _AXIS_NAMES:
+        return _AXIS_NAMES[tuple(int(c) for c in key)]
+    return _vec_text(a)
+
+
+def _inertia_entries(I) -> list[tuple[str, se.Basic]]:
+    """The six entries of a stored tensor as a description writes them (xy = −I[0][1], …)."""
+    return [("xx", I[0][0]), ("yy", I[1][1]), ("zz", I[2][2]),
+            ("xy", se.expand(-se.sympify(I[0][1]))), ("xz", se.expand(-se.sympify(I[0][2]))),
+            ("yz", se.expand(-se.sympify(I[1][2])))]
+
+
+def _param_text(p, defaults) -> str:
+    return f"{p} = {defaults[str(p)]:g}" if str(p) in defaults else str(p)
+
+
+_TEX_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#",
+                "_": r"\_", "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}",
+                "^": r"\textasciicircum{}"}
+
+
+def _tex_text(s: str) -> str:
+    """Text for ``\\text{…}``: LaTeX's special characters escaped."""
+    return "".join(_TEX_SPECIAL.get(ch, ch) for ch in s)

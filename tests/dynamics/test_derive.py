@@ -96,7 +96,7 @@ bodies:
     com: {direction: -y, distance: 0.5}
     inertia: {xx: 0.1, yy: 0.1, zz: 0.1, at: com}
 """
-    from anadyn.model.loader import load_yaml
+    from anadyn.model.library import load_yaml
 
     dyn = derive(load_yaml(text))
     ev = Evaluator(dyn)
@@ -143,7 +143,7 @@ def test_paper_entries_are_short(paper):
 
 def test_symbols_stay_symbols_and_numbers_fold():
     """Symbolic parameters stay in the equations; numeric ones are folded in."""
-    from anadyn.model.loader import load_yaml
+    from anadyn.model.library import load_yaml
 
     dyn = derive(load_yaml("""
 name: mixed

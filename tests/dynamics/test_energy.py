@@ -124,7 +124,7 @@ def test_energy_flow_catches_a_wrong_energy():
 def test_pendulum_by_hand():
     """A pendulum about z, mass centre at distance l along −y, gravity −g y:
     E_k = ½ (I_C + m l²) q̇², E_p = −m g l cos q (zero at the pivot), W = τ q̇."""
-    from anadyn.model.loader import load_yaml
+    from anadyn.model.library import load_yaml
 
     dyn = derive(load_yaml("""
 name: pendulum

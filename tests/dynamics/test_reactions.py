@@ -77,7 +77,7 @@ def test_reaction_components_vanish_along_the_drive_symbolically():
 def test_hanging_pendulum_by_hand():
     """At rest, hanging: the pivot carries the weight (F = +m g y) and no moment; spinning at
     q̇ about z the pivot also supplies the centripetal force m l q̇² toward the axis."""
-    from anadyn.model.loader import load_yaml
+    from anadyn.model.library import load_yaml
 
     dyn = derive(load_yaml("""
 name: pendulum

@@ -73,7 +73,7 @@ ERD = erd_robots_dir()
 def test_sources_are_the_published_urdfs(name, path):
     """The trimmed sources give the same model as the full example-robot-data files."""
     from anadyn.model.arms import arm_model
-    from anadyn.model.urdf import load_urdf
+    from anadyn.model.io.urdf import load_urdf
 
     full = load_urdf(ERD / path, **ARMS[name][1])
     ours = arm_model(name)

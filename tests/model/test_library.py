@@ -11,7 +11,8 @@ import anadyn
 from anadyn.errors import InputError
 from anadyn.model import library
 from anadyn.model.library import list_robots, load_robot, register_loader, robot_path
-from anadyn.model.loader import inertia_about_com, parse_yaml_text, realisable
+from anadyn.model.checks import realisable
+from anadyn.model.io.fields import parse_yaml_text
 
 BUILTINS = ["telegin-fig1", "telegin-fig2", "telegin-fig3"]
 
@@ -105,7 +106,7 @@ def test_builtin_inertias_are_realisable(name):
     # the symbolic mass-centre tensor agrees with NumericModel's
     vals = {se.Symbol(k): v for k, v in m.defaults.items()}
     for b, ic in zip(m.bodies, n.inertia_com):
-        sym = np.array([[num(e.subs(vals)) for e in row] for row in inertia_about_com(b)])
+        sym = np.array([[num(e.subs(vals)) for e in row] for row in b.inertia_com])
         assert np.allclose(sym, ic)
 
 

@@ -1,7 +1,8 @@
 """Denavit–Hartenberg tables (standard and modified) → :class:`~anadyn.model.model.Model`.
 
-A DH description is a YAML file with a top-level ``dh`` key instead of ``bodies`` (the loader
-dispatches on it, so it has the ``.yaml`` suffix and loads by name or path like any robot)::
+A DH description is a YAML file with a top-level ``dh`` key instead of ``bodies``
+(:func:`anadyn.model.library.load_yaml` dispatches on it, so it has the ``.yaml`` suffix and
+loads by name or path like any robot)::
 
     name: puma560
     title: Unimation PUMA 560 (Corke & Armstrong-Helouvry 1994)
@@ -33,8 +34,8 @@ frame j (``at: frame``); products of inertia have the formal description's sign 
 off-diagonal entries are −xy, −xz, −yz).  θ and α must be numeric (they fix the joint axes); d,
 a and the inertial data may be expressions with parameters.
 
-Conversion to the formal description (all at q = 0, base components; :mod:`anadyn.model.convert`
-does the rest): the pole of body j is the origin of F_{j−1} (standard) or of F_j (modified), a
+Conversion to the formal description (all at q = 0, base components;
+:func:`anadyn.model.poses.model_from_poses` does the rest): the pole of body j is the origin of F_{j−1} (standard) or of F_j (modified), a
 point on joint j's axis; the axis is z_{j−1} (standard) or z_j (modified); the mass centre is
 O_{F_j} + R_j c_j and the tensor about it R_j I_j R_jᵀ.
 """
@@ -45,14 +46,13 @@ from typing import Any
 
 import symengine as se
 
-from anadyn.model.convert import ONE, ZERO, PoseBody, matmul, matvec, model_from_poses, \
-    rotate_tensor
 from anadyn.model.expr import is_numeric, to_float
+from anadyn.model.io import fields as fl
+from anadyn.model.io.fields import Context
 from anadyn.model.joints import joint_type
-from anadyn.model.model import Model
-from anadyn.model.loader import (LABEL_RE, MODEL_NAME_RE, _Ctx, _defaults, _gravity, _kind,
-                                 _label, _mapping, _required, _vector, parallel_axis_shift,
-                                 _positive, read_inertia)
+from anadyn.model.model import Model, inertia_about_com
+from anadyn.model.poses import ONE, ZERO, PoseBody, compose, matvec, model_from_poses, \
+    rotate_tensor
 
 DH_TOP_KEYS = ("name", "title", "gravity", "defaults", "dh")
 DH_KEYS = ("convention", "links")
@@ -66,7 +66,7 @@ DH_GRAVITY = [0, 0, "-9.81"]
 EYE = ((ONE, ZERO, ZERO), (ZERO, ONE, ZERO), (ZERO, ZERO, ONE))
 
 
-def _cos_sin(ctx: _Ctx, angle: se.Basic, field: str):
+def _cos_sin(ctx: Context, angle: se.Basic, field: str):
     """(cos, sin) of a numeric angle: exact when SymEngine evaluates them, else floats."""
     if not is_numeric(angle):
         names = ", ".join(sorted(str(s) for s in angle.free_symbols))
@@ -87,39 +87,29 @@ def _rx(c, s):
     return ((ONE, ZERO, ZERO), (ZERO, c, -s), (ZERO, s, c))
 
 
-def _compose(T1, T2):
-    """(R1, p1)·(R2, p2) = (R1 R2, R1 p2 + p1)."""
-    R1, p1 = T1
-    R2, p2 = T2
-    q = matvec(R1, p2)
-    return matmul(R1, R2), tuple(se.expand(q[k] + p1[k]) for k in range(3))
-
-
-def _link_type(ctx: _Ctx, data: dict) -> str:
+def _link_type(ctx: Context, data: dict) -> str:
     if data.get("type") is not None and data.get("sigma") is not None:
         raise ctx.error("give 'type' or 'sigma', not both", "sigma")
     if data.get("sigma") is not None:
         s = data["sigma"]
         if isinstance(s, bool) or s not in (0, 1):
-            raise ctx.error(f"sigma is 0 (revolute) or 1 (prismatic), found {_kind(s)}", "sigma")
+            raise ctx.error(f"sigma is 0 (revolute) or 1 (prismatic), found {fl.kind(s)}", "sigma")
         return "prismatic" if s == 1 else "revolute"
     t = data.get("type", "revolute")
     jt = joint_type(t) if isinstance(t, str) else None
     if jt is None or jt.name not in ("revolute", "prismatic"):
-        raise ctx.error(f"a DH joint is revolute or prismatic, found {_kind(t)}", "type")
+        raise ctx.error(f"a DH joint is revolute or prismatic, found {fl.kind(t)}", "type")
     return jt.name
 
 
-def _inertia(ctx: _Ctx, value: Any, mass: se.Basic, c) -> tuple:
-    """The tensor about the mass centre, DH frame j axes."""
+def _inertia(ctx: Context, value: Any, mass: se.Basic, c) -> tuple:
+    """The tensor about the mass centre, DH frame j axes: as given (``at: com``) or moved from
+    the frame origin (``at: frame``) by I_C = I_O − m(|c|²E − c cᵀ); omitted: 0."""
     if value is None:
         return tuple(tuple(ZERO for _ in range(3)) for _ in range(3))
-    t, at = read_inertia(ctx, value, ("com", "frame"),
-                         "a mapping {xx: ..., yy: ..., zz: ..., xy: 0, xz: 0, yz: 0, at: com|frame}")
-    if at == "com":
-        return t
-    shift = parallel_axis_shift(mass, c)
-    return tuple(tuple(se.expand(t[r][k] - shift[r][k]) for k in range(3)) for r in range(3))
+    t, at = fl.inertia(ctx, value, ("com", "frame"),
+                       "a mapping {xx: ..., yy: ..., zz: ..., xy: 0, xz: 0, yz: 0, at: com|frame}")
+    return t if at == "com" else inertia_about_com(t, mass, c)
 
 
 def is_dh(data: Any) -> bool:
@@ -128,43 +118,39 @@ def is_dh(data: Any) -> bool:
 
 
 def model_from_dh(data: Any, source: str = "<model>") -> Model:
-    """Build and validate the :class:`Model` of a DH description (module docstring)."""
-    ctx = _Ctx(source)
-    data = _mapping(ctx, data, DH_TOP_KEYS, "", "a mapping with fields " + ", ".join(DH_TOP_KEYS))
-    name = _required(ctx, data, "name", "", "the robot's name, [a-z0-9_-]+")
-    if not isinstance(name, str) or not MODEL_NAME_RE.match(name):
-        raise ctx.error(f"a robot name is lower-case letters, digits, '_' and '-'; found "
-                        f"{_kind(name)}", "name")
-    title = data.get("title", name)
-    if not isinstance(title, str):
-        raise ctx.error(f"expected a text, found {_kind(title)}", "title")
-    title = " ".join(title.split())
-    gravity = _gravity(ctx, data.get("gravity", DH_GRAVITY))
-    defaults = _defaults(ctx, data.get("defaults"))
-    dh = _mapping(ctx, data["dh"], DH_KEYS, "dh",
+    """Build and validate the :class:`Model` of the data of a DH description (module
+    docstring); InputError naming the file, the link and the field for anything it cannot use."""
+    ctx = Context(source)
+    data = fl.mapping(ctx, data, DH_TOP_KEYS, "",
+                      "a mapping with fields " + ", ".join(DH_TOP_KEYS))
+    name = fl.model_name(ctx, data)
+    title = fl.title(ctx, data, name)
+    gravity = fl.gravity(ctx, data.get("gravity"), DH_GRAVITY)
+    defaults = fl.defaults(ctx, data.get("defaults"))
+    dh = fl.mapping(ctx, data["dh"], DH_KEYS, "dh",
                   "a mapping {convention: standard|modified, links: [...]}")
-    conv = _required(ctx, dh, "convention", "dh", "standard or modified")
+    conv = fl.required(ctx, dh, "convention", "dh", "standard or modified")
     if not isinstance(conv, str) or conv.lower() not in CONVENTIONS:
-        raise ctx.error(f"expected standard or modified (Craig/Khalil), found {_kind(conv)}",
+        raise ctx.error(f"expected standard or modified (Craig/Khalil), found {fl.kind(conv)}",
                         "dh.convention")
     conv = CONVENTIONS[conv.lower()]
-    rows = _required(ctx, dh, "links", "dh", "the DH table, one mapping per link")
+    rows = fl.required(ctx, dh, "links", "dh", "the DH table, one mapping per link")
     if not isinstance(rows, list) or not rows:
-        raise ctx.error(f"expected a non-empty list of links, found {_kind(rows)}", "dh.links")
+        raise ctx.error(f"expected a non-empty list of links, found {fl.kind(rows)}", "dh.links")
 
     F = (EYE, (ZERO, ZERO, ZERO))          # F_{j-1} at q = 0
     poses = []
     names: dict[str, int] = {}
     jnames: dict[str, int] = {}
     for j, row in enumerate(rows, start=1):
-        lctx = _Ctx(source, j, f"link{j}")
+        lctx = Context(source, j, f"link{j}")
         if isinstance(row, dict) and isinstance(row.get("name"), str) \
-                and LABEL_RE.match(row["name"]):
+                and fl.LABEL_RE.match(row["name"]):
             lctx.body_name = row["name"]
-        row = _mapping(lctx, row, LINK_KEYS, "", "a mapping with fields " + ", ".join(LINK_KEYS))
-        lname = _label(lctx, row["name"], "name") if row.get("name") is not None else f"link{j}"
+        row = fl.mapping(lctx, row, LINK_KEYS, "", "a mapping with fields " + ", ".join(LINK_KEYS))
+        lname = fl.label(lctx, row["name"], "name") if row.get("name") is not None else f"link{j}"
         lctx.body_name = lname
-        jname = _label(lctx, row["joint_name"], "joint_name") \
+        jname = fl.label(lctx, row["joint_name"], "joint_name") \
             if row.get("joint_name") is not None else f"j{j}"
         if lname in names:
             raise lctx.error(f"link name '{lname}' is already used by link {names[lname]}", "name")
@@ -177,17 +163,16 @@ def model_from_dh(data: Any, source: str = "<model>") -> Model:
                for k in ("theta", "d", "a", "alpha")}
         ct, st = _cos_sin(lctx, val["theta"], "theta")
         ca, sa = _cos_sin(lctx, val["alpha"], "alpha")
-        mass = lctx.expr(_required(lctx, row, "mass", "", "the link's mass"), "mass")
-        _positive(lctx, mass, "mass", "the mass", strict=True)
-        c = _vector(lctx, row["com"], "com") if row.get("com") is not None else (ZERO,) * 3
+        mass = fl.mass(lctx, row, "the link's mass")
+        c = fl.com(lctx, row.get("com"), mass, directional=False)[1]
         Ic = _inertia(lctx, row.get("inertia"), mass, c)
         rot_z = (_rz(ct, st), (ZERO, ZERO, val["d"]))
         rot_x = (_rx(ca, sa), (val["a"], ZERO, ZERO))
         if conv == "standard":
-            Fj = _compose(_compose(F, rot_z), rot_x)
+            Fj = compose(compose(F, rot_z), rot_x)
             origin, axis = F[1], tuple(F[0][r][2] for r in range(3))
         else:
-            Fj = _compose(_compose(F, rot_x), rot_z)
+            Fj = compose(compose(F, rot_x), rot_z)
             origin, axis = Fj[1], tuple(Fj[0][r][2] for r in range(3))
         R, p = Fj
         rc = matvec(R, c)

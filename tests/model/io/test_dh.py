@@ -9,7 +9,7 @@ import symengine as se
 import yaml
 
 from anadyn.errors import InputError
-from anadyn.model.loader import load_yaml
+from anadyn.model.library import load_yaml
 from anadyn.numeric import reference as ref
 from tests.model.urdf_helpers import rel, states
 

@@ -1,7 +1,7 @@
 """Turning a chain described at q = 0 in base coordinates into a :class:`Model`.
 
-Importers (URDF, DH) reduce their input to the same facts about each body j, all at q = 0 and in
-base-frame components:
+The URDF and DH readers (:mod:`anadyn.model.io`) reduce their input to the same facts about
+each body j, all at q = 0 and in base-frame components:
 
 * the pole O_j: a point on joint j's axis (the joint origin);
 * the unit axis a_j of joint j;
@@ -13,6 +13,9 @@ parallel to the base frame at q = 0 (so base components *are* body components at
     offset_j       = O_j − O_{j−1}            (O_0 = base origin)
     d_j            = C_j − O_j,   first_moment_j = m_j d_j
     I_Oj           = I_Cj + m_j (|d_j|² E − d_j d_jᵀ)      (parallel-axis theorem)
+
+The exact 3×3 algebra the readers compose their frames with is here too (:func:`matmul`,
+:func:`matvec`, :func:`transpose`, :func:`compose`, :func:`rotate_tensor`).
 
 Numbers stay exact where the input is: arithmetic is done in SymEngine on exact numbers, and a
 float rotation within SNAP_TOL (1e-10) of a signed permutation — a multiple of 90° written to
@@ -26,17 +29,18 @@ floating-point direction cosines.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Mapping, Sequence
 
 import numpy as np
 import symengine as se
 
 from anadyn.errors import InputError
+from anadyn.model.checks import check_physical
 from anadyn.model.expr import is_numeric, number
 from anadyn.model.joints import JOINT_TYPES
-from anadyn.model.model import Body, Joint, Model
+from anadyn.model.model import Body, Joint, Model, inertia_about_pole
 
 ZERO, ONE = se.Integer(0), se.Integer(1)
 SNAP_TOL = 1e-10
@@ -80,16 +84,6 @@ def clean(e) -> se.Basic:
     return number(float(f"{x:.15g}"))
 
 
-def from_float(x: float) -> se.Basic:
-    """A float read from a parser (Pinocchio's doubles) as the short decimal it most likely was."""
-    x = float(x)
-    if not math.isfinite(x):
-        raise ValueError(f"not a finite number: {x}")
-    if x == 0.0:
-        return ZERO
-    return number(float(f"{x:.15g}"))
-
-
 def snap_rotation(R) -> tuple | None:
     """The exact signed permutation matrix within SNAP_TOL of the float matrix R, or None."""
     R = np.asarray(R, dtype=float)
@@ -110,7 +104,8 @@ def rotation_entries(R) -> tuple:
     return tuple(tuple(se.RealDouble(float(v)) for v in row) for row in R)
 
 
-def _snap_component(x: float):
+def snap_component(x: float):
+    """The exact value among 0, ±1, ±1/2, ±√2/2, ±√3/2 within SNAP_TOL of ``x``, or None."""
     for v, f in zip(_NICE, _NICE_F):
         if abs(x - f) <= SNAP_TOL:
             return v
@@ -141,46 +136,35 @@ def unit_axis(v: Sequence, what: str = "axis") -> tuple:
     if not n > 1e-300:
         raise ValueError(f"the {what} has zero length")
     f = f / n
-    snapped = [_snap_component(x) for x in f]
+    snapped = [snap_component(x) for x in f]
     if all(s is not None for s in snapped):
         if se.expand(sum((s * s for s in snapped), ZERO)) == 1:
             return tuple(snapped)
     return tuple(se.RealDouble(float(x)) for x in f)
 
 
-def float_axis(u: Sequence[float]) -> tuple:
-    """A unit axis read as floats (a parser's output): exact when the input evidently was.
-
-    Components within SNAP_TOL of 0, ±1, ±1/2, ±√2/2, ±√3/2 are snapped; otherwise the
-    components' 15-digit decimals are used when they form an exactly unit vector (0.6, 0.8);
-    otherwise the axis is the float unit vector (se.RealDouble).
-    """
-    f = np.asarray(u, dtype=float)
-    n = float(np.linalg.norm(f))
-    if not n > 1e-300:
-        raise ValueError("the axis has zero length")
-    f = f / n
-    snapped = [_snap_component(x) for x in f]
-    if all(v is not None for v in snapped) and \
-            se.expand(sum((v * v for v in snapped), ZERO)) == 1:
-        return tuple(snapped)
-    dec = tuple(from_float(x) for x in f)
-    if se.expand(sum((v * v for v in dec), ZERO)) == 1:
-        return dec
-    return tuple(se.RealDouble(float(x)) for x in f)
-
-
 def matmul(A, B) -> tuple:
+    """A B of 3×3 tuples, entries expanded."""
     return tuple(tuple(se.expand(sum((A[r][m] * B[m][c] for m in range(3)), ZERO))
                        for c in range(3)) for r in range(3))
 
 
 def matvec(A, v) -> tuple:
+    """A v, entries expanded."""
     return tuple(se.expand(sum((A[r][m] * v[m] for m in range(3)), ZERO)) for r in range(3))
 
 
 def transpose(A) -> tuple:
+    """Aᵀ."""
     return tuple(tuple(A[c][r] for c in range(3)) for r in range(3))
+
+
+def compose(T1, T2) -> tuple:
+    """(R1, p1)·(R2, p2) = (R1 R2, R1 p2 + p1): frame 2 given in frame 1, given in frame 0."""
+    R1, p1 = T1
+    R2, p2 = T2
+    q = matvec(R1, p2)
+    return matmul(R1, R2), tuple(se.expand(q[k] + p1[k]) for k in range(3))
 
 
 def rotate_tensor(R, I) -> tuple:
@@ -195,13 +179,9 @@ def model_from_poses(*, name: str, title: str, bodies: Sequence[PoseBody], gravi
     """The :class:`Model` of a chain given by :class:`PoseBody` records (module docstring).
 
     Float-tainted values are made exact by :func:`clean`, axes by :func:`unit_axis`.  With
-    ``check`` the model goes through the loader's physical checks (positive masses, realisable
-    inertia tensors).
+    ``check`` the model goes through :func:`anadyn.model.checks.check_physical` (positive
+    masses, realisable inertia tensors).
     """
-    from types import MappingProxyType
-
-    from anadyn.model.loader import check_physical
-
     out = []
     prev = (ZERO, ZERO, ZERO)
     for i, b in enumerate(bodies, start=1):
@@ -218,9 +198,7 @@ def model_from_poses(*, name: str, title: str, bodies: Sequence[PoseBody], gravi
         d = tuple(se.expand(com[k] - origin[k]) for k in range(3))
         Ic = tuple(tuple(clean(b.inertia_com[min(r, c)][max(r, c)]) for c in range(3))
                    for r in range(3))
-        d2 = se.expand(sum((c * c for c in d), ZERO))
-        Io = tuple(tuple(se.expand(Ic[r][c] + mass * ((d2 if r == c else ZERO) - d[r] * d[c]))
-                         for c in range(3)) for r in range(3))
+        Io = inertia_about_pole(Ic, mass, d)
         out.append(Body(name=b.name, joint=Joint(type=jt, axis=axis, name=b.joint_name),
                         offset=offset, mass=mass,
                         first_moment=tuple(se.expand(mass * c) for c in d), inertia=Io))

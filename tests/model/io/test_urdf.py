@@ -10,7 +10,7 @@ import symengine as se
 
 from anadyn.errors import InputError
 from anadyn.model.library import load_robot
-from anadyn.model.urdf import load_urdf
+from anadyn.model.io.urdf import load_urdf
 from anadyn.numeric import reference as ref
 from tests.model.urdf_helpers import DATA, PinChain, compare_derived, erd_robots_dir, rel, states
 

@@ -6,10 +6,9 @@ import pytest
 import symengine as se
 
 from anadyn.errors import InputError
-from anadyn.model.export import model_to_urdf, model_to_yaml
-from anadyn.model.library import list_robots, load_robot
-from anadyn.model.loader import load_yaml
-from anadyn.model.urdf import load_urdf
+from anadyn.model.io.export import model_to_urdf, model_to_yaml
+from anadyn.model.io.urdf import load_urdf
+from anadyn.model.library import list_robots, load_robot, load_yaml
 from anadyn.numeric import reference as ref
 from anadyn.verify.random_robots import random_model
 from tests.model.urdf_helpers import DATA, PinChain, rel, states
@@ -64,7 +63,7 @@ def test_yaml_urdf_yaml_keeps_tau(seed):
     rng = np.random.default_rng(50 + seed)
     m = random_model(rng, 2 + seed, joint_types=("revolute", "prismatic"), gravity="random")
     m = load_yaml(model_to_yaml(m))
-    via = load_urdf(model_to_urdf(m), source="<urdf>")
+    via = load_urdf(model_to_urdf(m), source="<urdf>", gravity=m.gravity)   # URDF has none
     assert [b.name for b in via.bodies] == [b.name for b in m.bodies]
     back = load_yaml(model_to_yaml(via))
     assert tau_error(m, back) < TOL
@@ -83,15 +82,38 @@ def test_urdf_yaml_urdf_keeps_tau():
     q, dq, ddq = states(m.N, 50, 2)
     assert rel(np.array([p1.tau(*s) for s in zip(q, dq, ddq)]),
                np.array([p2.tau(*s) for s in zip(q, dq, ddq)])) < TOL
-    # and the gravity element carries the model's gravity through
-    g = load_urdf(model_to_urdf(load_robot("telegin-fig3")), source="<fig3>").gravity
+    # gravity is not URDF: none is written, and the reader assumes ROS's unless told
+    text = model_to_urdf(load_robot("telegin-fig3"))
+    assert "<gravity" not in text
+    assert tuple(load_urdf(text, source="<fig3>").gravity) == (0, 0, se.Rational(-981, 100))
+    g = load_urdf(text, source="<fig3>", gravity="0,-9.81,0").gravity
     assert tuple(g) == (0, se.Rational(-981, 100), 0)
+
+
+def test_exported_puma560_has_one_coordinate_per_joint():
+    """URDF export writes revolute joints with limits, not continuous ones: Pinocchio reads
+    PUMA 560 with nq = nv = 6 (a continuous joint would take two, cos q and sin q), and the
+    same τ as the model at random states."""
+    pin = pytest.importorskip("pinocchio")
+    m = load_robot("puma560")
+    text = model_to_urdf(m)
+    assert "<gravity" not in text and 'type="continuous"' not in text
+    assert text.count('type="revolute"') == 6 and text.count("<limit ") == 6
+    pm = pin.buildModelFromXML(text)
+    assert (pm.nq, pm.nv) == (6, 6)
+    assert all(pm.joints[k].nq == 1 for k in range(1, pm.njoints))
+    joints = [b.joint.name for b in m.bodies]
+    chain = PinChain(None, joints, gravity=[float(c) for c in m.gravity], text=text)
+    nm = m.numeric()
+    q, dq, ddq = states(m.N, 20, 5)
+    assert rel(np.array([chain.tau(*s) for s in zip(q, dq, ddq)]),
+               np.array([ref.rnea(nm, *s) for s in zip(q, dq, ddq)])) < TOL
 
 
 def test_telegin_to_urdf_keeps_tau():
     pytest.importorskip("pinocchio")
     m = load_robot("telegin-fig1")
-    via = load_urdf(model_to_urdf(m), source="<fig1>")
+    via = load_urdf(model_to_urdf(m), source="<fig1>", gravity=m.numeric().gravity)
     assert tau_error(m, via) < TOL
 
 
@@ -123,6 +145,6 @@ def test_convert_command(tmp_path, capsys):
     assert tuple(m.gravity) == (0, se.Rational(-981, 100), 0)
     urdf = tmp_path / "fig3.urdf"
     assert main(["convert", "telegin-fig3", "--to", "urdf", "--out", str(urdf)]) == 0
-    assert tau_error(load_robot("telegin-fig3"), load_robot(urdf)) < TOL
+    assert tau_error(load_robot("telegin-fig3"), load_robot(urdf, gravity="0,-9.81,0")) < TOL
     assert main(["convert", "telegin-fig3", "--to", "sdf"]) == 2
     assert "--to expects yaml or urdf" in capsys.readouterr().err

@@ -21,13 +21,11 @@ Chain selection (``base``, ``tip``: link names):
 
 Conversion (at q = 0, base frame = frame of ``base``): the pole of body j is the origin of joint
 j's frame, its axis that joint's axis, and its mass, mass centre and inertia about the mass
-centre those of the merged body, rotated into the base axes; :mod:`anadyn.model.convert` writes
-the formal description from them.  Body names are the URDF child links of the joints, joint
+centre those of the merged body, rotated into the base axes;
+:func:`anadyn.model.poses.model_from_poses` writes the formal description from them.  Body names are the URDF child links of the joints, joint
 names the URDF joint names (characters outside ``[A-Za-z0-9_.-]`` become ``_``).
 
 URDF has no gravity: the default is ROS's ``[0, 0, -9.81]`` (z up); ``gravity`` overrides it.
-A ``<gravity xyz="gx gy gz"/>`` element under ``<robot>`` (written by anadyn's URDF exporter,
-ignored by other URDF tools) is used when ``gravity`` is not given.
 """
 from __future__ import annotations
 
@@ -42,39 +40,15 @@ import numpy as np
 import symengine as se
 
 from anadyn.errors import InputError
-from anadyn.model.convert import (PoseBody, float_axis, from_float, matmul, matvec, model_from_poses,
-                                  rotate_tensor, rotation_entries, transpose)
+from anadyn.model.io.fields import float_axis, from_float, parse_gravity, read_file
 from anadyn.model.model import Model
+from anadyn.model.poses import (PoseBody, compose, matvec, model_from_poses, rotate_tensor,
+                                rotation_entries, transpose)
 
 ROS_GRAVITY = (0.0, 0.0, -9.81)
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 _BAD_CHARS = re.compile(r"[^A-Za-z0-9_.-]")
 MAX_BYTES = 50_000_000
-
-
-def parse_gravity(value, source: str | None = None) -> tuple:
-    """A gravity vector from ``"gx,gy,gz"`` or a 3-sequence of numbers or expressions."""
-    from anadyn.model.expr import parse_expr
-
-    if isinstance(value, str):
-        parts = [p.strip() for p in value.split(",")]
-    else:
-        try:
-            parts = list(value)
-        except TypeError:
-            parts = [value]
-    if len(parts) != 3:
-        raise InputError(f"--gravity expects three comma-separated values gx,gy,gz, got "
-                         f"{value!r}", source=source)
-    out = []
-    for p, c in zip(parts, "xyz"):
-        if isinstance(p, se.Basic):
-            out.append(p)
-        elif isinstance(p, float):
-            out.append(from_float(p))
-        else:
-            out.append(parse_expr(p, where={"source": source, "field": f"gravity.{c}"}))
-    return tuple(out)
 
 
 def _pin():
@@ -101,7 +75,6 @@ class _Tree:
         self.jparent: dict[str, str] = {}        # joint → parent link
         self.jchild: dict[str, str] = {}         # joint → child link
         self.root = ""
-        self.gravity: tuple | None = None
 
 
 def _floats(text: str | None, n: int, err, field: str, default=None):
@@ -241,9 +214,6 @@ def check_urdf_text(text: str, source: str) -> _Tree:
         raise InputError(f"the links form {len(roots)} separate trees, with the roots "
                          f"{', '.join(roots)}; a URDF robot is one tree", source=source)
     t.root = roots[0]
-    g = root.find("gravity")
-    if g is not None:
-        t.gravity = tuple(_floats(g.get("xyz"), 3, error("<gravity>"), "xyz"))
     return t
 
 
@@ -279,20 +249,6 @@ def _model_name(robot: str, path: Path) -> str:
     return s or "urdf-robot"
 
 
-def read_text(path: Path, source: str) -> str:
-    if not path.is_file():
-        raise InputError("no such file", source=source)
-    try:
-        if path.stat().st_size > MAX_BYTES:
-            raise InputError(f"the file is larger than {MAX_BYTES} bytes", source=source)
-        return path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as err:
-        raise InputError(f"the file is not UTF-8 text ({err.reason} at byte {err.start})",
-                         source=source) from None
-    except OSError as err:
-        raise InputError(f"cannot read the file: {err.strerror or err}", source=source) from None
-
-
 def load_urdf(path_or_text: str | os.PathLike, *, base: str | None = None,
               tip: str | None = None, gravity: Sequence | None = None,
               source: str | None = None) -> Model:
@@ -307,7 +263,7 @@ def load_urdf(path_or_text: str | os.PathLike, *, base: str | None = None,
     else:
         path = Path(path_or_text)
         src = source or str(path)
-        text = read_text(path, src)
+        text = read_file(path, src, MAX_BYTES)
     tree = check_urdf_text(text, src)
     pin = _pin()
     try:
@@ -389,7 +345,7 @@ def load_urdf(path_or_text: str | os.PathLike, *, base: str | None = None,
     for k in range(1, red.njoints):
         jn = red.names[k]
         lp = red.jointPlacements[k]
-        R, p = _compose(frames[red.parents[k]],
+        R, p = compose(frames[red.parents[k]],
                         (rotation_entries(lp.rotation), tuple(from_float(x) for x in lp.translation)))
         frames[k] = (R, p)
         J = np.array(pin.getJointJacobian(red, data, k, pin.ReferenceFrame.LOCAL)).reshape(6, -1)
@@ -422,21 +378,11 @@ def load_urdf(path_or_text: str | os.PathLike, *, base: str | None = None,
                               com=tuple(se.expand(p[i] + rc[i]) for i in range(3)),
                               inertia_com=rotate_tensor(R, Ic)))
 
-    if gravity is None:
-        gravity = tree.gravity if tree.gravity is not None else ROS_GRAVITY
-    g = parse_gravity(gravity, src)
+    g = parse_gravity(ROS_GRAVITY if gravity is None else gravity, src)
     name = _model_name(tree.robot_name, path)
     title = f"{tree.robot_name or name} (URDF {path.name if not text_given else src}, " \
             f"chain {base} -> {tip})"
     return model_from_poses(name=name, title=title, bodies=poses, gravity=g, source=src)
-
-
-def _compose(T1, T2):
-    """(R1, p1)·(R2, p2) = (R1 R2, R1 p2 + p1), exact where the entries are."""
-    R1, p1 = T1
-    R2, p2 = T2
-    q = matvec(R1, p2)
-    return matmul(R1, R2), tuple(se.expand(q[k] + p1[k]) for k in range(3))
 
 
 def _tips(children: dict, start: int, child_link) -> list[str]:
@@ -450,4 +396,4 @@ def _tips(children: dict, start: int, child_link) -> list[str]:
     return sorted(out)
 
 
-__all__ = ["load_urdf", "check_urdf_text", "parse_gravity", "ROS_GRAVITY"]
+__all__ = ["load_urdf", "check_urdf_text", "ROS_GRAVITY"]

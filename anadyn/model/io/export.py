@@ -1,6 +1,6 @@
 """Writing a :class:`~anadyn.model.model.Model` back out: the YAML formal description and URDF.
 
-:func:`model_to_yaml` writes the formal description that :func:`anadyn.model.loader.load_yaml`
+:func:`model_to_yaml` writes the formal description that :func:`anadyn.model.library.load_yaml`
 reads back into the same model (exact numbers stay exact: a rational whose float does not spell
 it is written as ``"p/q"``; expressions in the safe parser's syntax).  For a body whose mass and
 first moment are numbers the inertia is written about the mass centre (``at: com``) — the
@@ -9,15 +9,18 @@ numbers a URDF or a data sheet shows; otherwise about the pole, as stored.
 :func:`model_to_urdf` writes a URDF of the same chain, numbers only (parameters take the
 model's defaults): link ``base_link`` is the base; joint j has the origin ``offset_j`` (no
 rotation: link frames are parallel to the base frame at q = 0, with their origins at the poles),
-the axis ``a_j`` and type ``continuous`` (revolute; anadyn's model has no joint limits) or
-``prismatic`` (with placeholder limits of ±1e3 m, which URDF requires); link j's ``<inertial>``
-holds the mass, the mass centre and the tensor about it (URDF's ixy… are the tensor's entries).
-URDF has no gravity and no screw joint: the gravity vector goes into a ``<gravity xyz=…/>``
-element that anadyn's URDF importer reads (other tools ignore it), and a helical joint is an
-error.  Output is deterministic.
+the axis ``a_j`` and type ``revolute`` or ``prismatic``, each with the ``<limit>`` URDF requires
+(anadyn's model has no joint limits, so they are wide: ±1000 rad or m, effort 1e6, velocity
+1e3).  ``revolute``, not ``continuous``: a continuous joint has two configuration variables in
+Pinocchio (cos q, sin q), so the chain would not have nq = N.  Link j's ``<inertial>`` holds the
+mass, the mass centre and the tensor about it (URDF's ixy… are the tensor's entries).  URDF has
+no gravity and no screw joint: the gravity vector is not written (a comment says what it was;
+give it back with ``--gravity`` or ``load_urdf(..., gravity=...)``, whose default is ROS's
+[0, 0, -9.81]), and a helical joint is an error.  Output is deterministic.
 """
 from __future__ import annotations
 
+import dataclasses
 from fractions import Fraction
 from xml.sax.saxutils import quoteattr
 
@@ -25,8 +28,10 @@ import symengine as se
 
 from anadyn.errors import InputError
 from anadyn.model.expr import is_numeric
-from anadyn.model.loader import inertia_about_com
 from anadyn.model.model import Model
+
+#: Joint limits written to URDF (required there; anadyn's model has none): ±LIMIT rad or m.
+LIMIT, EFFORT, VELOCITY = "1000", "1000000", "1000"
 
 AXIS_NAMES = {(1, 0, 0): "x", (-1, 0, 0): "-x", (0, 1, 0): "y", (0, -1, 0): "-y",
               (0, 0, 1): "z", (0, 0, -1): "-z"}
@@ -101,6 +106,11 @@ def _label(s: str) -> str:
     return s if plain else _quote(s)
 
 
+def _comment_text(text: str) -> str:
+    """Text safe inside an XML comment (no "--")."""
+    return text.replace("--", "- -")
+
+
 def _comment(text: str) -> str:
     return "\n".join("# " + line if line else "#" for line in text.splitlines())
 
@@ -135,7 +145,7 @@ def _com_text(b):
 
 def _inertia_text(b) -> str:
     numeric = is_numeric(b.mass) and all(is_numeric(c) for c in b.first_moment)
-    T = inertia_about_com(b) if numeric else b.inertia
+    T = b.inertia_com if numeric else b.inertia
     parts = [f"xx: {_scalar(T[0][0])}", f"yy: {_scalar(T[1][1])}", f"zz: {_scalar(T[2][2])}"]
     for name, (r, c) in (("xy", (0, 1)), ("xz", (0, 2)), ("yz", (1, 2))):
         v = se.expand(-se.sympify(T[r][c]))
@@ -228,12 +238,15 @@ def model_to_urdf(model: Model, values=None) -> str:
         base = "_" + base
     from pathlib import PurePath
 
+    g = ",".join(_exact_num(num(c)) for c in model.gravity)
     out = ['<?xml version="1.0"?>',
-           f"<!-- URDF of {model.name}, written by anadyn from {PurePath(model.source).name}; "
-           "link frames are",
-           "     parallel to the base frame at q = 0 with their origins at the joint axes. -->",
+           f"<!-- URDF of {_comment_text(model.name)}, written by anadyn from "
+           f"{_comment_text(PurePath(model.source).name)}; link frames are",
+           "     parallel to the base frame at q = 0 with their origins at the joint axes.",
+           f"     URDF has no gravity: this model's, [{g.replace(',', ', ')}], is not written;",
+           "     give it when loading the file (the gravity option), or ROS's [0, 0, -9.81] "
+           "is assumed. -->",
            f"<robot name={quoteattr(model.name)}>",
-           f"  <gravity xyz=\"{_triple(num(c) for c in model.gravity)}\"/>",
            f"  <link name={quoteattr(base)}/>"]
     parent = base
     for i, b in enumerate(model.bodies, start=1):
@@ -244,17 +257,17 @@ def model_to_urdf(model: Model, values=None) -> str:
         m = num(b.mass)
         f = [num(c) for c in b.first_moment]
         com = [se.expand(c / m) for c in f]
-        Ic = [[se.expand(num(c)) for c in row] for row in inertia_about_com(
-            type(b)(name=b.name, joint=b.joint, offset=b.offset, mass=m, first_moment=tuple(f),
-                    inertia=tuple(tuple(num(c) for c in row) for row in b.inertia)))]
-        utype = "continuous" if jt == "revolute" else "prismatic"
+        Ic = [[se.expand(num(c)) for c in row] for row in dataclasses.replace(
+            b, mass=m, first_moment=tuple(f),
+            inertia=tuple(tuple(num(c) for c in row) for row in b.inertia)).inertia_com]
+        utype = jt        # revolute | prismatic
         out.append(f"  <joint name={quoteattr(b.joint.name)} type=\"{utype}\">")
         out.append(f"    <parent link={quoteattr(parent)}/>")
         out.append(f"    <child link={quoteattr(b.name)}/>")
         out.append(f"    <origin xyz=\"{_triple(num(c) for c in b.offset)}\" rpy=\"0 0 0\"/>")
         out.append(f"    <axis xyz=\"{_triple(num(c) for c in b.joint.axis)}\"/>")
-        if utype == "prismatic":
-            out.append('    <limit lower="-1000" upper="1000" effort="0" velocity="0"/>')
+        out.append(f'    <limit lower="-{LIMIT}" upper="{LIMIT}" effort="{EFFORT}" '
+                   f'velocity="{VELOCITY}"/>')
         out.append("  </joint>")
         out.append(f"  <link name={quoteattr(b.name)}>")
         out.append("    <inertial>")
