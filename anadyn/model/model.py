@@ -214,11 +214,11 @@ class Model:
                  r"O_iC_i,\ I_{O_i}\\ \hline"]
         for i, b in enumerate(self.bodies, start=1):
             j = b.joint
-            jt = _tex_text(j.type.name) + (f", h = {tex(j.pitch)}" if j.pitch is not None
-                                           else "")
+            jt = f"\\text{{{_tex_text(j.type.name)}}}" + (
+                f",\\ h = {tex(j.pitch)}" if j.pitch is not None else "")
             ent = ", ".join(f"I^{{{k}}} = {tex(v)}" for k, v in _inertia_entries(b.inertia)
                             if k in ("xx", "yy", "zz") or se.sympify(v) != 0)
-            lines.append(f"{i} & \\text{{{_tex_text(b.name)}}} & \\text{{{jt}}} & "
+            lines.append(f"{i} & \\text{{{_tex_text(b.name)}}} & {jt} & "
                          f"{vec(j.axis)} & {vec(b.offset)} & {tex(b.mass)} & "
                          f"{vec(b.com)};\\ {ent}\\\\")
         lines.append(r"\end{array}")
