@@ -27,43 +27,73 @@ def quadratic(dyn, coeffs):
                  for cj in coeffs)
 
 
-def forward_dynamics(dyn) -> Function:
-    """q̈ = H⁻¹ (Q − h − G), by an unrolled LDLᵀ factorisation of H that skips structural zeros.
+@dataclass(frozen=True)
+class LDLT:
+    """The symbolic solve of H x = b: the unknowns ``x``, the pivots ``D`` of H = L D Lᵀ and the
+    named intermediate quantities (``assignments``, ((symbol, expr), …) in evaluation order)."""
 
-    D_j = H_jj − Σ_{k<j} L_jk² D_k,  L_ij = (H_ij − Σ_{k<j} L_ik L_jk D_k) / D_j  (i > j);
-    then L y = b, z = y / D, Lᵀ q̈ = z with b = Q − h − G.
+    x: tuple
+    D: tuple
+    assignments: tuple
+
+
+def ldlt_solve(H, b, prefix: str) -> LDLT:
+    """x = H⁻¹ b for a symmetric positive-definite H, by an unrolled LDLᵀ factorisation
+    that skips structural zeros (entries of L that are zero and no fill-in reaches):
+
+        D_j  = H_jj − Σ_{k<j} L_jk² D_k,   L_ij = (H_ij − Σ_{k<j} L_ik L_jk D_k) / D_j   (i > j),
+        L y = b,   z = y / D,   Lᵀ x = z   (y_j = b_j − Σ_{k<j} L_jk y_k,
+                                            x_j = y_j / D_j − Σ_{k>j} L_kj x_k).
+
+    ``H``: rows of expressions (only the lower triangle is read); ``b``: any right-hand side.
+    Every D_j, L_ij, y_j, x_j that is not an atom (or minus an atom) is named
+    ``{prefix}D{j}``, ``{prefix}L{i}_{j}``, ``{prefix}y{j}``, ``{prefix}x{j}`` (1-based).
     """
-    N = dyn.N
-    Qs = [se.Symbol(f"fd_Q{j + 1}") for j in range(N)]
-    extra = []
+    N = len(b)
+    assignments = []
 
     def name(base, e):
         e = se.sympify(e)
         if e.is_Atom or (e.is_Mul and len(e.args) == 2 and e.args[0] == -1):
             return e
-        s = se.Symbol(base)
-        extra.append((s, e))
+        s = se.Symbol(prefix + base)
+        assignments.append((s, e))
         return s
 
-    H = dyn.H_composite
     L = [[se.Integer(0)] * N for _ in range(N)]
     D = [None] * N
     for j in range(N):
-        D[j] = name(f"fd_D{j + 1}", H[j][j] - se.Add(*[L[j][k] ** 2 * D[k] for k in range(j)]))
+        D[j] = name(f"D{j + 1}", H[j][j] - se.Add(*[L[j][k] ** 2 * D[k] for k in range(j)]))
         for i in range(j + 1, N):
             num = H[i][j] - se.Add(*[L[i][k] * L[j][k] * D[k] for k in range(j)])
-            L[i][j] = name(f"fd_L{i + 1}_{j + 1}", num / D[j]) if num != 0 else se.Integer(0)
+            L[i][j] = name(f"L{i + 1}_{j + 1}", num / D[j]) if num != 0 else se.Integer(0)
     y = []
     for j in range(N):
-        b = Qs[j] - dyn.h_quasi[j] - dyn.moments.G[j + 1]
-        y.append(name(f"fd_y{j + 1}", b - se.Add(*[L[j][k] * y[k] for k in range(j)])))
+        y.append(name(f"y{j + 1}", b[j] - se.Add(*[L[j][k] * y[k] for k in range(j)])))
     x = [None] * N
     for j in reversed(range(N)):
-        x[j] = name(f"fd_x{j + 1}", y[j] / D[j] - se.Add(*[L[k][j] * x[k]
-                                                           for k in range(j + 1, N)]))
-    return Function("fd", ("q", "dq", "Q"), tuple(x), (N,),
+        x[j] = name(f"x{j + 1}", y[j] / D[j] - se.Add(*[L[k][j] * x[k]
+                                                        for k in range(j + 1, N)]))
+    return LDLT(tuple(x), tuple(D), tuple(assignments))
+
+
+def forward_solve(dyn) -> LDLT:
+    """H q̈ = Q − h − G by :func:`ldlt_solve`: H from the composite subsystems, h of form 2
+    (through the quasi-velocities), G the generalized gravity forces, Q the symbols ``fd_Q{j}``
+    (the input ``Q`` of :func:`~anadyn.codegen.program.build`)."""
+    N = dyn.N
+    Q = [se.Symbol(f"fd_Q{j + 1}") for j in range(N)]
+    b = [Q[j] - dyn.h_quasi[j] - dyn.moments.G[j + 1] for j in range(N)]
+    return ldlt_solve(dyn.H_composite, b, "fd_")
+
+
+def forward_dynamics(dyn, solve: LDLT | None = None) -> Function:
+    """The function ``fd(q, dq, Q)``: q̈ = H⁻¹ (Q − h − G), the unrolled LDLᵀ solve of
+    :func:`forward_solve` (pass ``solve`` when already computed, e.g. to keep its pivots)."""
+    s = solve if solve is not None else forward_solve(dyn)
+    return Function("fd", ("q", "dq", "Q"), s.x, (dyn.N,),
                     "Forward dynamics: ddq = H^-1 (Q - h - G) (unrolled LDL^T).",
-                    extra=tuple(extra))
+                    extra=s.assignments)
 
 
 def standard_functions(dyn, names=None):
