@@ -168,10 +168,10 @@ def law_ops(dyn):
     v = [se.Symbol(f"_v{k}") for k in range(N)]
     out = {}
     for gyro in (True, False):
-        form, hp = velocity_terms(dyn, gyro)
-        exprs = [se.Add(*[dyn.H[j][k] * v[k] for k in range(N)]) + hp[j] + dyn.G[j]
-                 for j in range(N)]
-        out[gyro] = (_ops(dyn, exprs), form)
+        vt = velocity_terms(dyn, gyro)
+        exprs = [se.Add(*[dyn.H_composite[j][k] * v[k] for k in range(N)]) + vt.exprs[j]
+                 + dyn.moments.G[j + 1] for j in range(N)]
+        out[gyro] = (_ops(dyn, exprs), vt.form)
     return out
 
 

@@ -31,9 +31,10 @@ import numpy as np
 import symengine as se
 
 from anadyn.errors import InputError
+from anadyn.symbolic.polynomial import quadratic_rows
 
 __all__ = ["Trajectory", "Polynomial", "Sinusoid", "Timofeev", "BoundTimofeev", "gains",
-           "closed_loop_error", "velocity_terms"]
+           "closed_loop_error", "velocity_terms", "VelocityTerms"]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -187,6 +188,7 @@ class Timofeev:
     keep: tuple = ("g",)
 
     def gains(self, N: int) -> tuple[np.ndarray, np.ndarray]:
+        """(A, B): the given gains, or A = 2ζω E, B = ω² E."""
         A0, B0 = gains(N, self.omega, self.zeta) if (self.A is None or self.B is None) else (None, None)
         A = _gain(self.A, N, "A") if self.A is not None else A0
         B = _gain(self.B, N, "B") if self.B is not None else B0
@@ -212,8 +214,16 @@ class Timofeev:
                     vals[k] *= 1.0 + self.perturb * u
         return vals
 
-    def bind(self, dyn, plant_values: Mapping[str, float] | None = None, q0=None) -> "BoundTimofeev":
-        """The law for ``dyn``; ``q0`` is held when there is no trajectory."""
+    def bind(self, robot, plant_values: Mapping[str, float] | None = None, q0=None,
+             velocity: "VelocityTerms | None" = None) -> "BoundTimofeev":
+        """Q = H(q)[q̈_p − A ẋ − B x] + h + G for ``robot`` (a Dynamics — never derived again —,
+        a Model, a name or a path), with the controller's parameter values
+        (:meth:`controller_values` over ``plant_values``); ``q0`` is held when there is no
+        trajectory.  ``velocity``: the choice of :func:`velocity_terms` when the caller keeps
+        one for ``robot`` (it is made afresh otherwise)."""
+        from anadyn.numeric.forward import dynamics_of
+
+        dyn = dynamics_of(robot)
         N = dyn.N
         traj = self.trajectory
         if traj is None:
@@ -222,10 +232,13 @@ class Timofeev:
         if traj.N != N:
             raise InputError(f"the programmed trajectory has {traj.N} joints, the robot {N}")
         A, B = self.gains(N)
-        return BoundTimofeev(self, dyn, traj, A, B, self.controller_values(dyn, plant_values or {}))
+        return BoundTimofeev(self, dyn, traj, A, B, self.controller_values(dyn, plant_values or {}),
+                             velocity)
 
 
 def _ops(dyn, exprs) -> int:
+    """Operations to evaluate ``exprs`` at a state: the expressions and the definitions above
+    the parameter level they need (those are computed once per model)."""
     from anadyn.symbolic.defs import PARAM
     from anadyn.symbolic.ops import Ops, count_ops
 
@@ -238,68 +251,97 @@ def _ops(dyn, exprs) -> int:
     return o.total
 
 
-def velocity_terms(dyn, gyro: bool = True) -> tuple[str, tuple]:
+@dataclass(frozen=True)
+class VelocityTerms:
+    """The velocity part of the law, chosen once: ``exprs[j]`` is h_j (``gyro``) or h_j − g_j
+    (without the gyroscopic forces), written as ``form`` says, with ``ops`` operations."""
+
+    form: str
+    exprs: tuple
+    gyro: bool
+    ops: int
+
+
+def velocity_terms(dyn, gyro: bool = True) -> VelocityTerms:
     """The velocity part of the law, in the cheapest of its equal forms (by operation count).
 
-    With the gyroscopic forces: h of form 2 (quasi-velocities) or Σ c_jkl q̇_k q̇_l of form 3.
-    Without: h − g, or the power-carrying part Σ π_jkl q̇_k q̇_l = ½ Ḣ q̇ of form 3 directly.
-    Form 3 is taken as derived (``dyn.form3_raw``) and, where that is small (≤ 1500 operations,
-    so writing it out is quick), also written out (``dyn.form3``).  Returns (form, expressions).
+    With the gyroscopic forces, h_j: h of form 2 (quasi-velocities) or Σ_{k≤l} c_jkl q̇_k q̇_l
+    of form 3.  Without, h_j − g_j: h − g, or the power-carrying part
+    Σ_{k≤l} π_jkl q̇_k q̇_l = (½ Ḣ q̇)_j of form 3 directly.  Form 3 is taken as derived
+    (``dyn.form3_raw``) and, where that is small (≤ 1500 operations, so writing it out is quick),
+    also written out (``dyn.form3``).  Nothing is stored on ``dyn``: the caller keeps the result
+    (:class:`BoundTimofeev` does).
     """
-    from anadyn.codegen.functions import quadratic
-
-    forms = [("", getattr(dyn, "form3_raw", None) or dyn.form3)]
+    N = dyn.N
 
     def cands(f3, tag):
         if gyro:
-            return [("h (form 3" + tag + ")", quadratic(dyn, f3.c))]
-        g = quadratic(dyn, f3.gyro)
-        return [("h - g (forms 2, 3" + tag + ")", tuple(dyn.h[j] - g[j] for j in range(dyn.N))),
-                ("(1/2) dH/dt dq (form 3" + tag + ")", quadratic(dyn, f3.power))]
+            return [("h (form 3" + tag + ")", quadratic_rows(f3.c, dyn.dq))]
+        g = quadratic_rows(f3.gyro, dyn.dq)
+        return [("h - g (forms 2, 3" + tag + ")", tuple(dyn.h[j] - g[j] for j in range(N))),
+                ("(1/2) dH/dt dq (form 3" + tag + ")", quadratic_rows(f3.power, dyn.dq))]
 
-    cache = dyn.__dict__.setdefault("_anadyn_velocity_terms", {})
-    if gyro in cache:
-        return cache[gyro]
-    raw = cands(forms[0][1], "")
+    raw = cands(dyn.form3_raw, "")
     out = ([("h (form 2)", tuple(dyn.h))] if gyro else []) + raw
-    costs = [(_ops(dyn, c[1]), i) for i, c in enumerate(out)]
-    if min(costs[len(out) - len(raw):])[0] <= 1500 and hasattr(dyn, "form3_raw"):
+    costs = [(_ops(dyn, e), i) for i, (_, e) in enumerate(out)]
+    if min(costs[len(out) - len(raw):])[0] <= 1500:
         extra = cands(dyn.form3, ", written out")
-        costs += [(_ops(dyn, c[1]), len(out) + i) for i, c in enumerate(extra)]
+        costs += [(_ops(dyn, e), len(out) + i) for i, (_, e) in enumerate(extra)]
         out += extra
-    cache[gyro] = out[min(costs)[1]]
-    return cache[gyro]
+    ops, best = min(costs)
+    return VelocityTerms(out[best][0], tuple(out[best][1]), gyro, ops)
 
 
 class BoundTimofeev:
-    """Timofeev's law bound to a derivation and to the controller's parameter values.
+    """Timofeev's law bound to a derivation and to the controller's parameter values:
 
-    ``Q(t, q, dq)`` (one state, or a batch with a batch of t) is generated straight-line code
-    (:func:`anadyn.numeric.forward.straight_line`): Σ_k H_jk v_k + h_j [− g_j] + G_j.
-    ``tape_expressions`` and ``exogenous`` serve the Taylor integrator.
+        Q_j = Σ_k H_jk(q) v_k + h_j(q, q̇) [− g_j(q, q̇)] + G_j(q),   v = q̈_p − A ẋ − B x,
+
+    H from the composite subsystems and G as the backends emit them, the velocity part as
+    :func:`velocity_terms` chose (:attr:`velocity`).  ``Q(t, q, dq)`` (one state, or a batch
+    with a batch of t) runs the straight-line program of this law
+    (:func:`anadyn.codegen.program.build`, :mod:`anadyn.numeric.closure`) with the controller's
+    parameters bound.  ``tape_expressions`` and ``exogenous`` serve the Taylor integrator.
     """
 
-    def __init__(self, law: Timofeev, dyn, trajectory: Trajectory, A, B, values):
-        from anadyn.numeric.forward import compile_source, parameter_vector, straight_line
+    def __init__(self, law: Timofeev, dyn, trajectory: Trajectory, A, B, values,
+                 velocity: VelocityTerms | None = None):
+        from anadyn.codegen.functions import Function
+        from anadyn.codegen.program import build
+        from anadyn.numeric.closure import compile_program, parameter_vector
 
         self.law, self.dyn, self.trajectory = law, dyn, trajectory
         self.A, self.B = A, B
         self.values = values
         self.gyro = law.gyro
         N = self.N = dyn.N
-        self.v_syms = [se.Symbol(f"_v{k}") for k in range(N)]
-        self.h_form, self._hpart = velocity_terms(dyn, self.gyro)
-        outs = [(f"_Q{j}", self._law_expr(j, self.v_syms)) for j in range(N)]
+        if velocity is None or velocity.gyro != self.gyro:
+            velocity = velocity_terms(dyn, self.gyro)
+        self.velocity = velocity
+        self.v_syms = tuple(se.Symbol(f"_v{k}") for k in range(N))
+        f = Function("law", ("q", "dq", "v"),
+                     tuple(self._law_expr(j, self.v_syms) for j in range(N)), (N,),
+                     "Timofeev's law: Q = H v + h [- g] + G, v = ddq_p - A dx - B x.")
+        self.program = build(dyn, f, extra_inputs={"v": self.v_syms})
         p = parameter_vector(dyn, values)
-        args = [("_q", dyn.q), ("_dq", dyn.dq), ("_v", self.v_syms)]
-        self.source = straight_line(dyn, "law", args, outs)
-        self._scalar = compile_source(self.source, "timofeev")(p)
-        self._batch = compile_source(straight_line(dyn, "law", args, outs, batch=True),
-                                     "timofeev batch")(p)
+        self._scalar = compile_program(self.program, p)
+        self._batch = compile_program(self.program, p, batch=True)
+
+    @property
+    def h_form(self) -> str:
+        """How the velocity part is written (see :func:`velocity_terms`)."""
+        return self.velocity.form
+
+    @property
+    def source(self) -> str:
+        """The Python source of the scalar law."""
+        return self._scalar.source
 
     def _law_expr(self, j, v):
+        """Q_j = Σ_k H_jk v_k + (h_j [− g_j]) + G_j."""
         dyn = self.dyn
-        return se.Add(*[dyn.H[j][k] * v[k] for k in range(self.N)]) + self._hpart[j] + dyn.G[j]
+        return (se.Add(*[dyn.H_composite[j][k] * v[k] for k in range(self.N)])
+                + self.velocity.exprs[j] + dyn.moments.G[j + 1])
 
     def v(self, t, q, dq):
         """v = q̈_p − A ẋ − B x."""
@@ -308,6 +350,7 @@ class BoundTimofeev:
         return ddqp - dx @ self.A.T - x @ self.B.T
 
     def Q(self, t, q, dq) -> np.ndarray:
+        """Q = H v + h [− g] + G at one state (1-D q) or a batch (q of shape (n, N), t (n,))."""
         q = np.asarray(q, dtype=float)
         if q.ndim == 1:
             return np.array(self.scalar(t, q, dq))
@@ -316,12 +359,14 @@ class BoundTimofeev:
     __call__ = Q
 
     def scalar(self, t: float, q, dq) -> list:
-        """Q at one state, on sequences of floats (the fast path inside an ODE solver)."""
+        """Q = H v + h [− g] + G at one state, on sequences of floats (inside an ODE solver)."""
         v = self.v(t, q, dq)
         return self._scalar(q, dq, v.tolist())
 
     # -- for the Taylor integrator ---------------------------------------------------------------
     def tape_expressions(self, dyn):
+        """Q_j = Σ_k H_jk v_k + h_j [− g_j] + G_j with v_k = q̈_p,k − Σ_m A_km (q̇_m − q̇_p,m)
+        − Σ_m B_km (q_m − q_p,m) over symbols of the programmed motion (its exogenous inputs)."""
         N = self.N
         qp = [se.Symbol(f"_qp{k}") for k in range(N)]
         dqp = [se.Symbol(f"_dqp{k}") for k in range(N)]
@@ -335,6 +380,7 @@ class BoundTimofeev:
         return exprs, exo, self.values
 
     def exogenous(self, t0: float, K: int) -> dict:
+        """The Taylor coefficients at t0 of q_p, q̇_p, q̈_p (orders 0..K): the tape's inputs."""
         c = self.trajectory.taylor(t0, K + 2)
         k = np.arange(K + 1)[:, None]
         d1 = (k + 1) * c[1:K + 2]

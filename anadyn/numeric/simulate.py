@@ -10,19 +10,23 @@ The equations integrated are H(q) q̈ + h(q, q̇) + G(q) = Q (form 2), as the fi
 y = (q, q̇), ẏ = (q̇, H⁻¹(Q − h − G)), by
 
 * ``"taylor"`` — the power-series method of :mod:`anadyn.numeric.taylor` (``order``, ``step``);
-* ``"dop853"``, ``"rk45"`` — SciPy's explicit Runge–Kutta pairs, on the generated forward
-  dynamics of :mod:`anadyn.numeric.forward` (scalar straight-line code with an unrolled Cholesky
-  solve).
+* ``"dop853"``, ``"rk45"`` — SciPy's explicit Runge–Kutta pairs, on the forward dynamics of
+  :mod:`anadyn.numeric.forward` (the backends' ``fd``: the unrolled LDLᵀ solve of
+  H q̈ = Q − h − G, as scalar straight-line code).
+
+``robot`` is a :class:`~anadyn.dynamics.derive.Dynamics` (used as it is, never derived again),
+a Model, a built-in name or a path.
 
 ``Q`` is zero (free motion), a constant vector, or a :class:`~anadyn.numeric.control.Timofeev`
 law.  The result carries the energy E = E_k + E_p with E_k = ½ q̇ᵀ H(q) q̇ and
 E_p = −Σ_i m_oi g·r_Ci (closed form, :func:`potential_energy_expr`; ∂E_p/∂q = G), the drive
-power Σ_i Q_i q̇_i, and the cost (steps, evaluations, wall time).
+power Σ_i Q_i q̇_i, and the cost (steps, evaluations, wall time); it shows itself as a short
+summary (``repr`` and, in a notebook, an HTML table), never as its arrays.
 """
 from __future__ import annotations
 
+import html
 import math
-import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,41 +37,9 @@ import symengine as se
 
 from anadyn.errors import InputError
 
-__all__ = ["simulate", "Simulation", "INTEGRATORS", "dynamics_of", "energy"]
+__all__ = ["simulate", "Simulation", "INTEGRATORS", "energy"]
 
 INTEGRATORS = ("taylor", "dop853", "rk45")
-_DERIVED: dict = {}
-
-
-def dynamics_of(robot):
-    """A :class:`~anadyn.dynamics.derive.Dynamics` for a name, a path, a Model or a Dynamics.
-
-    Derivations of built-in names and files are cached for the session (keyed by the file's
-    path and modification time).
-    """
-    from anadyn.dynamics.derive import Dynamics, derive
-    from anadyn.model.model import Model
-
-    if isinstance(robot, Dynamics):
-        return robot
-    if isinstance(robot, Model):
-        return derive(robot)
-    if not isinstance(robot, (str, os.PathLike)):
-        raise InputError(f"simulate: expected a robot name, a path, a Model or a Dynamics, "
-                         f"got {type(robot).__name__}")
-    from anadyn.model.library import load_robot
-
-    model = load_robot(robot)
-    try:
-        key = (model.source, os.path.getmtime(model.source))
-    except (OSError, TypeError):
-        key = None
-    if key is not None and key in _DERIVED:
-        return _DERIVED[key]
-    dyn = derive(model)
-    if key is not None:
-        _DERIVED[key] = dyn
-    return dyn
 
 
 def _vec(x, N: int, name: str) -> np.ndarray:
@@ -93,24 +65,31 @@ def potential_energy_expr(dyn):
 
 
 def energy(dyn, values: Mapping[str, float], q, dq) -> tuple[np.ndarray, np.ndarray]:
-    """(E_k, E_p) at a batch of states: E_k = ½ q̇ᵀ H(q) q̇, E_p = −Σ m_oi g·r_Ci (closed form)."""
-    from anadyn.numeric.forward import compile_source, parameter_vector, straight_line
+    """(E_k, E_p) at a batch of states: E_k = ½ q̇ᵀ H(q) q̇ (H from the composite subsystems),
+    E_p = −Σ m_oi g·r_Ci (closed form, :func:`potential_energy_expr`)."""
+    from anadyn.codegen.functions import Function
+    from anadyn.codegen.program import build
+    from anadyn.numeric.closure import compile_program, parameter_vector
 
     q = np.atleast_2d(np.asarray(q, float))
     dq = np.atleast_2d(np.asarray(dq, float))
     N = dyn.N
-    outs = [(f"_H_{i}_{j}", dyn.H[i][j]) for i in range(N) for j in range(N)]
-    outs.append(("_Ep", potential_energy_expr(dyn)))
-    src = straight_line(dyn, "HEp", [("_q", dyn.q)], outs, batch=True)
-    out = compile_source(src, "H, Ep batch")(parameter_vector(dyn, values))(q)
+    f = Function("HEp", ("q",), tuple(x for row in dyn.H_composite for x in row)
+                 + (potential_energy_expr(dyn),), (N * N + 1,), "H(q) and E_p(q).")
+    out = compile_program(build(dyn, f), parameter_vector(dyn, values), batch=True)(q)
     H = out[:, :N * N].reshape(len(q), N, N)
     Ek = 0.5 * np.einsum("ni,nij,nj->n", dq, H, dq)
     return Ek, out[:, N * N].copy()
 
 
-@dataclass
+@dataclass(repr=False)
 class Simulation:
-    """A simulated motion: samples ``t`` (n,), ``q``, ``dq``, ``Q`` (n, N), energies (n,)."""
+    """A simulated motion: samples ``t`` (n,), ``q``, ``dq``, ``Q`` (n, N), energies (n,).
+
+    ``repr(sim)`` and ``sim._repr_html_()`` (a notebook) show a summary: robot, integrator,
+    order and tolerances, duration, steps, samples, energy drift and, under control, the final
+    and the worst tracking error — never the arrays.
+    """
 
     robot: str
     dyn: object
@@ -132,6 +111,7 @@ class Simulation:
     qp: np.ndarray | None = None
     dqp: np.ndarray | None = None
     info: dict = field(default_factory=dict)
+    step: float | None = None  # the fixed step of the Taylor method (None: controlled)
 
     @property
     def N(self) -> int:
@@ -158,9 +138,60 @@ class Simulation:
 
     def energy_drift(self) -> float:
         """max |E − E(0)| / max(|E_k|, |E_p − E_p(0)|, 1e-300): relative energy error (free motion)."""
-        E = self.E
+        return self.energy_error()[1]
+
+    def energy_error(self) -> tuple[float, float]:
+        """(max |E' − E'(0)|, the same relative to max(|E_k|, |E_p − E_p(0)|, 1e-300)) for the
+        quantity the motion conserves: E' = E_k + E_p − Q·(q − q(0)) under constant drive forces
+        Q (E' = E for free motion, Q = 0).  Under control the drives do work: NaN, NaN."""
+        if self.control is not None:
+            return math.nan, math.nan
+        E = self.E - np.einsum("ni,ni->n", self.Q, self.q - self.q[0])
         scale = max(np.abs(self.Ek).max(), np.abs(self.Ep - self.Ep[0]).max(), 1e-300)
-        return float(np.abs(E - E[0]).max() / scale)
+        drift = float(np.abs(E - E[0]).max())
+        return drift, drift / scale
+
+    def tracking_error(self) -> tuple[float, float, float]:
+        """(max_j |x_j(T)|, max over the samples of max_j |x_j|, the time of that worst error),
+        x = q − q_p (NaN, NaN, NaN without control)."""
+        if self.x is None:
+            return math.nan, math.nan, math.nan
+        ax = np.abs(self.x).max(axis=1)
+        k = int(np.argmax(ax))
+        return float(ax[-1]), float(ax[k]), float(self.t[k])
+
+    # -- how it shows itself --------------------------------------------------------------------
+    def _summary_rows(self) -> list[tuple[str, str]]:
+        """(label, value) pairs of the summary, shared by ``repr`` and the HTML table."""
+        rows = [("robot", self.robot),
+                ("integrator", self.integrator + (f", order {self.order}" if self.order else "")),
+                ("tolerances", f"fixed step {self.step:g} s" if self.step is not None
+                 else f"rtol {self.rtol:.1e}, atol {self.atol:.1e}"),
+                ("duration", f"{self.t[-1] - self.t[0]:g} s"),
+                ("steps", f"{self.steps} ({self.evaluations} evaluations, {self.wall:.3g} s)"),
+                ("samples", f"{len(self.t)}")]
+        if self.control is None:
+            drift, rel = self.energy_error()
+            what = "energy drift" if not np.any(self.Q) else "energy drift (E − Q·Δq)"
+            rows.append((what, f"max |E − E0| = {drift:.3e} (relative {rel:.2e})"))
+        else:
+            final, worst, tw = self.tracking_error()
+            rows.append(("control", f"Timofeev, {self.control.h_form}"
+                         + ("" if self.control.gyro else ", without g")))
+            rows.append(("tracking error", f"final max|x| = {final:.3e}, worst {worst:.3e} "
+                         f"at t = {tw:g} s"))
+        return rows
+
+    def __repr__(self) -> str:
+        rows = self._summary_rows()
+        w = max(len(k) for k, _ in rows)
+        return "Simulation(\n" + "".join(f"  {k:<{w}}  {v}\n" for k, v in rows) + ")"
+
+    def _repr_html_(self) -> str:
+        cells = "".join(f"<tr><th style='text-align:left'>{html.escape(k)}</th>"
+                        f"<td style='text-align:left'>{html.escape(v)}</td></tr>"
+                        for k, v in self._summary_rows())
+        return f"<table><caption>Simulation</caption>{cells}</table>"
 
     # -- output -------------------------------------------------------------------------------
     def to_csv(self, path) -> Path:
@@ -210,14 +241,16 @@ class Simulation:
         return files
 
     def summary(self) -> str:
+        """One line: robot, integrator, duration, cost, energy drift or final tracking error."""
         s = (f"{self.robot}: {self.integrator}"
              + (f" order {self.order}" if self.order else "")
              + f", t = 0..{self.t[-1]:g} s, {self.steps} steps, {self.evaluations} evaluations, "
              f"{self.wall:.3g} s")
-        if self.control is None and not np.any(self.Q):
+        if self.control is None:
             s += f"; energy drift {self.energy_drift():.2e}"
-        if self.x is not None:
-            s += f"; final |x| {np.abs(self.x[-1]).max():.2e}"
+        else:
+            final, worst, _ = self.tracking_error()
+            s += f"; final |x| {final:.2e}, worst {worst:.2e}"
         return s
 
 
@@ -247,6 +280,8 @@ class _Progress:
 
 
 def _scipy_integrate(method, fun, t1, y0, t_eval, rtol, atol, max_step, progress):
+    """ẏ = fun(t, y) from t = 0 to t1 by SciPy's DOP853 or RK45, step by step, the dense output
+    sampled at ``t_eval``; returns (t, y, steps, evaluations, wall time)."""
     from scipy.integrate import DOP853, RK45
 
     cls = {"dop853": DOP853, "rk45": RK45}[method]
@@ -295,6 +330,7 @@ def simulate(robot, duration: float = 2.0, integrator: str = "taylor", *, order:
     case they are the initial state.  Output at ``samples`` equally spaced times (or ``t_eval``).
     """
     from anadyn.numeric.control import Timofeev
+    from anadyn.numeric.forward import dynamics_of
 
     if integrator not in INTEGRATORS:
         raise InputError(f"integrator must be one of {', '.join(INTEGRATORS)}, not '{integrator}'")
@@ -383,7 +419,7 @@ def simulate(robot, duration: float = 2.0, integrator: str = "taylor", *, order:
     Ek, Ep = energy(dyn, values, q, dq)
     return Simulation(model.name, dyn, values, integrator, t, q, dq, Qs, Ek, Ep, steps, evals,
                       wall, order if integrator == "taylor" else None, rtol, atol, law, qp, dqp,
-                      info)
+                      info, step if integrator == "taylor" else None)
 
 
 class _Null:
@@ -395,31 +431,22 @@ class _Null:
 
 
 def _rhs(dyn, values, law, Qc):
-    """ẏ = (q̇, H⁻¹(Q − h − G)) on lists of floats (generated scalar code)."""
+    """ẏ = (q̇, q̈) with q̈ = H⁻¹(Q − h − G) (:class:`~anadyn.numeric.forward.ForwardDynamics`,
+    scalar code on lists of floats) and Q constant (``Qc``, zero when None) or Q = the law's
+    H v + h + G at (t, q, q̇)."""
+    from anadyn.numeric.closure import NotPositiveDefinite
     from anadyn.numeric.forward import ForwardDynamics
 
     N = dyn.N
     fd = ForwardDynamics(dyn, values).scalar
-    if law is None:
-        Z = [0.0] * N if Qc is None else [float(x) for x in Qc]
-
-        def fun(t, y):
-            s = y.tolist()
-            dq = s[N:]
-            try:
-                return dq + fd(s[:N], dq, Z)
-            except ValueError:
-                raise InputError(f"the inertia matrix is not positive definite at t = {t:g}") \
-                    from None
-        return fun
-    ctrl = law.scalar
+    Z = [0.0] * N if Qc is None else [float(x) for x in Qc]
+    ctrl = law.scalar if law is not None else None
 
     def fun(t, y):
         s = y.tolist()
         q, dq = s[:N], s[N:]
         try:
-            return dq + fd(q, dq, ctrl(t, q, dq))
-        except ValueError:
-            raise InputError(f"the inertia matrix is not positive definite at t = {t:g}") \
-                from None
+            return dq + fd(q, dq, Z if ctrl is None else ctrl(t, q, dq))
+        except NotPositiveDefinite as e:
+            raise InputError(f"at t = {t:g}: {e}") from None
     return fun

@@ -9,7 +9,10 @@ time:
     q̈_k     = H_0⁻¹ ( r_k − Σ_{j=1}^{k} H_j q̈_{k−j} ),     r = Q − h − G,
 
 the last line being the solve H(t) q̈(t) = r(t) in truncated power series (the coefficient of τ^k
-of H q̈ = r), with the Cholesky factor of H_0 = H(q(t₀)) = L Lᵀ computed once per step.  The
+of H q̈ = r), with H_0 = H(q(t₀)) factored **numerically** once per step (LAPACK's Cholesky,
+H_0 = L Lᵀ, and H_0⁻¹ = L⁻ᵀ L⁻¹ reused for all K orders).  This series solve is its own
+algorithm — it is not the symbolic unrolled LDLᵀ of :mod:`anadyn.numeric.forward`, which gives q̈
+at one state, not the coefficients of q̈(t₀ + τ).  The
 coefficients of H, h, G (and of the control law Q) at order k come from **Taylor-mode
 arithmetic over anadyn's own named definitions**: every definition is compiled into a *tape* of
 operations on truncated series (:class:`Tape`), each with its recurrence — no finite differences:
@@ -579,7 +582,14 @@ class TaylorIntegrator:
         self._safety = math.exp(-0.7 / (self.K - 1))
 
     def coefficients(self, t: float, q, dq) -> np.ndarray:
-        """Taylor coefficients (K+1, 2N) of y = (q, q̇) at t (row k: y_k)."""
+        """Taylor coefficients (K+1, 2N) of y = (q, q̇) at t (row k: y_k):
+
+            q_{k+1} = q̇_k / (k + 1),  q̇_{k+1} = q̈_k / (k + 1),
+            q̈_k = H_0⁻¹ (r_k − Σ_{j=1}^{k} H_j q̈_{k−j}),   r = Q − h − G,
+
+        with H_0 factored numerically here, once per step (Cholesky, H_0⁻¹ = L⁻ᵀ L⁻¹); a
+        failed factorisation (H_0 not positive definite) raises InputError.
+        """
         s, T, K, N = self.sys, self.T, self.K, self.sys.N
         if s.law is not None:
             for name, coeffs in s.law.exogenous(t, K).items():

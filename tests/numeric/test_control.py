@@ -155,3 +155,17 @@ def test_progress_bar_and_plots(fig3, tmp_path, capsys):
     assert set(figs) == {"joints", "errors", "energy", "power"}
     assert (tmp_path / "plots" / "errors.png").exists()
     assert "t =" in res.summary() and res.steps >= 1
+
+
+def test_bind_takes_a_name_model_or_dynamics(fig3):
+    traj = Sinusoid([0, 0.3, 0, 0.2], [0.5, 0.3, 0.4, 0.1], [3, 2, 4, 5])
+    law = Timofeev(traj, omega=7.0)
+    rng = np.random.default_rng(5)
+    t, q, dq = rng.uniform(0, 1, 6), rng.normal(size=(6, 4)), rng.normal(size=(6, 4))
+    expect = law.bind(fig3, {"mo4": 5.0}).Q(t, q, dq)
+    for robot in ("telegin-fig3", fig3.model):
+        assert np.allclose(law.bind(robot, {"mo4": 5.0}).Q(t, q, dq), expect, rtol=1e-12,
+                           atol=1e-12)
+    assert not np.allclose(law.bind(fig3).Q(t, q, dq), expect)       # the values do matter
+    with pytest.raises(InputError):
+        law.bind(3.5)
