@@ -272,17 +272,17 @@ def velocity_terms(dyn, gyro: bool = True) -> VelocityTerms:
     also written out (``dyn.form3``).  Nothing is stored on ``dyn``: the caller keeps the result
     (:class:`BoundTimofeev` does).
     """
-    N = dyn.N
+    h2 = dyn.h_quasi                # h of form 2, through the quasi-velocities
 
     def cands(f3, tag):
         if gyro:
             return [("h (form 3" + tag + ")", quadratic_rows(f3.c, dyn.dq))]
         g = quadratic_rows(f3.gyro, dyn.dq)
-        return [("h - g (forms 2, 3" + tag + ")", tuple(dyn.h[j] - g[j] for j in range(N))),
+        return [("h - g (forms 2, 3" + tag + ")", tuple(h - gj for h, gj in zip(h2, g))),
                 ("(1/2) dH/dt dq (form 3" + tag + ")", quadratic_rows(f3.power, dyn.dq))]
 
     raw = cands(dyn.form3_raw, "")
-    out = ([("h (form 2)", tuple(dyn.h))] if gyro else []) + raw
+    out = ([("h (form 2)", tuple(h2))] if gyro else []) + raw
     costs = [(_ops(dyn, e), i) for i, (_, e) in enumerate(out)]
     if min(costs[len(out) - len(raw):])[0] <= 1500:
         extra = cands(dyn.form3, ", written out")
