@@ -130,11 +130,18 @@ def form3(dyn) -> str:
 
 def render(dyn, forms=("1", "2", "3")) -> str:
     m = dyn.model
-    head = [f"{m.name}: {m.title}", f"source: {m.source}", f"N = {m.N}; joints: " + ", ".join(
+    head = [f"{m.name}: {m.title}", f"source: {_source_name(m.source)}", f"N = {m.N}; joints: " + ", ".join(
         f"{b.joint.name or i + 1} {b.joint.type.name}" for i, b in enumerate(m.bodies)),
         "parameters: " + (", ".join(str(s) for s in dyn.params) or "none"), ""]
     parts = {"1": form1, "2": form2, "3": form3}
     return "\n".join(head) + "\n" + "\n\n".join(parts[f](dyn) for f in forms) + "\n"
+
+
+def _source_name(source) -> str:
+    """The description's file name (not the machine's folders: output is the same anywhere)."""
+    from pathlib import PurePath
+
+    return PurePath(str(source)).name if "/" in str(source) or "\\" in str(source) else str(source)
 
 
 def ops_summary(exprs) -> dict:

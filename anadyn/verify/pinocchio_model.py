@@ -84,6 +84,12 @@ def pin_gravity(pm, pd, q) -> np.ndarray:
     return np.array(pin.computeGeneralizedGravity(pm, pd, _q(q, pm)), dtype=float)
 
 
+def pin_aba(pm, pd, q, dq, tau) -> np.ndarray:
+    """q̈ = H⁻¹(τ − h − G) by Pinocchio's articulated-body algorithm."""
+    pin = _pin()
+    return np.array(pin.aba(pm, pd, _q(q, pm), _q(dq, pm), _q(tau, pm)), dtype=float)
+
+
 def pin_nle(pm, pd, q, dq) -> np.ndarray:
     """h(q, q̇) + G(q), Pinocchio's non-linear effects."""
     pin = _pin()

@@ -11,6 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.conftest import check_golden, derived
+
 from anadyn import derive, load
 from anadyn.codegen import c_backend
 from anadyn.numeric.evaluate import Evaluator
@@ -114,12 +116,9 @@ def test_byte_identical_across_runs():
 
 @pytest.mark.parametrize("name", PAPER)
 def test_golden(name):
-    stem, h, c = c_backend.render(derive(load(name)))
+    stem, h, c = c_backend.render(derived(name))
     for suffix, text in ((".h", h), (".c", c)):
-        path = GOLDEN / f"{stem}{suffix}"
-        if os.environ.get("ANADYN_UPDATE_GOLDEN") == "1" or not path.exists():
-            path.write_text(text)
-        assert path.read_text() == text, f"{path} changed; ANADYN_UPDATE_GOLDEN=1 to accept"
+        check_golden(GOLDEN / f"{stem}{suffix}", text)
 
 
 def test_header_states_the_contract():

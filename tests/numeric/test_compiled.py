@@ -113,13 +113,20 @@ def test_a_second_compile_neither_derives_nor_compiles(cache, monkeypatch):
     arm.tau(*random_states(arm.N, 3, seed=0))
 
 
-def test_a_damaged_library_is_rebuilt(cache):
-    arm = anadyn.compile("telegin-fig3", cache=cache)
-    lib = arm._main.folder / arm._main.manifest["lib"]
+def test_a_damaged_library_is_rebuilt(tmp_path):
+    import subprocess
+    import sys
+
+    # built by another process (a library loaded here must never be overwritten in place)
+    subprocess.run([sys.executable, "-c", "import sys, anadyn; "
+                    "anadyn.compile('telegin-fig3', cache=sys.argv[1])", str(tmp_path)],
+                   check=True, timeout=600)
+    (lib,) = tmp_path.rglob("*.so")
     lib.write_bytes(b"not a shared library")
-    again = anadyn.compile("telegin-fig3", cache=cache)
-    q, dq, ddq = random_states(again.N, 3, seed=0)
-    assert rel_error(again.tau(q, dq, ddq), arm.tau(q, dq, ddq)) == 0
+    arm = anadyn.compile("telegin-fig3", cache=tmp_path)
+    q, dq, ddq = random_states(arm.N, 3, seed=0)
+    ev = Evaluator(derive(load("telegin-fig3")))
+    assert rel_error(arm.tau(q, dq, ddq), ev.tau(q, dq, ddq)) < 1e-14
 
 
 def test_without_a_compiler_numpy_with_a_warning(tmp_path, monkeypatch):
