@@ -11,7 +11,10 @@ import re
 import symengine as se
 import sympy
 
+from anadyn.kinematics.frames import product_cosines
+from anadyn.symbolic.display import Display
 from anadyn.symbolic.notation import latex_name
+from anadyn.symbolic.polynomial import quadratic
 
 GROUPS = [("param", "Parameter sums"), ("mass", "Subsystem masses"),
           ("trig", "Sines and cosines"), ("dc", "Direction cosines"),
@@ -29,9 +32,7 @@ class LatexPrinter:
         self.folded: dict = {}
         self._fold = None
         if fold and dyn is not None and dyn.frames.pairs:
-            from anadyn.verify.notation_in import Display, Notation
-
-            disp = Display(Notation(dyn))
+            disp = Display(dyn.frames.pairs, product_cosines(dyn.frames, dyn.defs))
             self._mono = disp.monomials
             self._fold = disp
 
@@ -143,13 +144,12 @@ def render(dyn) -> str:
     doc.append("\\section*{Form 3: centrifugal, Coriolis and gyroscopic forces}")
     doc.append("Gyroscopic forces $g = S\\dot q$ with $C = \\tfrac12\\dot H + S$, $S$ skew "
                "(so $\\sum_j g_j \\dot q_j = 0$).")
-    quad = lambda cj: se.Add(*[x * dyn.dq[k] * dyn.dq[l] for (k, l), x in cj.items()])  # noqa
     doc += _definitions(dyn, pr, [x for part in (f3.c, f3.gyro) for cj in part
                                   for x in cj.values()])
     lines = []
     for j in range(N):
-        lines.append(f"h_{{{j + 1}}} &= {pr(quad(f3.c[j]))}")
-        lines.append(f"g_{{{j + 1}}} &= {pr(quad(f3.gyro[j]))}")
+        lines.append(f"h_{{{j + 1}}} &= {pr(quadratic(f3.c[j], dyn.dq))}")
+        lines.append(f"g_{{{j + 1}}} &= {pr(quadratic(f3.gyro[j], dyn.dq))}")
     doc += _equations(lines)
     doc += _energy_and_reactions(dyn, pr)
     at = doc.index("\\maketitle") + 2

@@ -3,7 +3,7 @@
     anadyn audit ROBOT FILE [--json] [--markdown OUT] [--seed S] [--base LINK --tip LINK]
                             [--gravity gx,gy,gz]
 
-FILE is an audit file (YAML; :mod:`anadyn.verify.audit` describes it): entries of H, h, G, the
+FILE is an audit file (YAML; :mod:`anadyn.audit.file` describes it): entries of H, h, G, the
 gyroscopic forces g or whole driving forces Q, written in anadyn's symbols or in the paper's
 notation.  Each entry is compared symbolically and numerically with the derivation; the report
 says per entry whether it is right, and for a wrong one gives derived − hand in closed form.
@@ -22,10 +22,10 @@ from anadyn.errors import InputError
 
 
 def run_audit(robot: str, file: str, seed: int = 0, base=None, tip=None, gravity=None):
-    """The :class:`~anadyn.verify.audit.Report` of ``anadyn audit ROBOT FILE``."""
+    """The :class:`~anadyn.audit.check.Report` of ``anadyn audit ROBOT FILE``."""
+    from anadyn.audit import audit
     from anadyn.dynamics.derive import derive
     from anadyn.model.library import load_robot
-    from anadyn.verify.audit import audit
 
     if not Path(file).exists():
         raise InputError(f"{file}: no such file")
@@ -47,15 +47,14 @@ def register(app: typer.Typer) -> None:
                   gravity: Optional[str] = typer.Option(None, "--gravity",
                                                         help="gx,gy,gz in the base frame")):
         """Check hand-written equations (H, h, G, g, Q) against the derived ones."""
-        from anadyn.verify.audit import render_json, render_markdown, render_text
+        from anadyn.audit import render_json, render_markdown, render_text
+        from anadyn.files import atomic_write
 
         if markdown is not None and not Path(markdown).parent.exists():
             raise InputError(f"{markdown}: the folder {Path(markdown).parent} does not exist")
         rep = run_audit(robot, file, seed, base, tip, gravity)
         if markdown is not None:
-            tmp = Path(markdown).with_name(Path(markdown).name + ".tmp")
-            tmp.write_text(render_markdown(rep), encoding="utf-8")
-            tmp.replace(markdown)
+            atomic_write(markdown, render_markdown(rep))
         typer.echo(render_json(rep) if as_json else render_text(rep), nl=not as_json)
         if not rep.ok:
             # (cli.main discards the return code of the app, so no typer.Exit here)

@@ -7,7 +7,9 @@ for an axis along ±x, ±y, ±z exactly the paper's Table 1 (0, ±1, c_j, ±s_j)
 Rodrigues' formula  D = c E + s [a]_× + (1 − c) a aᵀ, each entry a named definition.
 
 Also here: the direction cosines ξ_j·η of frame j with the base axis η along which gravity acts
-(x_5^y, y_5^y, z_5^y, …), propagated by ξ-components u_j = D_jᵀ u_{j−1}.
+(x_5^y, y_5^y, z_5^y, …), propagated by ξ-components u_j = D_jᵀ u_{j−1}; and the direction
+cosines between any two frames, ξ_ji^η = ξ_j·η_i = (D_{i+1} ⋯ D_j)_{ηξ} (x_51^z), written out in
+s_j, c_j (:func:`relative_rotation`, :func:`product_cosines`).
 """
 from __future__ import annotations
 
@@ -16,8 +18,10 @@ from dataclasses import dataclass
 import symengine as se
 
 from anadyn.model.model import Model
+from anadyn.symbolic.compact import _powers
 from anadyn.symbolic.defs import CONFIG, Defs
 from anadyn.symbolic.notation import AXES, q
+from anadyn.symbolic.trig import normal_form
 
 ONE, ZERO = se.Integer(1), se.Integer(0)
 EYE = ((ONE, ZERO, ZERO), (ZERO, ONE, ZERO), (ZERO, ZERO, ONE))
@@ -81,8 +85,7 @@ def build_frames(model: Model, defs: Defs) -> Frames:
     for j in range(1, N + 1):
         if D[j] is EYE:
             continue
-        A = tuple(tuple(se.expand(sum(A[r][m] * D[j][m][k] for m in range(3))) for k in range(3))
-                  for r in range(3))
+        A = compose(A, D[j])
         A = tuple(tuple(defs.define(f"{AXES[k]}{j}{AXES[r]}", A[r][k], kind="dc",
                                     latex=f"{AXES[k]}_{{{j}}}^{{{AXES[r]}}}")
                         for k in range(3)) for r in range(3))
@@ -148,8 +151,64 @@ def _angle_sums(model: Model, defs: Defs, pairs) -> tuple:
     return tuple(rules)
 
 
+def compose(A, B):
+    """The product A·B of two rotations, each entry expanded: with A frame j → frame i and B
+    frame k → frame j, the rotation frame k → frame i."""
+    return tuple(tuple(se.expand(sum(A[r][m] * B[m][k] for m in range(3))) for k in range(3))
+                 for r in range(3))
+
+
+def relative_rotation(D, i: int, j: int):
+    """Frame j → frame i (0 ≤ i ≤ j): D_{i+1} ⋯ D_j.  Its entry (η, ξ) is the direction cosine
+    ξ_ji^η = ξ_j·η_i of axis ξ of frame j with axis η of frame i (i = 0: ξ_j^η, a base axis)."""
+    M = EYE
+    for k in range(i + 1, j + 1):
+        M = compose(M, D[k])
+    return M
+
+
+def written_rotations(frames: Frames, defs: Defs) -> tuple:
+    """The rotations D_j of ``frames`` written out in s_j, c_j and parameters: the named direction
+    cosines of an oblique axis (x_21^y, …) substituted, the sines and cosines kept."""
+    trig = [x for p in frames.pairs for x in p]
+    return tuple(tuple(tuple(defs.inline(x, keep=trig) for x in row) for row in Dj)
+                 for Dj in frames.D)
+
+
+def product_cosines(frames: Frames, defs: Defs) -> list:
+    """The direction cosines ξ_ji^η (0 ≤ i < j ≤ N) that are ± a product of two or more distinct
+    sines and cosines (x_5^z = −s_3 c_5, y_51^z = s_3 s_5), as ``(Symbol, sign, {s/c: 1})``:
+    each product once, under the name of the first frame pair (i, j) in which it occurs
+    (``x5z`` for i = 0, ``x51z`` otherwise), the longest products first.  The table by which
+    products of sines and cosines are written as the direction cosines they are."""
+    D = written_rotations(frames, defs)
+    N = len(frames.axis) - 1
+    trig = {x for p in frames.pairs for x in p}
+    seen, out = set(), []
+    for i in range(0, N):
+        R = EYE
+        for j in range(i + 1, N + 1):
+            R = compose(R, D[j])
+            for xi in AXES:
+                for eta in AXES:
+                    e = normal_form(R[AXES.index(eta)][AXES.index(xi)], frames.pairs)
+                    pw = _powers(e, strict=True) if not e.is_Number else None
+                    if not pw or len(pw[1]) < 2 or not set(pw[1]) <= trig \
+                            or any(k != 1 for k in pw[1].values()):
+                        continue
+                    key = tuple(sorted((str(b), k) for b, k in pw[1].items()))
+                    if key in seen:
+                        continue
+                    seen.add(key)
+                    name = f"{xi}{j}{eta}" if i == 0 else f"{xi}{j}{i}{eta}"
+                    out.append((se.Symbol(name), pw[0], pw[1]))
+    out.sort(key=lambda m: -sum(m[2].values()))
+    return out
+
+
 def _matT(M, v):
     return tuple(M[0][r] * v[0] + M[1][r] * v[1] + M[2][r] * v[2] for r in range(3))
 
 
-__all__ = ["Frames", "build_frames", "rotation", "CONFIG"]
+__all__ = ["Frames", "build_frames", "rotation", "compose", "relative_rotation",
+           "written_rotations", "product_cosines", "CONFIG"]

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import symengine as se
 
+from anadyn.symbolic.polynomial import cubic, quadratic
 from anadyn.symbolic.trig import normal_form
 
 
@@ -126,8 +127,9 @@ class Prover:
 
     def gyroscopic_power(self) -> Proof:
         dyn = self.dyn
-        P = se.Add(*[x * dyn.dq[j] * dyn.dq[k] * dyn.dq[l]
-                     for j, gj in enumerate(dyn.form3.gyro) for (k, l), x in gj.items()])
+        # Σ_j g_j q̇_j = Σ_jkl S_jkl q̇_j q̇_k q̇_l
+        S = {(j, k, l): x for j, gj in enumerate(dyn.form3.gyro) for (k, l), x in gj.items()}
+        P = cubic(S, dyn.dq)
         return self._run("gyroscopic power zero", [("sum g_j dq_j", P)])
 
     def christoffel(self) -> Proof:
@@ -145,10 +147,9 @@ class Prover:
         for j in range(N):
             rhs = se.Add(*[dyn.H[j][k] * dyn.ddq[k] for k in range(N)]) + dyn.h[j] + dyn.G[j]
             items.append((f"Q{j + 1}", dyn.tau[j] - rhs))
-            h3 = se.Add(*[x * dyn.dq[k] * dyn.dq[l] for (k, l), x in f3.c[j].items()])
+            h3 = quadratic(f3.c[j], dyn.dq)
             items.append((f"h{j + 1}", dyn.h[j] - h3))
-            split = se.Add(*[x * dyn.dq[k] * dyn.dq[l] for (k, l), x in
-                             list(f3.power[j].items()) + list(f3.gyro[j].items())])
+            split = quadratic(f3.power[j], dyn.dq) + quadratic(f3.gyro[j], dyn.dq)
             items.append((f"split h{j + 1}", h3 - split))
         return self._run("forms agree", items)
 

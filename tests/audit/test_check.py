@@ -16,8 +16,10 @@ import symengine as se
 
 from anadyn import derive, load
 from anadyn.errors import InputError
-from anadyn.verify.audit import audit, render_markdown, render_text
-from anadyn.verify.notation_in import Notation, canonical, translate
+from anadyn.verify.proofs import Prover
+from anadyn.audit import audit, render_markdown, render_text
+from anadyn.audit.notation import Notation
+from anadyn.audit.tokens import canonical, translate
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -127,7 +129,7 @@ def test_relative_direction_cosines_and_quasi_velocities(fig1, fig2):
     n1 = Notation(fig1)
     for name in ("w5x", "w5y", "w6x", "w6y", "w6z", "dw6z"):
         d = next(d for d in fig1.defs if d.name == name)
-        assert se.expand(n1.prover.written(d.symbol) - n1.meaning(name)) == 0, name
+        assert se.expand(Prover(fig1).written(d.symbol) - n1.meaning(name)) == 0, name
     text, toks = translate(r"a*x_{51}^{z}*\dot q_3^2 + \omega_5^{x2} - s5^2")
     assert "**2" in text and len(toks) == 5
     assert {t.key for t in toks.values()} == {"a", "x51z", "dq3", "omega5x", "s5"}
