@@ -58,8 +58,8 @@ def translate(text: str) -> tuple[str, dict[str, Token]]:
     Returns the new text and {placeholder: Token}.  Plain identifiers (``x5z``, ``mc5``,
     ``sqrt``) stay as they are.  Raises ValueError for text that cannot be read.
     """
-    for g, name in _GREEK.items():
-        text = text.replace(g, "\\" + name + " ")
+    for g, name in _GREEK.items():       # ω_5^x → \omega_5^x, ωx → \omega x
+        text = re.sub(g + "(?=[A-Za-z])", "\\\\" + name + " ", text).replace(g, "\\" + name)
     out: list[str] = []
     tokens: dict[str, Token] = {}
     i, n = 0, len(text)
