@@ -133,6 +133,39 @@ def test_header_states_the_contract():
     assert f"tau      {ops['mul']:5d}  {ops['add']:5d}" in h
 
 
+def test_header_defaults_are_the_models(tmp_path):
+    """The header lists each parameter's default and a P_DEFAULT initialiser that a program
+    can use as it is: τ with it equals τ with the model's defaults."""
+    dyn = derived("telegin-fig3")
+    stem, h, c = c_backend.render(dyn)
+    (tmp_path / f"{stem}.h").write_text(h)
+    (tmp_path / f"{stem}.c").write_text(c)
+    assert "p[15] = mo4   (default 4.0)" in h
+    main = tmp_path / "main.c"
+    main.write_text(f"""#include <stdio.h>
+#include "{stem}.h"
+int main(void) {{
+    const double p[] = TELEGIN_FIG3_P_DEFAULT;
+    double q[4] = {{0.1, 0.2, 0.3, 0.4}}, dq[4] = {{1, 2, 3, 4}}, ddq[4] = {{0.5, -1, 2, 1}};
+    double tau[4];
+    int i;
+    telegin_fig3_tau(q, dq, ddq, tau, p);
+    for (i = 0; i < 4; ++i) printf("%.17g\\n", tau[i]);
+    return sizeof p / sizeof p[0] == TELEGIN_FIG3_NPARAMS ? 0 : 3;
+}}
+""")
+    exe = tmp_path / "main"
+    res = subprocess.run([CC, "-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", str(main),
+                          str(tmp_path / f"{stem}.c"), "-o", str(exe), "-lm"],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    run = subprocess.run([str(exe)], capture_output=True, text=True)
+    assert run.returncode == 0
+    got = np.array([float(x) for x in run.stdout.split()])
+    want = Evaluator(dyn).tau([0.1, 0.2, 0.3, 0.4], [1, 2, 3, 4], [0.5, -1, 2, 1])
+    assert rel_error(got, want) < 1e-14
+
+
 def test_c_extras_energy_power_and_joint_forces(tmp_path):
     """--c-extras: Ek, Ep, the two drive powers and the joint forces, against the reference."""
     from anadyn.numeric import reference as ref

@@ -234,23 +234,19 @@ def test_the_cache_folder_follows_the_environment(tmp_path, monkeypatch):
 
 # -- concurrency ------------------------------------------------------------------------------------
 def _derive_in_child(args):
-    name, folder, start_at = args
-    import time
-
+    name, folder, barrier = args
     model = load(name)
-    time.sleep(max(0.0, start_at - time.time()))         # both start together
+    barrier.wait()                                       # both start together
     dyn, rep = derive_cached(model, folder)
     return text.render(dyn), rep.cache.stored
 
 
 def _write_in_child(args):
-    folder, key, worker, n, start_at = args
-    import time
-
+    folder, key, worker, n, barrier = args
     cache = ReuseCache(folder)
     b = cache._load(key)
     b.meta = {"first": f"worker {worker}", "scheme": []}
-    time.sleep(max(0.0, start_at - time.time()))         # all writers start together
+    barrier.wait()                                       # all writers start together
     for i in range(n):
         cache.record(key, f"{worker:02d}-{i:04d}", f"i{worker * 10000 + i}", 0.0)
         cache.save()
@@ -260,12 +256,10 @@ def _write_in_child(args):
 def test_concurrent_derivations_share_one_cache_safely(tmp_path):
     """Two processes derive the same robot into one empty cache at once: both get the fresh
     equations, the files are whole, and a third run takes everything from the cache."""
-    import time
-
     ctx = mp.get_context("spawn")
-    start_at = time.time() + 3.0
-    with ctx.Pool(2) as pool:
-        got = pool.map(_derive_in_child, [("telegin-fig3", str(tmp_path), start_at)] * 2)
+    with ctx.Manager() as manager, ctx.Pool(2) as pool:
+        barrier = manager.Barrier(2)
+        got = pool.map(_derive_in_child, [("telegin-fig3", str(tmp_path), barrier)] * 2)
     want = text.render(derive(load("telegin-fig3")))
     assert [t for t, _ in got] == [want, want]
     entries = 0
@@ -281,13 +275,11 @@ def test_concurrent_writers_of_one_key_lose_nothing(tmp_path):
     """Four processes merge 100 results each into the same file at the same time, one save per
     result: the file ends with all 400 (merge under a lock, write through a temporary file and
     os.replace), and is whole JSON throughout."""
-    import time
-
     key = "ab" + "0" * 30
     ctx = mp.get_context("spawn")
-    start_at = time.time() + 3.0
-    with ctx.Pool(4) as pool:
-        pool.map(_write_in_child, [(str(tmp_path), key, w, 100, start_at) for w in range(4)])
+    with ctx.Manager() as manager, ctx.Pool(4) as pool:
+        barrier = manager.Barrier(4)
+        pool.map(_write_in_child, [(str(tmp_path), key, w, 100, barrier) for w in range(4)])
     cache = ReuseCache(tmp_path)
     data = json.loads(cache.path(key).read_text())
     assert len(data["entries"]) == 400

@@ -271,7 +271,11 @@ def test_example_robot_data_arm(path, opts):
     assert max(err.values()) < TOL, err
 
 
-def test_example_robot_data_presence_is_reported():
+def test_example_robot_data_arms_are_all_there():
+    """When example-robot-data is installed, every arm listed above is in it (a renamed file
+    would otherwise skip silently); when it is not, the skip is reported."""
     if ERD is None:
-        print("example-robot-data is absent: its URDF arms are skipped "
-              "(pip install example-robot-data to run them)")
+        pytest.skip("example-robot-data is absent: its URDF arms are skipped "
+                    "(pip install example-robot-data to run them)")
+    missing = [p for p, _ in ERD_ARMS if not (ERD / p).is_file()]
+    assert not missing, missing
