@@ -17,6 +17,7 @@ demo: $(STAMP)
 	$(BIN)/anadyn verify telegin-fig1
 
 test: $(STAMP)
+	$(BIN)/ruff check anadyn tests bench docs examples
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)

@@ -346,7 +346,7 @@ def simulate(robot, duration: float = 2.0, integrator: str = "taylor", *, order:
                              f"(its parameters: {', '.join(sorted(known)) or 'none'})",
                              source=model.source)
     values = model.parameter_values(params)
-    from anadyn.model.loader import check_physical
+    from anadyn.model.checks import check_physical
 
     check_physical(model, values)
     if t_eval is None:

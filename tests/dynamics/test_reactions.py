@@ -66,11 +66,13 @@ def test_reaction_components_vanish_along_the_drive_symbolically():
     configuration)."""
     for name in ("telegin-fig1", "alyushin-rrh"):
         dyn = derive(load(name))
-        for jr in joint_reactions(dyn):
+        R = joint_reactions(dyn)
+        inline = R.defs.inline               # the reactions' own layer over the derivation's
+        for jr in R:
             a = jr.axis
-            e = sum(dyn.inline(x) * c for x, c in zip(jr.M_react, a)) if jr.type != "prismatic" \
+            e = sum(inline(x) * c for x, c in zip(jr.M_react, a)) if jr.type != "prismatic" \
                 else 0
-            e += dyn.inline(jr.rho) * sum(dyn.inline(x) * c for x, c in zip(jr.F_react, a))
+            e += inline(jr.rho) * sum(inline(x) * c for x, c in zip(jr.F_react, a))
             assert normal_form(se.expand(e), dyn.frames.pairs) == 0, (name, jr.j)
 
 

@@ -75,7 +75,8 @@ def test_a_later_run_takes_everything_from_the_cache(tmp_path):
     model = load("telegin-fig2")
     dyn, rep = derive_cached(model, tmp_path)
     c_cold = c_backend.render(dyn)
-    assert rep.save() > 0                         # the C code's programs add their results
+    assert rep.cache.stored > 0                   # every result, the programs' too, stored
+    assert rep.save() == 0                        # ... before derive_with_reuse returned
     dyn2, rep2 = derive_cached(model, tmp_path)
     assert rep2.reused == rep2.lookups > 100 and rep2.reused_from() == 1
     assert rep2.memo.computed == [0] * (model.N + 1)
@@ -181,11 +182,11 @@ def test_random_robots_sharing_a_tail(tmp_path, exact):
         m = dataclasses.replace(random_model(r, 1, exact=exact), bodies=head + tail,
                                 name=f"random-{seed}")
         want = text.render(derive(m), ("2", "3"))
-        dyn, rep = derive_cached(m, tmp_path, forms=("2", "3"))
+        dyn, rep = derive_cached(m, tmp_path)
         assert text.render(dyn, ("2", "3")) == want
         if seed and exact:
             assert rep.memo.reused_by_key.get(rep.memo.keys[m.N - 1], 0) > 20
-    dyn, rep = derive_cached(m, tmp_path, forms=("2", "3"))      # a later run
+    dyn, rep = derive_cached(m, tmp_path)      # a later run
     assert rep.reused == rep.lookups and text.render(dyn, ("2", "3")) == want
 
 
