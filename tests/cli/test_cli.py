@@ -150,7 +150,7 @@ def test_python_output_is_standalone_and_deterministic(tmp_path):
     assert p.stdout.strip() == "(3, 4, 4)"
 
 
-DATA = Path(__file__).parent / "model" / "data"
+DATA = Path(__file__).parent.parent / "model" / "data"
 
 
 def test_eval_energy_and_reactions_keys():

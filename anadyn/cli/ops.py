@@ -1,0 +1,39 @@
+"""``anadyn ops ROBOT``: operation counts of the generated functions (counted on the
+straight-line C programs: multiplications, additions, divisions, trigonometric and other calls).
+
+    anadyn ops ROBOT [--json] [--cache-dir DIR | --no-cache] [--base L --tip L --gravity g]
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+from anadyn.cli import args
+
+
+def command(robot: str = args.ROBOT,
+            as_json: bool = typer.Option(False, "--json", help="print one JSON object"),
+            base: Optional[str] = args.BASE, tip: Optional[str] = args.TIP,
+            gravity: Optional[str] = args.GRAVITY,
+            cache_dir: Optional[Path] = args.CACHE_DIR, no_cache: bool = args.NO_CACHE,
+            progress: Optional[bool] = args.PROGRESS, quiet: bool = args.QUIET) -> None:
+    """Operation counts of the generated functions (counted on the straight-line code)."""
+    from anadyn.cli.progress import Progress
+    from anadyn.codegen.c_backend import programs
+    from anadyn.codegen.program import ops_table
+
+    cache = args.use_cache(cache_dir, no_cache)
+    model = args.load(robot, base, tip, gravity)
+    with Progress.of(progress, quiet) as pr:
+        with args.derived(model, cache_dir, cache=cache, progress=pr) as dyn:
+            with pr.stage("generating the programs"):
+                table = ops_table(programs(dyn))
+    if as_json:
+        typer.echo(args.json_text(table))
+        return
+    typer.echo(f"{'function':10s} {'mul':>6s} {'add':>6s} {'div':>6s} {'trig':>6s} {'call':>6s}")
+    for name, o in table.items():
+        typer.echo(f"{name:10s} {o['mul']:6d} {o['add']:6d} {o['div']:6d} {o['trig']:6d} "
+                   f"{o['call']:6d}")
