@@ -1,6 +1,5 @@
 """`anadyn simulate`: the CSV contract, the plots, and one-line errors (exit 2) for bad input."""
-import subprocess
-import sys
+import json
 
 import numpy as np
 import pytest
@@ -8,12 +7,7 @@ import pytest
 from anadyn import load
 from anadyn.cli import main
 from anadyn.numeric import reference as ref
-
-
-def run(*args):
-    p = subprocess.run([sys.executable, "-m", "anadyn.cli", *map(str, args)], capture_output=True,
-                       text=True, timeout=300)
-    return p.returncode, p.stdout, p.stderr
+from tests.cli import run
 
 
 def test_free_motion_csv_and_plots(tmp_path):
@@ -90,3 +84,32 @@ def test_missing_required_options_exit_2(tmp_path, capsys):
     f.write_text("x")
     assert main(["simulate", "telegin-fig3", "--duration", "1", "--out", str(f)]) == 2
     assert main(["simulate", "nosuch-robot", "--duration", "1", "--out", str(tmp_path)]) == 2
+
+
+def test_json_summary(tmp_path, capsys):
+    out = tmp_path / "j"
+    assert main(["simulate", "telegin-fig3", "--duration", "0.3", "--samples", "7",
+                 "--q0", "0.1,0.2,0.3,0.1", "--no-plots", "--out", str(out), "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    data = np.loadtxt(out / "trajectory.csv", delimiter=",", skiprows=1)
+    assert res["robot"] == "telegin-fig3" and res["integrator"] == "taylor"
+    assert res["order"] == 20 and res["samples"] == 7 and res["duration"] == 0.3
+    assert res["q"] == pytest.approx(data[-1, 1:5], rel=1e-15)
+    assert res["dq"] == pytest.approx(data[-1, 5:9], rel=1e-15)
+    assert 0 <= res["energy_drift"] < 1e-8 and res["x"] is None
+    assert res["files"] == [str(out / "trajectory.csv")]
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--param", "mo4=1e308"], "ddq at t = 0"),
+    (["--dq0", "1e200,1e200,1e200,1e200", "--integrator", "dop853"], "E_k at t = 0"),
+])
+def test_overflow_is_one_line_exit_2(tmp_path, capsys, args, needle):
+    """Inputs too large for double precision: one line naming what is not finite, exit 2,
+    nothing written, no NumPy RuntimeWarning (and no endless integration)."""
+    out = tmp_path / "x"
+    rc = main(["simulate", "telegin-fig3", "--duration", "0.2", "--out", str(out)] + args)
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1, err
+    assert err.startswith("anadyn: error: not finite") and needle in err
+    assert "RuntimeWarning" not in err and not out.exists()
