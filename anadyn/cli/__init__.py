@@ -54,7 +54,9 @@ for _name in COMMANDS:
 
 
 def _error(message: str) -> None:
-    print(f"anadyn: error: {message}", file=sys.stderr, flush=True)
+    """``anadyn: error: MESSAGE`` on stderr, on one line."""
+    one_line = " ".join(part.strip() for part in str(message).splitlines() if part.strip())
+    print(f"anadyn: error: {one_line}", file=sys.stderr, flush=True)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -62,7 +64,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
     Never raises and never prints a traceback: input errors (:class:`~anadyn.errors.AnadynError`,
     the parser's usage errors, files that cannot be read or written) print one line on stderr and
-    give 2; a failed verification or audit gives 1.
+    give 2; a failed verification or audit gives 1; anything else (a bug) one line and 3, or the
+    traceback with ``ANADYN_DEBUG=1``.
     """
     try:
         rc = app(args=None if argv is None else [str(a) for a in argv], prog_name="anadyn",

@@ -162,13 +162,14 @@ def use_cache(cache_dir: Optional[Path], no_cache: bool, *, default: bool = Fals
 
 @contextmanager
 def derived(model, cache_dir: Optional[Path] = None, *, cache: bool = False,
-            forms=FORMS["all"], progress=None) -> Iterator:
+            forms=(), progress=None) -> Iterator:
     """The :class:`~anadyn.dynamics.derive.Dynamics` of ``model`` every command works from.
 
     ``with derived(model, cache_dir, cache=…, progress=…) as dyn: …`` — ``cache``: reuse (and
     store) cached results in ``cache_dir`` (None: ``$ANADYN_CACHE_DIR`` or ``~/.cache/anadyn``);
-    ``forms``: the written-out forms the caller will use; ``progress``: a
-    :class:`anadyn.cli.progress.Progress` naming the stage on stderr.
+    ``forms``: the written-out forms the caller prints (``derive``: computed, and stored, first);
+    ``progress``: a :class:`anadyn.cli.progress.Progress` naming the stage on stderr.  A context
+    manager, not a plain function, because the cache stores what the block computed at its end.
 
     Today: ``anadyn.dynamics.derive.derive(model)``, or with ``cache`` the subsystem reuse of
     :func:`anadyn.dynamics.reuse.derive_cached`; what the command computes from the result
