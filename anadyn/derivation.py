@@ -319,21 +319,26 @@ def derive(model, *, cache=None, reuse=None, progress=None) -> Dynamics:
 
 
 def derive_with_reuse(model: Model, cache_dir=None, *, cache=None, write: bool = True,
-                      progress=None):
+                      progress=None, store: bool = False):
     """Derive ``model`` afresh, reusing cached subsystem formulas: (Dynamics, ReuseReport).
 
     ``cache_dir``: the folder (default ``$ANADYN_CACHE_DIR`` or ``~/.cache/anadyn``); ``cache``:
     a :class:`~anadyn.dynamics.reuse.ReuseCache` to share between derivations instead;
     ``write=False`` reads only.  The result is ``derive(model)``'s, byte for byte; the new
-    results are saved before returning.  ``report.summary()`` is the line ``anadyn derive
+    results are saved before returning, and with ``store`` the sealed result too
+    (:mod:`anadyn.store`, in the same folder).  ``report.summary()`` is the line ``anadyn derive
     --cache`` prints ("reuse: bodies 3-6 of telegin-fig2 from the cache (subsystem key …)").
     """
     from anadyn.dynamics.reuse import ReuseCache, ReuseReport
 
     cache = cache if cache is not None else ReuseCache(cache_dir, write=write)
     bound: list = []
-    dyn = _derive(model, cache, progress, bound)[0]
+    dyn, data = _derive(model, cache, progress, bound)
     cache.save()
+    if store and data is not None:
+        from anadyn.store import Store
+
+        Store(cache_dir).save_encoded(model, data)
     return dyn, ReuseReport(model.name, model.N, cache, bound[0])
 
 
