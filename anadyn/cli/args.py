@@ -168,8 +168,9 @@ def derived(model, cache_dir: Optional[Path] = None, *, cache: bool = True, reus
 
     ``with derived(model, cache_dir, cache=…, progress=…) as dyn: …`` — ``cache``: keep and
     reuse the result in ``cache_dir`` (None: ``$ANADYN_CACHE_DIR`` or ``~/.cache/anadyn``);
-    ``reuse`` (``derive --cache``): derive afresh reusing cached subsystem formulas and print
-    the reuse summary on stderr when the block ends (not with ``--quiet``); ``forms`` is kept
+    ``reuse`` (``derive --cache``): when the store has no sealed result, derive reusing cached
+    subsystem formulas; either way say on stderr where the equations came from when the block
+    ends (not with ``--quiet``); ``forms`` is kept
     for the callers' symmetry (a sealed result holds every form); ``progress``: a
     :class:`anadyn.cli.progress.Progress` naming the stage on stderr.
     """
@@ -180,15 +181,22 @@ def derived(model, cache_dir: Optional[Path] = None, *, cache: bool = True, reus
     with progress.stage(f"deriving {model.name}"):
         if reuse:
             from anadyn.derivation import derive_with_reuse
+            from anadyn.store import Store
 
-            dyn, report = derive_with_reuse(model, cache_dir, store=cache)
+            store = Store(cache_dir)
+            dyn = store.load_dynamics(model) if cache else None
+            if dyn is not None:
+                report = f"derivation: {model.name} from the cache ({store.entry(model)})"
+            else:
+                dyn, reused = derive_with_reuse(model, cache_dir, store=cache)
+                report = reused.summary()
         else:
             from anadyn.derivation import derive
 
             dyn = derive(model, cache=(cache_dir or True) if cache else None)
     yield dyn
     if report is not None:
-        progress.note(report.summary())
+        progress.note(report)
 
 
 # -- output ---------------------------------------------------------------------------------------

@@ -53,7 +53,8 @@ def command(robot: str = args.ROBOT,
     model = args.load(robot, base, tip, gravity)
     with Progress.of(progress, quiet) as pr:
         with args.derived(model, cache_dir, cache=args.use_cache(cache_dir, no_cache),
-                          reuse=cache, forms=forms, progress=pr) as dyn:
+                          reuse=cache or cache_dir is not None, forms=forms,
+                          progress=pr) as dyn:
             with pr.stage("writing out form " + ", ".join(forms)):
                 text = render(dyn, forms)
             if python is not None:

@@ -4,7 +4,9 @@ equations (not from the reference Newton–Euler).
     anadyn eval ROBOT --q v1,… [--dq …] [--ddq …] [--param NAME=VALUE …] [--energy]
                       [--reactions] [--json] [--cache-dir DIR | --no-cache]
 
-Missing ``--dq``/``--ddq`` mean zeros.  ``--json`` prints one strict JSON object (``robot``,
+The equations run as the generated C (:func:`anadyn.compile`, kept in the cache: the second
+``eval`` of a robot neither derives nor compiles); with ``--no-cache`` a fresh derivation runs
+in NumPy.  Missing ``--dq``/``--ddq`` mean zeros.  ``--json`` prints one strict JSON object (``robot``,
 ``q``, ``dq``, ``ddq``, ``H`` as a list of rows, ``h``, ``G``, ``tau``; ``Ek``, ``Ep``, ``power``
 and ``reactions`` when asked).  A result that is not finite (inputs too large for floating
 point) is an error, exit status 2, naming the outputs; with ``--json`` the object still goes to
@@ -55,19 +57,28 @@ def command(robot: str = args.ROBOT,
     model.parameter_values(values)          # a missing value is an error before deriving
     check_physical(model, values)
     out = {"robot": model.name, "q": qv, "dq": dqv, "ddq": ddqv}
+    x, dx, ddx = np.array(qv), np.array(dqv), np.array(ddqv)
     with Progress.of(progress, quiet) as pr:
-        with args.derived(model, cache_dir, cache=cache, progress=pr) as dyn:
-            with pr.stage("evaluating the equations"), np.errstate(all="ignore"):
-                x, dx, ddx = np.array(qv), np.array(dqv), np.array(ddqv)
-                try:
+        if cache:
+            arm = _compiled(model, values, cache_dir, pr)
+        else:
+            with args.derived(model, cache_dir, cache=False, progress=pr) as dyn:
+                arm = None
+        with pr.stage("evaluating the equations"), np.errstate(all="ignore"):
+            try:
+                if arm is not None:
+                    H, h, G = arm.H(x), arm.h(x, dx), arm.G(x)
+                    extra = _extras(arm, x, dx, ddx, energy, reactions)
+                else:
                     ev = Evaluator(dyn, values)
                     H, h, G = ev.H(x), ev.h(x, dx), ev.G(x)
-                    tau = H @ ddx + h + G
-                    out.update(H=H.tolist(), h=h.tolist(), G=G.tolist(), tau=tau.tolist())
-                    out.update(eval_extras(dyn, values, x, dx, ddx, energy=energy,
-                                           reactions=reactions))
-                except OverflowError:
-                    out["error"] = args.not_finite_message(["the evaluation"], _HINT)
+                    extra = eval_extras(dyn, values, x, dx, ddx, energy=energy,
+                                        reactions=reactions)
+                tau = H @ ddx + h + G
+                out.update(H=H.tolist(), h=h.tolist(), G=G.tolist(), tau=tau.tolist())
+                out.update(extra)
+            except OverflowError:
+                out["error"] = args.not_finite_message(["the evaluation"], _HINT)
     bad = args.non_finite({k: v for k, v in out.items() if k not in ("q", "dq", "ddq")})
     if bad and "error" not in out:
         out["error"] = args.not_finite_message(bad, _HINT)
@@ -80,6 +91,35 @@ def command(robot: str = args.ROBOT,
 
 
 _HINT = "the inputs (--q, --dq, --ddq, --param) are too large for double precision"
+
+
+def _compiled(model, values, cache_dir, pr):
+    """The compiled C of the model from the store (:func:`anadyn.compile`): derived and compiled
+    on the first ``eval`` of a robot, loaded without either afterwards; the NumPy backend when
+    the machine has no C compiler."""
+    import warnings
+
+    from anadyn.numeric.compiled import compile as compile_robot
+
+    with pr.stage(f"deriving and compiling {model.name} (once; kept in the cache)"), \
+            warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)     # no compiler: NumPy, as before
+        return compile_robot(model, values, cache=cache_dir or True)
+
+
+def _extras(arm, q, dq, ddq, energy: bool, reactions: bool) -> dict:
+    """What ``--energy`` / ``--reactions`` add, from the compiled extras (the keys and layout of
+    :func:`anadyn.numeric.extras.eval_extras`)."""
+    out: dict = {}
+    if energy:
+        out["Ek"] = float(arm.Ek(q, dq))
+        out["Ep"] = float(arm.Ep(q))
+        out["power"] = float(arm.power(q, dq, ddq))
+    if reactions:
+        F, M = arm.joint_F(q, dq, ddq), arm.joint_M(q, dq, ddq)
+        out["reactions"] = [{"F": [float(v) for v in F[j]], "M": [float(v) for v in M[j]]}
+                            for j in range(arm.N)]
+    return out
 
 
 def text(out: dict) -> str:

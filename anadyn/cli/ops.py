@@ -22,13 +22,13 @@ def command(robot: str = args.ROBOT,
     """Operation counts of the generated functions (counted on the straight-line code)."""
     from anadyn.cli.progress import Progress
     from anadyn.codegen.c_backend import programs
-    from anadyn.codegen.program import ops_table
+    from anadyn.symbolic.program import ops_table
 
     cache = args.use_cache(cache_dir, no_cache)
     model = args.load(robot, base, tip, gravity)
     with Progress.of(progress, quiet) as pr:
         with args.derived(model, cache_dir, cache=cache, progress=pr) as dyn:
-            with pr.stage("generating the programs"):
+            with pr.stage("counting the operations"):
                 table = ops_table(programs(dyn))
     if as_json:
         typer.echo(args.json_text(table))

@@ -48,8 +48,8 @@ def test_params():
 
 
 def test_use_cache():
-    assert args.use_cache(None, False) is False
-    assert args.use_cache(None, False, default=True) is True
+    assert args.use_cache(None, False) is True              # the store is on by default
+    assert args.use_cache(None, False, default=False) is False
     assert args.use_cache("dir", False) is True
     assert args.use_cache(None, True, default=True) is False
     with pytest.raises(InputError, match="contradict"):
