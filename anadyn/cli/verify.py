@@ -29,6 +29,8 @@ def command(robot: str = args.ROBOT,
             progress: Optional[bool] = args.PROGRESS, quiet: bool = args.QUIET) -> None:
     """Prove the identities symbolically and check them numerically at random states."""
     from anadyn.cli.progress import Progress
+    from anadyn.dynamics.extras import extras
+    from anadyn.numeric.evaluate import Evaluator
     from anadyn.verify.checks import numeric_checks
     from anadyn.verify.energy_checks import energy_proofs, extra_checks
     from anadyn.verify.proofs import Prover
@@ -40,11 +42,14 @@ def command(robot: str = args.ROBOT,
     model.parameter_values(values)
     with Progress.of(progress, quiet) as pr:
         with args.derived(model, cache_dir, cache=cache, progress=pr) as dyn:
+            with pr.stage("building the energies and joint reactions"):
+                ex = extras(dyn)                # once, for the proofs and the checks
             with pr.stage("proving the identities"):
-                proofs = Prover(dyn).all() + energy_proofs(dyn)
+                proofs = Prover(dyn).all() + energy_proofs(dyn, ex=ex)
             with pr.stage(f"checking at {states} random states"):
-                checks = numeric_checks(dyn, values, n_states=states, seed=seed)
-                checks += extra_checks(dyn, values, states, seed)
+                ev = Evaluator(dyn, values)     # one NumPy module for every check
+                checks = numeric_checks(dyn, values, n_states=states, seed=seed, ev=ev)
+                checks += extra_checks(dyn, values, states, seed, extras=ex, ev=ev)
     rep = report(model.name, states, seed, proofs, checks)
     if as_json:
         typer.echo(args.json_text(rep))

@@ -51,8 +51,8 @@ def random_states(N: int, n: int, seed: int = 0):
 
 
 def numeric_checks(dyn, values: Mapping[str, float] | None = None, n_states: int = 100,
-                   seed: int = 0, pinocchio: bool = True) -> list[Check]:
-    ev = Evaluator(dyn, values)
+                   seed: int = 0, pinocchio: bool = True, ev=None) -> list[Check]:
+    ev = Evaluator(dyn, values) if ev is None else ev
     nm = dyn.model.numeric(ev.values)
     N = dyn.N
     q, dq, ddq = random_states(N, n_states, seed)

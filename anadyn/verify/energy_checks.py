@@ -84,10 +84,10 @@ def energy_flow_check(dyn, values: Mapping[str, float] | None = None, n_samples:
 
 
 def extra_checks(dyn, values: Mapping[str, float] | None = None, n_states: int = 100,
-                 seed: int = 0, pinocchio: bool = True, extras=None) -> list[Check]:
+                 seed: int = 0, pinocchio: bool = True, extras=None, ev=None) -> list[Check]:
     """The energy, power and reaction checks of the module docstring, at random states
     (``extras``: the :class:`~anadyn.dynamics.extras.Extras` if the caller has built them)."""
-    ev = Evaluator(dyn, values)
+    ev = Evaluator(dyn, values) if ev is None else ev
     ex = ExtraEvaluator(dyn, ev.values, extras)
     nm = dyn.model.numeric(ev.values)
     N = dyn.N

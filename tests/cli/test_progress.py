@@ -20,8 +20,8 @@ def test_verify_progress_names_its_stages():
     rc2, shown, err = run("verify", "alyushin-rrh", "--states", "3", "--progress")
     assert rc == rc2 == 0 and shown == plain
     assert [ln.split(" …")[0] for ln in err.splitlines()] == [
-        "anadyn: deriving alyushin-rrh", "anadyn: proving the identities",
-        "anadyn: checking at 3 random states"]
+        "anadyn: deriving alyushin-rrh", "anadyn: building the energies and joint reactions",
+        "anadyn: proving the identities", "anadyn: checking at 3 random states"]
 
 
 def test_quiet_prints_nothing_on_stderr(tmp_path):
