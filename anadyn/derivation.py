@@ -126,14 +126,43 @@ class Dynamics(Stages):
 
     # -- display ----------------------------------------------------------------------------
     def _repr_latex_(self) -> str:
-        from anadyn.codegen.latex_backend import display_forms
+        """Form 2 for a notebook: H_jk, h_j, G_j and Q_j = Σ H_jk q̈_k + h_j + G_j, one
+        ``aligned`` block in the paper's notation."""
+        from anadyn.symbolic.display import latex_of
 
-        return display_forms(self)
+        N, H, G = self.N, self.H, self.G
+        tex = lambda e: latex_of(e, self.defs)  # noqa: E731
+        drive = ["F" if b.joint.type.name == "prismatic" else "M" for b in self.model.bodies]
+        lines = [f"H_{{{j + 1}{k + 1}}} &= {tex(H[j][k])}" for j in range(N)
+                 for k in range(j, N) if H[j][k] != 0]
+        lines += [f"h_{{{j + 1}}} &= {tex(e)}" for j, e in enumerate(self.h_written)]
+        lines += [f"G_{{{j + 1}}} &= {tex(e)}" for j, e in enumerate(G) if e != 0]
+        for j in range(N):
+            terms = [f"H_{{{min(j, k) + 1}{max(j, k) + 1}}} \\ddot q_{{{k + 1}}}"
+                     for k in range(N) if H[j][k] != 0]
+            terms += [f"h_{{{j + 1}}}"] + ([f"G_{{{j + 1}}}"] if G[j] != 0 else [])
+            lines.append(f"{drive[j]}_{{{j + 1}}} &= " + " + ".join(terms))
+        return "$$\\begin{aligned}\n" + " \\\\\n".join(lines) + "\n\\end{aligned}$$"
 
     def _repr_html_(self) -> str:
-        from anadyn.codegen.text import html_summary
+        """A notebook view: the robot, the operation counts of the programs, H and G."""
+        from html import escape
 
-        return html_summary(self)
+        m, N = self.model, self.N
+        show = lambda e: escape(str(e).replace("**", "^"))  # noqa: E731
+        rows = "".join(f"<tr><td>{escape(p.name)}</td><td>{o.mul}</td><td>{o.add}</td>"
+                       f"<td>{o.div}</td><td>{o.trig}</td></tr>"
+                       for p in self.programs for o in [p.ops])
+        eqs = "".join(f"<li><code>H{j + 1}_{k + 1} = {show(self.H[j][k])}</code></li>"
+                      for j in range(N) for k in range(j, N) if self.H[j][k] != 0)
+        eqs += "".join(f"<li><code>G{j + 1} = {show(g)}</code></li>"
+                       for j, g in enumerate(self.G) if g != 0)
+        joints = ", ".join(f"{escape(b.joint.name or str(i + 1))} {b.joint.type.name}"
+                           for i, b in enumerate(m.bodies))
+        return (f"<div><b>{escape(m.name)}</b>: {escape(m.title)}<br>N = {N}; joints: {joints};"
+                f" {len(self.defs)} named definitions<br><table><tr><th>function</th>"
+                f"<th>mul</th><th>add</th><th>div</th><th>trig</th></tr>{rows}</table>"
+                f"<p>Form 2, H(q) ddq + h + G(q) = Q:</p><ul>{eqs}</ul></div>")
 
     def __repr__(self) -> str:
         m = self.model

@@ -255,10 +255,9 @@ class Store:
 
     def load_dynamics(self, model):
         """The kept Dynamics of ``model`` (its own model put back), or None."""
-        from anadyn.derivation import Dynamics
-
         state = self.load_object(self.entry(model) / "dynamics.pickle", model)
-        if type(state) is not Dynamics:
+        kind = type(state)
+        if (kind.__module__, kind.__name__) != ("anadyn.derivation", "Dynamics"):
             return None
         try:
             return dataclasses.replace(state, model=model)

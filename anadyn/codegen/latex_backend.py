@@ -186,18 +186,3 @@ def _energy_and_reactions(ex, pr) -> list[str]:
     doc += _equations(lines)
     return doc
 
-
-def display_forms(dyn) -> str:
-    """The equations of form 2 (H, h, G and Q = H q̈ + h + G) for a notebook: one LaTeX
-    ``aligned`` block between ``$$`` (what ``Dynamics._repr_latex_`` shows)."""
-    pr = LatexPrinter(dyn)
-    N = dyn.N
-    lines = [f"H_{{{j + 1}{k + 1}}} &= {pr(dyn.H[j][k])}" for j in range(N)
-             for k in range(j, N) if dyn.H[j][k] != 0]
-    lines += [f"h_{{{j + 1}}} &= {pr(e)}" for j, e in enumerate(dyn.h_written)]
-    lines += [f"G_{{{j + 1}}} &= {pr(e)}" for j, e in enumerate(dyn.G) if e != 0]
-    lines += [f"{_drive(dyn, j)} &= " + " + ".join(
-        [f"H_{{{min(j, k) + 1}{max(j, k) + 1}}} \\ddot q_{{{k + 1}}}" for k in range(N)
-         if dyn.H[j][k] != 0] + [f"h_{{{j + 1}}}"] + ([f"G_{{{j + 1}}}"] if dyn.G[j] != 0 else []))
-        for j in range(N)]
-    return "$$\\begin{aligned}\n" + " \\\\\n".join(lines) + "\n\\end{aligned}$$"

@@ -151,24 +151,3 @@ def ops_summary(exprs) -> dict:
         total = o if total is None else total + o
     return total.as_dict() if total else {}
 
-
-def html_summary(dyn) -> str:
-    """A notebook view of a derivation: the robot, its size, the operation counts of its programs
-    and the printed form 2 (H, G) — what ``Dynamics._repr_html_`` shows."""
-    from html import escape
-
-    m = dyn.model
-    N = dyn.N
-    rows = "".join(
-        f"<tr><td>{escape(p.name)}</td><td>{o.mul}</td><td>{o.add}</td><td>{o.div}</td>"
-        f"<td>{o.trig}</td></tr>" for p in dyn.programs for o in [p.ops])
-    H = "".join(f"<li><code>H{j + 1}_{k + 1} = {escape(fmt(dyn.H[j][k]))}</code></li>"
-                for j in range(N) for k in range(j, N) if dyn.H[j][k] != 0)
-    G = "".join(f"<li><code>G{j + 1} = {escape(fmt(g))}</code></li>"
-                for j, g in enumerate(dyn.G) if g != 0)
-    joints = ", ".join(f"{escape(b.joint.name or str(i + 1))} {b.joint.type.name}"
-                       for i, b in enumerate(m.bodies))
-    return (f"<div><b>{escape(m.name)}</b>: {escape(m.title)}<br>N = {N}; joints: {joints}; "
-            f"{len(dyn.defs)} named definitions<br>"
-            f"<table><tr><th>function</th><th>mul</th><th>add</th><th>div</th><th>trig</th></tr>"
-            f"{rows}</table><p>Form 2, H(q) ddq + h + G(q) = Q:</p><ul>{H}{G}</ul></div>")

@@ -160,3 +160,22 @@ def _content(nums) -> se.Basic:
 def text_of(e) -> str:
     """An expression as text, with ``^`` for powers (as anadyn prints equations)."""
     return str(se.sympify(e)).replace("**", "^")
+
+
+def latex_of(e, defs=None) -> str:
+    """``e`` in LaTeX with the paper's names (each definition's own ``latex``, else
+    :func:`~anadyn.symbolic.notation.latex_name`): SymPy's printer, ``\\left(`` written ``(``."""
+    import re
+
+    import sympy
+
+    from anadyn.symbolic.notation import latex_name
+
+    e = se.sympify(e)
+    names = {}
+    for s in e.free_symbols:
+        d = defs.get(s) if defs is not None else None
+        names[sympy.Symbol(str(s))] = d.latex if d is not None and d.latex else latex_name(str(s))
+    sp = sympy.sympify(str(e)) if not e.free_symbols else e._sympy_()
+    out = sympy.latex(sp, symbol_names=names, mul_symbol=" ")
+    return re.sub(r"\\left\(|\\right\)", lambda m: "(" if "left" in m.group() else ")", out)
