@@ -1,4 +1,4 @@
-"""Writing files so that nothing is ever left half-written.
+"""Writing files so that nothing is ever left half-written, and where anadyn keeps its cache.
 
 :func:`atomic_write` writes to a uniquely named temporary file in the target's folder and moves
 it over the target with ``os.replace`` (atomic on POSIX and Windows): a reader sees the old
@@ -13,6 +13,16 @@ import tempfile
 from pathlib import Path
 
 from anadyn.errors import InputError
+
+
+def default_cache_root() -> Path:
+    """anadyn's cache folder: ``$ANADYN_CACHE_DIR``, else ``$XDG_CACHE_HOME/anadyn``, else
+    ``~/.cache/anadyn`` (read at each call, so a changed environment is followed)."""
+    if os.environ.get("ANADYN_CACHE_DIR"):
+        return Path(os.environ["ANADYN_CACHE_DIR"]).expanduser()
+    if os.environ.get("XDG_CACHE_HOME"):
+        return Path(os.environ["XDG_CACHE_HOME"]).expanduser() / "anadyn"
+    return Path.home() / ".cache" / "anadyn"
 
 
 def _write_temp(path: Path, data: str | bytes) -> str:

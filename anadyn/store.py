@@ -19,14 +19,15 @@ that table.  Expressions are kept as nodes (symbol, number, sum, product, power,
 each sum and product with its arguments in SymEngine's own order of iteration, and rebuilt by
 inserting them in the reverse of that order.  The order in which SymEngine iterates (and
 prints) the arguments of a sum depends on how the sum was built; a fresh derivation therefore
-returns its result rebuilt from the very bytes it keeps (:func:`decode` of :func:`encode`), so that a fresh and a
-kept result are built by the same code from the same bytes and print the same bytes (the text,
-the C, the NumPy code; tested).  Loading checks
-the header and the digest before anything is read, builds the expressions from the table with
-SymEngine's constructors (nothing is evaluated), and unpickles the rest with an allow-list
-(anadyn's own classes and plain containers), so a truncated, corrupt or foreign entry is ignored
-— and rebuilt by the caller — never trusted and never a crash.  Writes are atomic (:mod:`anadyn.files`): concurrent processes
-may both derive, the last one's complete entry wins, and a reader never sees half a file.
+returns its result rebuilt from the very bytes it keeps (:func:`decode` of :func:`encode`), so
+that a fresh and a kept result are built by the same code from the same bytes and print the
+same bytes (the text, the C, the NumPy code; tested).  Loading checks the header and the digest
+before anything is read, builds the expressions from the table with SymEngine's constructors
+(nothing is evaluated), and unpickles the rest with an allow-list (anadyn's own classes and
+plain containers), so a truncated, corrupt or foreign entry is ignored — and rebuilt by the
+caller — never trusted and never a crash.  Writes are atomic (:mod:`anadyn.files`): concurrent
+processes may both derive, the last one's complete entry wins, and a reader never sees half a
+file.
 The cache folder is the user's own: it is protected against accidents, not against someone who
 can write into it and forge a digest.
 """
@@ -36,7 +37,6 @@ import dataclasses
 import hashlib
 import io
 import json
-import os
 import pickle
 import sys
 from pathlib import Path
@@ -47,11 +47,9 @@ _FINGERPRINT: str | None = None
 
 def default_root() -> Path:
     """``$ANADYN_CACHE_DIR``, else ``$XDG_CACHE_HOME/anadyn``, else ``~/.cache/anadyn``."""
-    if os.environ.get("ANADYN_CACHE_DIR"):
-        return Path(os.environ["ANADYN_CACHE_DIR"]).expanduser()
-    if os.environ.get("XDG_CACHE_HOME"):
-        return Path(os.environ["XDG_CACHE_HOME"]).expanduser() / "anadyn"
-    return Path.home() / ".cache" / "anadyn"
+    from anadyn.files import default_cache_root
+
+    return default_cache_root()
 
 
 def fingerprint() -> str:

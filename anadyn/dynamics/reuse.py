@@ -69,7 +69,6 @@ import json
 import os
 import re
 import sys
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -115,11 +114,9 @@ def _shift(text: str, by: int) -> str:
 # -- the cache location and the code fingerprint ------------------------------------------------
 def default_cache_dir() -> Path:
     """``$ANADYN_CACHE_DIR``, else ``$XDG_CACHE_HOME/anadyn``, else ``~/.cache/anadyn``."""
-    if os.environ.get("ANADYN_CACHE_DIR"):
-        return Path(os.environ["ANADYN_CACHE_DIR"]).expanduser()
-    if os.environ.get("XDG_CACHE_HOME"):
-        return Path(os.environ["XDG_CACHE_HOME"]).expanduser() / "anadyn"
-    return Path.home() / ".cache" / "anadyn"
+    from anadyn.files import default_cache_root
+
+    return default_cache_root()
 
 
 _FINGERPRINT = None
@@ -336,19 +333,11 @@ def _read_json(path: Path):
 
 
 def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and os.replace."""
+    """Write ``text`` to ``path`` whole or not at all (:func:`anadyn.files.atomic_write`)."""
+    from anadyn.files import atomic_write
+
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    atomic_write(path, text)
 
 
 @dataclass
