@@ -30,6 +30,7 @@ B = 100_000
 ROBOTS = ["puma560", "ur5", "panda", "telegin-fig1"]
 
 HARNESS = r"""
+#define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
