@@ -10,9 +10,11 @@
     C(q, dq)          the Christoffel matrix, h = C q̇                  → (B, N, N)
     fd(q, dq, Q)      q̈ = H⁻¹(Q − h − G) (unrolled LDLᵀ)               → (B, N)
 
-and the extras (compiled on first use): ``Ek(q, dq)``, ``Ep(q)``, ``power(q, dq, ddq)``,
-``power_nogyro(q, dq, ddq)`` (→ (B,)), ``joint_F(q, dq, ddq)``, ``joint_M(q, dq, ddq)``
-(→ (B, N, 3): force on body j from body j−1 and its moment about the pole, base frame).
+and the extras ``Ek(q, dq)``, ``Ep(q)``, ``power(q, dq, ddq)``, ``power_nogyro(q, dq, ddq)``
+(→ (B,)), ``joint_F(q, dq, ddq)``, ``joint_M(q, dq, ddq)`` (→ (B, N, 3): force on body j from
+body j−1 and its moment about the pole, base frame).  τ, H, h, G and q̈ are one library,
+compiled at once; form 3's long functions (h3, gyro, C) and the extras are libraries of their
+own, compiled on first use.
 
 The library is built with the system C compiler (``$CC`` or ``cc``; C99, ``-O2``) from the
 programs of the sealed derivation, loaded with :mod:`ctypes`, and kept in the derivation's
@@ -39,8 +41,13 @@ import numpy as np
 from anadyn.errors import InputError
 
 MANIFEST = 1
-MAIN = ("tau", "H", "h", "G", "h3", "gyro", "C", "fd")
+MAIN = ("tau", "H", "h", "G", "fd")
+FORM3 = ("h3", "gyro", "C")
 EXTRA = ("Ek", "Ep", "power", "power_nogyro", "joint_F", "joint_M")
+# the libraries of one robot, by folder suffix: the equations of motion are compiled at once,
+# form 3's (long) functions and the extras on first use
+GROUPS = {"": MAIN, "-form3": FORM3, "-extras": EXTRA}
+GROUP_OF = {f: tag for tag, names in GROUPS.items() for f in names}
 FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared")
 
 
@@ -129,12 +136,13 @@ class Compiled:
     ``p``; ``values`` their values.  :meth:`with_values` rebinds the parameters.
     """
 
-    def __init__(self, model, values, *, main, extras_loader, fallback=None):
+    def __init__(self, model, values, *, main, loader, fallback=None):
         self.model = model
         self.N = model.N
         self.values = model.parameter_values(values)
         self._main = main                  # a _Library, or None with the NumPy fallback
-        self._extras_loader = extras_loader
+        self._libs = {"": main}            # loaded libraries by group (shared by with_values)
+        self._loader = loader              # tag -> _Library, for the groups built on first use
         self._extras = None
         self._fallback = fallback          # (Evaluator, ExtraEvaluator factory) without C
         names = main.manifest["params"] if main is not None else \
@@ -179,18 +187,18 @@ class Compiled:
         if self._main is None:
             res = self._numpy(fname, [x for x in xs], extra)
         else:
-            lib = self._main if not extra else self._extra_library()
-            res = lib.call(fname, xs, self.p)
+            res = self._library(GROUP_OF[fname]).call(fname, xs, self.p)
         if extra and fname in ("Ek", "Ep", "power", "power_nogyro"):
             res = res[:, 0]
         elif extra:
             res = res.reshape(res.shape[0], self.N, 3)
         return res[0] if single else res
 
-    def _extra_library(self):
-        if self._extras is None:
-            self._extras = self._extras_loader()
-        return self._extras
+    def _library(self, tag: str):
+        lib = self._libs.get(tag)
+        if lib is None:
+            lib = self._libs[tag] = self._loader(tag)
+        return lib
 
     def _numpy(self, fname, xs, extra):
         ev, make_extra = self._fallback
@@ -299,7 +307,7 @@ def compile(robot, values: Mapping[str, float] | None = None, *, cache=True, cc=
 
         d = derived()
         ev = Evaluator(d, values)
-        return Compiled(model, values, main=None, extras_loader=None,
+        return Compiled(model, values, main=None, loader=None,
                         fallback=(ev, lambda: ExtraEvaluator(d, ev.values)))
 
     from anadyn.store import Store, model_key
@@ -320,7 +328,7 @@ def compile(robot, values: Mapping[str, float] | None = None, *, cache=True, cc=
             except (OSError, AttributeError):       # a damaged entry: build it again
                 shutil.rmtree(folder, ignore_errors=True)
         d = derived()
-        if tag:
+        if tag == "-extras":
             from anadyn.codegen.c_backend import programs
 
             progs = [p for p in programs(d, extras=True, names=()) if p.name in names]
@@ -329,5 +337,5 @@ def compile(robot, values: Mapping[str, float] | None = None, *, cache=True, cc=
         _build_library(d, progs, folder, compiler, key, tag)
         return _Library(folder, _read_manifest(folder, key))
 
-    main = library("", MAIN)
-    return Compiled(model, values, main=main, extras_loader=lambda: library("-extras", EXTRA))
+    return Compiled(model, values, main=library("", MAIN),
+                    loader=lambda tag: library(tag, GROUPS[tag]))
