@@ -75,6 +75,7 @@ class Stages:
 
     @property
     def N(self) -> int:
+        """N, the number of moving bodies (and of joint coordinates)."""
         return self.model.N
 
     @property
@@ -103,14 +104,19 @@ class Dynamics(Stages):
 
     @property
     def H(self):
+        """The inertia matrix H(q) of form 2 (symmetric; ``form2.H``)."""
         return self.form2.H
 
     @property
     def h(self):
+        """h(q, q̇) of form 2 as derived, through the quasi-velocities ω_i^ξ (Q_j with q̈ = 0,
+        g = 0)."""
         return self.form2.h
 
     @property
     def G(self):
+        """The generalized gravity forces G(q) of form 2, written out (G_j from the bold moments
+        **m**_j, eq. 1.23)."""
         return self.form2.G
 
     def program(self, name: str):

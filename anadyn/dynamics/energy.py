@@ -85,6 +85,10 @@ class BodyEnergy:
 
 @dataclass(frozen=True)
 class Energy:
+    """The kinetic and potential energy in closed form (module docstring): per body (``bodies``),
+    E_k = Σ_j E_kj, E_p = −m_1 g·R_1 − g_1·**m**_1 and E_p summed body by body (the same value),
+    in base-frame (observer) or body-frame components as ``frame`` says."""
+
     frame: str             # "base" (observer-frame components, paper 2) or "body"
     bodies: tuple          # BodyEnergy per body
     Ek: se.Basic           # Σ_j E_kj

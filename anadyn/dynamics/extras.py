@@ -16,6 +16,10 @@ from anadyn.dynamics.reactions import Reactions, joint_reactions
 
 @dataclass(frozen=True, eq=False)
 class Extras:
+    """The extras of one sealed derivation: the energies (body-frame form), the drive power
+    W_e = Σ Q_j q̇_j (also with the gyroscopic forces dropped) and the joint reactions, all named
+    in one child layer ``defs`` of the derivation's definitions."""
+
     dynamics: object        # the sealed Dynamics they were built from
     defs: object            # the child layer of definitions they are named in
     energy: Energy          # E_k (body-frame form), E_p, per body

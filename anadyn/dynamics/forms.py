@@ -31,11 +31,18 @@ HALF = se.Rational(1, 2)
 
 @dataclass(frozen=True)
 class Form1:
+    """The first form: Q_j (0-based j) as the recursion of eqs. 1.1–1.2 gives it, in the
+    quasi-accelerations ω̇_i^ξ and quasi-velocities ω_i^ξ (gravity included)."""
+
     Q: tuple                      # Q_j, j = 0..N−1 (0-based), acceleration-level
 
 
 @dataclass(frozen=True)
 class Form2:
+    """The second form Q = H(q) q̈ + h + G(q): H (the printed symmetric matrix, each H_jk = H_kj the
+    cheaper of the two rows), both triangles as derived (H_lower from row j for j ≥ k, H_upper for
+    j ≤ k: the symmetry proof compares them), h with quasi-velocities and G."""
+
     H: tuple                      # N×N printed (symmetric) matrix
     H_lower: tuple                # H_jk taken from row j for j ≥ k (both triangles, for the proof)
     H_upper: tuple                # H_jk taken from row j for j ≤ k

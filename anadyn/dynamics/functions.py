@@ -20,6 +20,11 @@ from anadyn.symbolic.polynomial import quadratic_rows
 
 @dataclass(frozen=True)
 class Function:
+    """One function every backend emits: its name, inputs (among ``q``, ``dq``, ``ddq``, ``Q``), the
+    flat tuple of output expressions (row-major for a matrix) and their shape, a one-line ``doc``,
+    further assignments after the definitions (``extra``, e.g. the LDLᵀ pivots of ``fd``) and the
+    layer of definitions the outputs use."""
+
     name: str
     inputs: tuple        # argument names among "q", "dq", "ddq"
     outputs: tuple       # flat list of expressions (row-major for a matrix)
@@ -126,7 +131,8 @@ def standard_functions(dyn, names=None):
                               "Generalized gravity forces G(q)."),
         "h3": lambda: Function("h3", ("q", "dq"), quadratic_rows(dyn.form3_raw.c, dyn.dq), (N,),
                                "h(q, dq) in generalized velocities (form 3)."),
-        "gyro": lambda: Function("gyro", ("q", "dq"), quadratic_rows(dyn.form3_raw.gyro, dyn.dq), (N,),
+        "gyro": lambda: Function("gyro", ("q", "dq"),
+                                 quadratic_rows(dyn.form3_raw.gyro, dyn.dq), (N,),
                                  "Gyroscopic forces g(q, dq) of form 3 (zero power)."),
         "C": christoffel,
         "fd": lambda: forward_dynamics(dyn),

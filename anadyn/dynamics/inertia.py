@@ -14,8 +14,8 @@ accelerate it are
     helical    F = a_k × **m**_k + ρ m_k a_k,  M = I^c_k a_k + ρ **m**_k × a_k
 
 and, carried down the chain (F ← D F,  M ← D M + R × D F), their driving component at joint
-j ≤ k (``JointType.drive``) is H_jk — the cheapest way to H for code (a composite-rigid-body algorithm written in the
-paper's subsystem quantities).
+j ≤ k (``JointType.drive``) is H_jk — the cheapest way to H for code (a composite-rigid-body
+algorithm written in the paper's subsystem quantities).
 """
 from __future__ import annotations
 

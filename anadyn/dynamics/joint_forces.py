@@ -24,12 +24,28 @@ from anadyn.model.model import Model
 
 @dataclass(frozen=True)
 class JointForces:
+    """The inward pass over one algebra: F_j (force on body j from body j−1) and M_j (its moment
+    about O_j) in frame-j components, and the driving components
+    Q_j = [rotating] a_j·M_j + ρ_j a_j·F_j; index 0 unused."""
+
     F: tuple      # F_j, j = 1..N (index 0 unused), frame j
     M: tuple      # M_j about O_j, frame j
     Q: tuple      # driving components Q_j
 
 
-def backward(model: Model, fr: Frames, mo: Motion, alg, *, name_prefix=("F", "M", "Q")) -> JointForces:
+def backward(model: Model, fr: Frames, mo: Motion, alg, *,
+             name_prefix=("F", "M", "Q")) -> JointForces:
+    """The inward recursion (module docstring), j = N..1, with F_{N+1} = M_{N+1} = 0:
+
+        F_j = m_oj r̈_j + ω̇_j × m_cj c_j + ω_j × (ω_j × m_cj c_j) + D_{j+1} F_{j+1}
+        M_j = I_j ω̇_j + ω_j × (I_j ω_j) + m_cj c_j × r̈_j + D_{j+1} M_{j+1}
+              + R_{j+1} × D_{j+1} F_{j+1}
+        Q_j = [rotating] a_j·M_j + ρ_j a_j·F_j          (``JointType.drive``)
+
+    over the kinematics ``mo`` of :func:`~anadyn.kinematics.quasi.forward` and the algebra
+    ``alg``;
+    F_j, M_j are named ``{F}{j}``, ``{M}{j}`` after the first two prefixes of ``name_prefix`` (the
+    third is not used: Q_j is returned unnamed)."""
     N = model.N
     F = [None] * (N + 2)
     M = [None] * (N + 2)

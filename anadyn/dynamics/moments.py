@@ -26,12 +26,18 @@ from anadyn.symbolic.defs import Defs
 
 @dataclass(frozen=True)
 class Moments:
+    """The subsystem masses m_j, bold first moments **m**_j (frame j, eq. 1.23) and the generalized
+    gravity forces G_j, j = 1..N (index 0 unused)."""
+
     m: tuple        # m_j, j = 1..N (index 0 unused)
     mb: tuple       # **m**_j in frame j
     G: tuple        # G_j
 
 
 def subsystem_moments(model: Model, fr: Frames, defs: Defs) -> Moments:
+    """m_j = m_oj + … + m_oN, **m**_j = m_cj c_j + m_{j+1} R_{j+1} + D_{j+1} **m**_{j+1} (1.23;
+    **m**_{N+1} = 0) and G_j = [rotating] a_j·M_j^G + ρ_j a_j·F_j^G with F_j^G = −m_j g,
+    M_j^G = −**m**_j × g (g in frame j), each named in ``defs`` (module docstring)."""
     N = model.N
     alg = PlainAlgebra(defs, fr.pairs)
     m = [None] * (N + 2)

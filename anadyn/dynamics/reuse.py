@@ -380,6 +380,7 @@ class ReuseCache:
         self.errors: list[str] = []             # files that could not be written
 
     def path(self, key: str) -> Path:
+        """The file that keeps the results of subsystem key ``key``."""
         return self.root / "tails" / key[:2] / f"{key}.json"
 
     def _load(self, key: str) -> _Bucket:
@@ -410,9 +411,14 @@ class ReuseCache:
         return Memo(self, model, defs, keys)
 
     def lookup(self, h: str):
+        """The kept entry (value, seconds, bucket key, read from disk) of result hash ``h``, or
+        None."""
         return self.entries.get(h)
 
     def record(self, key: str, h: str, value: str, seconds: float) -> None:
+        """Keep a result computed in this process (``value`` for hash ``h``, ``seconds`` to
+        compute) under subsystem key ``key``, to be written by :meth:`save`; a hash already known
+        is left as it is."""
         if h not in self.entries:
             self.entries[h] = (value, seconds, key, False)
             self.buckets[key].pending[h] = [value, round(seconds, 6)]
@@ -814,6 +820,7 @@ class Memo:
 
     @property
     def lookups(self) -> int:
+        """Cached steps asked for: reused from disk + repeated in this process + computed."""
         return sum(self.reused) + self.repeated + sum(self.computed)
 
 
@@ -834,6 +841,7 @@ class ReuseReport:
 
     @property
     def lookups(self) -> int:
+        """Cached steps the derivation asked for (:attr:`Memo.lookups`)."""
         return self.memo.lookups
 
     def reused_from(self) -> int | None:

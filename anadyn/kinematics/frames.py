@@ -53,6 +53,17 @@ def rotation(a, s, c):
 
 
 def build_frames(model: Model, defs: Defs) -> Frames:
+    """The configuration-level kinematics of ``model`` (module docstring), every entry a named
+    definition in ``defs``:
+
+    * s_j = sin q_j, c_j = cos q_j of every rotating joint, and D_j = Rot(a_j, q_j) (E for a
+      prismatic joint; an oblique axis's entries named x_{j,j−1}^y, …); D_{N+1} = E;
+    * ρ_j (named ``rho{j}`` when symbolic) and R_j = offset_j + ρ_j q_j a_j (frame j−1),
+      R_{N+1} = 0;
+    * the direction cosines ξ_j^η of every frame with the base axes, (D_1 ⋯ D_j)_{ηξ};
+    * gravity in every frame, g_j = D_jᵀ g_{j−1} (for g along a base axis η: g times the paper's
+      cosines x_j^η, y_j^η, z_j^η);
+    * the sines and cosines of sums of angles of consecutive parallel axes (Table 2)."""
     N = model.N
     D, axis, rho, R, pairs = [EYE], [None], [ZERO], [None], []
     for j, b in enumerate(model.bodies, start=1):
@@ -114,9 +125,9 @@ def build_frames(model: Model, defs: Defs) -> Frames:
 
 def _angle_sums(model: Model, defs: Defs, pairs) -> tuple:
     """Sines and cosines of sums of angles of consecutive joints with the same axis (the paper's
-    Table 2: s_{23} = sin(q_2 + q_3) = s_2 c_3 + c_2 s_3, c_{23} = c_2 c_3 − s_2 s_3, then s_{234}, …),
-    as named definitions written with products, so that they cost no call.  Returned as rules
-    (S, C, s_j, c_j, S', C') for writing equations out with them."""
+    Table 2: s_{23} = sin(q_2 + q_3) = s_2 c_3 + c_2 s_3, c_{23} = c_2 c_3 − s_2 s_3, then
+    s_{234}, …), as named definitions written with products, so that they cost no call.
+    Returned as rules (S, C, s_j, c_j, S', C') for writing equations out with them."""
     trig = {}
     it = iter(pairs)
     for j, b in enumerate(model.bodies, start=1):

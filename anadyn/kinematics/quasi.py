@@ -24,6 +24,10 @@ from anadyn.symbolic.notation import ddq, dq
 
 @dataclass(frozen=True)
 class Motion:
+    """The outward pass over one algebra: ω_i (quasi-velocities ω_i^ξ), ω̇_i (quasi-accelerations
+    ω̇_i^ξ) and the pole accelerations r̈_i (r̈_0 = −g when gravity is on), each in frame-i
+    components, i = 0..N."""
+
     omega: tuple      # ω_i, i = 0..N (algebra values)
     domega: tuple     # ω̇_i
     ddr: tuple        # r̈_i
@@ -31,9 +35,16 @@ class Motion:
 
 def forward(model: Model, fr: Frames, alg, *, accelerations: bool = True,
             gravity: bool = True) -> Motion:
-    """Run 1.8–1.10 and the pole accelerations over ``alg``.
+    """Run 1.8–1.10 and the pole accelerations over ``alg``, i = 1..N (module docstring):
 
-    ``accelerations=False`` sets q̈ = 0 (the h-pass), ``gravity=False`` drops r̈_0 = −g.
+        ω_i  = D_iᵀ ω_{i−1} + a_i q̇_i                                    (1.8)
+        ω̇_i  = D_iᵀ ω̇_{i−1} + a_i q̈_i + q̇_i (ω_i × a_i)                  (1.9–1.10)
+        r̈_i  = D_iᵀ [r̈_{i−1} + ω̇_{i−1} × R_i + ω_{i−1} × (ω_{i−1} × R_i)
+                     + ρ_i (2 q̇_i ω_{i−1} × a_i + q̈_i a_i)]
+
+    (ω_i = ω_{i−1}, ω̇_i = ω̇_{i−1} for a prismatic joint), named ``w{i}``, ``dw{i}``,
+    ``ddr{i}``.  ``accelerations=False`` sets q̈ = 0 (the h-pass), ``gravity=False`` drops
+    r̈_0 = −g.
     """
     w, dw = [alg.zero()], [alg.zero()]
     ddr = [alg.const(tuple(-x for x in fr.gravity[0])) if gravity else alg.zero()]

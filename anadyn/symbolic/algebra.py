@@ -62,12 +62,17 @@ class _Base:
         return name_param(self.defs, e)
 
     def simp(self, e):
+        """``e`` in its cheapest equivalent form (:func:`~anadyn.symbolic.trig.simplify`:
+        s² + c² = 1, parameter groups named), through the derivation's memo when one is bound."""
         memo = self.defs.memo
         if memo is not None:
             return memo.simplify(e, self.pairs, self._is_slow, self._name_coeff)
         return simplify(e, self.pairs, self._is_slow, self._name_coeff)
 
     def define(self, name, e, kind):
+        """Simplify ``e`` and name it ``name`` (of ``kind``) in the definitions; a parameter-only
+        result becomes a named parameter group instead
+        (:func:`~anadyn.symbolic.compact.name_param`)."""
         e = self.simp(e)
         if self.defs.level(e) == PARAM:
             return name_param(self.defs, e)
@@ -78,48 +83,63 @@ class PlainAlgebra(_Base):
     """Values are 3-tuples of expressions."""
 
     def zero(self):
+        """The zero vector (0, 0, 0)."""
         return (ZERO, ZERO, ZERO)
 
     def const(self, c):
+        """A configuration-level vector c as a value (its components sympified)."""
         return tuple(se.sympify(x) for x in c)
 
     def add(self, *vs):
+        """The sum v_1 + v_2 + … of values."""
         return _vadd(*vs)
 
     def mat(self, M, v):
+        """The matrix product M·v (M a 3×3 configuration matrix, e.g. D_{j+1} F_{j+1})."""
         return _mat(M, v)
 
     def matT(self, M, v):
+        """The transposed product Mᵀ·v (e.g. D_iᵀ ω_{i−1}: frame i−1 → frame i)."""
         return _matT(M, v)
 
     def cross(self, u, v):
+        """The cross product u × v."""
         return _cross(u, v)
 
     ccross = cross      # config × value
     crossc = cross      # value × config
 
     def scale(self, v, e):
+        """The scalar multiple e·v (e a configuration expression)."""
         return tuple(e * x for x in v)
 
     def var(self, c, sym):
+        """The vector c·s of a configuration vector c times a joint variable s (a_i q̈_i)."""
         return tuple(x * sym for x in c)
 
     def mulvar(self, v, sym):
+        """The value v times a joint variable s (v·q̇_i)."""
         return tuple(x * sym for x in v)
 
     def dot(self, c, v):
+        """The scalar product c·v of a configuration vector c with a value v (a_j·M_j)."""
         return _dot(c, v)
 
     def sadd(self, *ss):
+        """The sum of scalar values s_1 + s_2 + …."""
         return se.Add(*ss)
 
     def sscale(self, s, e):
+        """The scalar value s times the configuration expression e."""
         return e * s
 
     def name(self, v, base: str, kind: str):
+        """The value v with each component simplified and named ``{base}{x|y|z}{tag}`` (of
+        ``kind``), e.g. ``w5x`` for ω_5^x."""
         return tuple(self.define(f"{base}{ax}{self.tag}", x, kind) for ax, x in zip("xyz", v))
 
     def name_scalar(self, s, base: str, kind: str):
+        """The scalar value s simplified and named ``{base}{tag}``."""
         return self.define(base + self.tag, s, kind)
 
 
@@ -135,13 +155,16 @@ class ChannelAlgebra(_Base):
     """Values are dicts ``monomial → 3-tuple`` of configuration expressions."""
 
     def zero(self):
+        """The zero value (no channels)."""
         return {}
 
     def const(self, c):
+        """A configuration-level vector c as the value {(): c} (no channel for c = 0)."""
         c = tuple(se.sympify(x) for x in c)
         return {(): c} if any(x != 0 for x in c) else {}
 
     def add(self, *vs):
+        """The sum v_1 + v_2 + …, channel by channel."""
         out: dict = {}
         for v in vs:
             for k, x in v.items():
@@ -152,12 +175,16 @@ class ChannelAlgebra(_Base):
         return {k: f(x) for k, x in v.items()}
 
     def mat(self, M, v):
+        """The matrix product M·v, channel by channel."""
         return self._map(v, lambda x: _mat(M, x))
 
     def matT(self, M, v):
+        """The transposed product Mᵀ·v, channel by channel."""
         return self._map(v, lambda x: _matT(M, x))
 
     def cross(self, u, v):
+        """The cross product u × v of two values: the channels multiply, (μ) × (ν) → (μν) (e.g.
+        ω × (ω × R) gives the channels (q̇_k, q̇_l))."""
         out: dict = {}
         for ku, xu in u.items():
             for kv, xv in v.items():
@@ -167,25 +194,32 @@ class ChannelAlgebra(_Base):
         return out
 
     def ccross(self, c, v):
+        """The cross product c × v of a configuration vector c with a value v."""
         return self._map(v, lambda x: _cross(c, x))
 
     def crossc(self, v, c):
+        """The cross product v × c of a value v with a configuration vector c."""
         return self._map(v, lambda x: _cross(x, c))
 
     def scale(self, v, e):
+        """The scalar multiple e·v (e a configuration expression), channel by channel."""
         return self._map(v, lambda x: tuple(e * y for y in x))
 
     def var(self, c, sym):
+        """The value c·s as the single channel {(s,): c} (a_i q̈_i → channel q̈_i)."""
         c = tuple(se.sympify(x) for x in c)
         return {(sym,): c} if any(x != 0 for x in c) else {}
 
     def mulvar(self, v, sym):
+        """The value v times a joint variable s: every channel μ moves to μs."""
         return {_key(*k, sym): x for k, x in v.items()}
 
     def dot(self, c, v):
+        """The scalar product c·v, channel by channel (a_j·M_j)."""
         return {k: _dot(c, x) for k, x in v.items()}
 
     def sadd(self, *ss):
+        """The sum of scalar values, channel by channel."""
         out: dict = {}
         for s in ss:
             for k, x in s.items():
@@ -193,9 +227,12 @@ class ChannelAlgebra(_Base):
         return out
 
     def sscale(self, s, e):
+        """The scalar value s times the configuration expression e, channel by channel."""
         return {k: e * x for k, x in s.items()}
 
     def name(self, v, base: str, kind: str):
+        """The value v with every component of every channel simplified and named
+        ``{base}{x|y|z}_{channel}`` (e.g. ``F3x_d1d2``); channels that vanish are dropped."""
         out = {}
         for k in sorted(v, key=lambda k: [str(s) for s in k]):
             x = tuple(self.define(f"{base}{ax}{_tag(k)}", y, kind) for ax, y in zip("xyz", v[k]))
@@ -204,6 +241,8 @@ class ChannelAlgebra(_Base):
         return out
 
     def name_scalar(self, s, base: str, kind: str):
+        """The scalar value s with every channel simplified and named ``{base}_{channel}``;
+        vanishing channels are dropped."""
         out = {}
         for k in sorted(s, key=lambda k: [str(x) for x in k]):
             y = self.define(f"{base}{_tag(k)}", s[k], kind)

@@ -5,10 +5,10 @@ expressions built in different orders iterate their arguments differently, and w
 ``.args`` (the code printers, common-subexpression elimination, the naming of parameter groups)
 sees the difference.  :func:`canonical` rebuilds an expression bottom-up, inserting the
 arguments of every sum and product in one fixed order (by an exact, order-free text of each
-argument), so that equal expressions become identical in layout too.  The derivation applies it to the result of
-each simplification and each written-out entry, so that a result taken from the cache
-(:mod:`anadyn.dynamics.reuse`) and a result computed afresh are the same object, argument order
-included — and the equations, their text and the generated code are the same bytes.
+argument), so that equal expressions become identical in layout too.  The derivation applies it
+to the result of each simplification and each written-out entry, so that a result taken from the
+cache (:mod:`anadyn.dynamics.reuse`) and a result computed afresh are the same object, argument
+order included — and the equations, their text and the generated code are the same bytes.
 """
 from __future__ import annotations
 

@@ -66,6 +66,13 @@ def paper_name(e: se.Basic) -> str | None:
 
 
 class Compactor:
+    """Writes an expression out in the kept quantities (``keep_kinds``: sines and cosines,
+    direction cosines, masses, quasi-velocities, …): ``comp(e)`` inlines the rest of the
+    chain, expands, chooses the cheapest of the expanded form, its normal form in s, c and the
+    form with s² + c² = 1 applied, folds sums of angles and direction cosines back and names
+    the parameter groups; ``e`` is kept as it is when the written-out form would exceed
+    ``max_size`` operations or ``max_terms`` terms."""
+
     def __init__(self, defs: Defs, pairs, keep_kinds: Iterable[str], max_size: int = 3000,
                  max_terms: int = 80, angle_sums=()):
         self.defs = defs
@@ -96,6 +103,7 @@ class Compactor:
         return total
 
     def inline(self, e):
+        """``e`` with every definition not kept substituted back, recursively (memoised)."""
         e = se.sympify(e)
         sub = {}
         for s in e.free_symbols:

@@ -30,6 +30,10 @@ LEVEL_NAMES = ("param", "config", "velocity", "acceleration")
 
 @dataclass(frozen=True)
 class Definition:
+    """One named definition ``name = expr`` of a derivation: its symbol, right-hand side
+    (parameters, joint variables and earlier definitions only), level (param, config,
+    velocity, acceleration), kind (``trig``, ``omega``, ``dc``, ``moment``, …) and LaTeX name."""
+
     name: str
     symbol: se.Symbol
     expr: se.Basic
@@ -68,6 +72,7 @@ class Defs:
 
     @property
     def sealed(self) -> bool:
+        """Whether :meth:`seal` was called (no further definition is accepted)."""
         return self._sealed
 
     def child(self) -> "Defs":
@@ -137,6 +142,8 @@ class Defs:
         return sym
 
     def define_vec(self, base: str, vec, kind: str = "", suffixes: str = "xyz"):
+        """The components of ``vec`` named ``{base}{x|y|z}`` (``suffixes``), each by
+        :meth:`define`."""
         return tuple(self.define(f"{base}{s}", v, kind) for s, v in zip(suffixes, vec))
 
     # -- reading ------------------------------------------------------------------------------
@@ -147,9 +154,11 @@ class Defs:
         return len(self._items)
 
     def get(self, sym) -> Definition | None:
+        """The definition of ``sym``, or None if ``sym`` is not a defined name."""
         return self._by_symbol.get(sym)
 
     def is_defined(self, sym) -> bool:
+        """Whether ``sym`` is the name of a definition here."""
         return sym in self._by_symbol
 
     def closure(self, exprs: Iterable) -> list[Definition]:

@@ -24,16 +24,19 @@ def is_reserved(name: str) -> bool:
 
 @lru_cache(maxsize=None)
 def q(i: int) -> se.Symbol:
+    """The joint coordinate q_i, symbol ``q{i}``."""
     return se.Symbol(f"q{i}")
 
 
 @lru_cache(maxsize=None)
 def dq(i: int) -> se.Symbol:
+    """The generalized velocity q̇_i, symbol ``dq{i}``."""
     return se.Symbol(f"dq{i}")
 
 
 @lru_cache(maxsize=None)
 def ddq(i: int) -> se.Symbol:
+    """The generalized acceleration q̈_i, symbol ``ddq{i}``."""
     return se.Symbol(f"ddq{i}")
 
 

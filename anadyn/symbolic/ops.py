@@ -17,6 +17,9 @@ import symengine as se
 
 @dataclass
 class Ops:
+    """Operation counts of an expression or a program: multiplications, additions (subtractions
+    included), divisions, sin/cos calls and other calls (rules in the module docstring)."""
+
     mul: int = 0
     add: int = 0
     div: int = 0
@@ -38,13 +41,16 @@ class Ops:
 
     @property
     def total(self) -> int:
+        """Every operation: mul + add + div + trig + call."""
         return self.mul + self.add + self.div + self.trig + self.call
 
     @property
     def arith(self) -> int:
+        """The arithmetic operations only: mul + add + div."""
         return self.mul + self.add + self.div
 
     def as_dict(self) -> dict:
+        """The counts as a dict {"mul": …, "add": …, "div": …, "trig": …, "call": …}."""
         return {"mul": self.mul, "add": self.add, "div": self.div, "trig": self.trig,
                 "call": self.call}
 

@@ -6,7 +6,8 @@ the outputs — in three steps:
 
 1. take only the definitions the outputs need (dependency closure, in order);
 2. eliminate the common subexpressions left between them (SymEngine's CSE over all right-hand
-   sides at once; new temporaries are named ``t0, t1, …``);
+   sides at once; its temporaries ``x0, x1, …`` are renamed ``t0, t1, …`` only where a name
+   clashes with a symbol already in use);
 3. count the operations of the result (:mod:`anadyn.symbolic.ops`), which is what the header of
    a generated file reports and ``anadyn ops`` prints.
 
@@ -23,6 +24,10 @@ from anadyn.symbolic.ops import Ops, count_ops
 
 @dataclass(frozen=True)
 class Program:
+    """A straight-line program: the arguments it reads (``reads``: joint variables and parameters
+    p[]), its assignments in evaluation order (definitions and CSE temporaries), its flat
+    outputs (row-major) with their shape, and the one-line ``doc`` of its function."""
+
     name: str
     inputs: tuple                  # argument names among "q", "dq", "ddq", "Q"
     reads: tuple                   # (symbol, argument, index) read from the arguments
@@ -33,6 +38,7 @@ class Program:
 
     @property
     def ops(self) -> Ops:
+        """The operation count of every assignment and output (:func:`count_ops`)."""
         total = Ops()
         for _, e in self.assignments:
             total += count_ops(e)
