@@ -68,6 +68,8 @@ class _Library:
         self._dp = dp
 
     def call(self, name, arrays, p):
+        """Run the batch C function ``name`` over ``arrays`` (each (n, N), the inputs in the
+        function's order) and the parameter vector ``p``; returns the (n, *shape) outputs."""
         f, inputs, shape = self.functions[name]
         n = arrays[0].shape[0]
         out = np.empty((n, *shape))

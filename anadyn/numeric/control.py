@@ -46,6 +46,7 @@ class Trajectory:
     N: int
 
     def eval(self, t):
+        """(q_p(t), q̇_p(t), q̈_p(t)), each (…, N) for t of any shape."""
         raise NotImplementedError
 
     def taylor(self, t0: float, K: int) -> np.ndarray:
@@ -65,7 +66,10 @@ class Polynomial(Trajectory):
 
     @classmethod
     def quintic(cls, q_start, q_end, duration: float) -> "Polynomial":
-        """Rest-to-rest move in ``duration``: q_p = q_s + (q_e − q_s)(10τ³ − 15τ⁴ + 6τ⁵), τ = t/T."""
+        """Rest-to-rest move in ``duration``:
+
+            q_p = q_s + (q_e − q_s)(10τ³ − 15τ⁴ + 6τ⁵),   τ = t/T.
+        """
         if not duration > 0:
             raise InputError("Polynomial.quintic: the duration must be positive")
         qs, qe = np.asarray(q_start, float), np.asarray(q_end, float)
@@ -77,6 +81,7 @@ class Polynomial(Trajectory):
         return cls(a)
 
     def taylor(self, t0: float, K: int) -> np.ndarray:
+        """(K + 1, N): row k = q_p^{(k)}(t0)/k! = Σ_{i≥k} C(i, k) t0^{i−k} a_i."""
         deg = self.a.shape[0] - 1
         out = np.zeros((K + 1, self.N))
         for k in range(min(K, deg) + 1):
@@ -84,6 +89,7 @@ class Polynomial(Trajectory):
         return out
 
     def eval(self, t):
+        """(q_p, q̇_p, q̈_p) at t: Σ a_i t^i, Σ i a_i t^{i−1}, Σ i(i−1) a_i t^{i−2} (Horner)."""
         t = np.asarray(t, dtype=float)
         a = self.a
         i = np.arange(a.shape[0])[:, None]
@@ -103,7 +109,8 @@ class Sinusoid(Trajectory):
     """q_p(t) = center + amplitude · sin(omega · t + phase), each a number or a per-joint vector."""
 
     def __init__(self, center, amplitude, omega, phase=0.0, N: int | None = None):
-        arrs = [np.atleast_1d(np.asarray(x, dtype=float)) for x in (center, amplitude, omega, phase)]
+        arrs = [np.atleast_1d(np.asarray(x, dtype=float))
+                for x in (center, amplitude, omega, phase)]
         n = N or max(len(a) for a in arrs)
         try:
             self.c, self.amp, self.w, self.ph = (np.broadcast_to(a, (n,)).copy() for a in arrs)
@@ -113,6 +120,7 @@ class Sinusoid(Trajectory):
         self.N = n
 
     def taylor(self, t0: float, K: int) -> np.ndarray:
+        """(K + 1, N): row k = A ω^k sin(ω t0 + φ + kπ/2)/k!, plus the centre in row 0."""
         k = np.arange(K + 1)[:, None]
         fact = np.array([math.factorial(i) for i in range(K + 1)], dtype=float)[:, None]
         out = self.amp * self.w ** k * np.sin(self.w * t0 + self.ph + k * np.pi / 2) / fact
@@ -120,6 +128,7 @@ class Sinusoid(Trajectory):
         return out
 
     def eval(self, t):
+        """(q_p, q̇_p, q̈_p) = (c + A sin(ωt + φ), A ω cos(ωt + φ), −A ω² sin(ωt + φ))."""
         t = np.asarray(t, dtype=float)[..., None]
         arg = self.w * t + self.ph
         s, c = np.sin(arg), np.cos(arg)
@@ -189,7 +198,8 @@ class Timofeev:
 
     def gains(self, N: int) -> tuple[np.ndarray, np.ndarray]:
         """(A, B): the given gains, or A = 2ζω E, B = ω² E."""
-        A0, B0 = gains(N, self.omega, self.zeta) if (self.A is None or self.B is None) else (None, None)
+        A0, B0 = (gains(N, self.omega, self.zeta) if (self.A is None or self.B is None)
+                  else (None, None))
         A = _gain(self.A, N, "A") if self.A is not None else A0
         B = _gain(self.B, N, "B") if self.B is not None else B0
         return A, B

@@ -35,6 +35,9 @@ def parameter_vector(dyn, values: Mapping[str, float] | None = None):
 
 
 class Evaluator:
+    """The derived equations of a sealed derivation as NumPy functions (module docstring), with
+    the parameter vector p[] bound (the model's defaults overridden by ``values``)."""
+
     def __init__(self, dyn, values: Mapping[str, float] | None = None):
         self.dyn = dyn
         self.values, self.p = parameter_vector(dyn, values)
@@ -42,28 +45,36 @@ class Evaluator:
 
     @cached_property
     def module(self):
+        """The NumPy module of the derivation's programs (printed and loaded on first use)."""
         src = render(self.dyn, None, title=self.dyn.model.title, p_default=self.p)
         return load_module(src, "anadyn_" + self.dyn.model.name.replace("-", "_"))
 
     def tau(self, q, dq, ddq):
+        """τ = Q = H(q) q̈ + h(q, q̇) + G(q), evaluated by the first form."""
         return self.module.tau(q, dq, ddq, self.p)
 
     def H(self, q):
+        """The inertia matrix H(q), (…, N, N), from the composite subsystems."""
         return self.module.H(q, self.p)
 
     def h(self, q, dq):
+        """h(q, q̇) of the second form, through the quasi-velocities ω_i^ξ."""
         return self.module.h(q, dq, self.p)
 
     def G(self, q):
+        """The generalized gravity forces G(q)."""
         return self.module.G(q, self.p)
 
     def h3(self, q, dq):
+        """h(q, q̇) = Σ_j Σ_{k≤l} c_jkl q̇_k q̇_l of the third form (generalized velocities)."""
         return self.module.h3(q, dq, self.p)
 
     def gyro(self, q, dq):
+        """The gyroscopic forces g(q, q̇) of the third form (Σ_j g_j q̇_j = 0)."""
         return self.module.gyro(q, dq, self.p)
 
     def C(self, q, dq):
+        """The Christoffel matrix C(q, q̇), C_jk = Σ_l Γ_jkl q̇_l, with h = C q̇."""
         return self.module.C(q, dq, self.p)
 
     def fd(self, q, dq, Q):

@@ -30,6 +30,11 @@ __all__ = ["ExtraEvaluator", "eval_extras"]
 
 
 class ExtraEvaluator:
+    """The energies, drive power and joint reactions of a sealed derivation as NumPy functions
+    (module docstring), with the parameter vector p[] bound (defaults overridden by
+    ``values``); ``extras``: an already built :class:`~anadyn.dynamics.extras.Extras` to
+    print."""
+
     def __init__(self, dyn, values: Mapping[str, float] | None = None, extras=None):
         from anadyn.numeric.evaluate import parameter_vector
 
@@ -66,28 +71,38 @@ class ExtraEvaluator:
         return float(x) if x.ndim == 0 else x
 
     def Ek(self, q, dq):
+        """E_k = Σ_j E_kj (= ½ q̇ᵀ H q̇), the kinetic energy."""
         return self._scalar(self.module.Ek(q, dq, self.p))
 
     def Ep(self, q):
+        """E_p = −m_1 g·R_1 − g_1·**m**_1, the potential energy (zero at the base origin)."""
         return self._scalar(self.module.Ep(q, self.p))
 
     def Ek_bodies(self, q, dq):
+        """E_kj of every body j, shape (…, N)."""
         return self.module.Ek_bodies(q, dq, self.p)
 
     def Ep_bodies(self, q):
+        """E_pj = −m_oj g·r_Cj of every body j, shape (…, N)."""
         return self.module.Ep_bodies(q, self.p)
 
     def power(self, q, dq, ddq):
+        """The drive power W_e = Σ_j Q_j q̇_j, Q of form 1."""
         return self._scalar(self.module.power(q, dq, ddq, self.p))
 
     def power_nogyro(self, q, dq, ddq):
+        """The drive power with the gyroscopic forces dropped, W_e = q̇ᵀ H q̈ + ½ q̇ᵀ Ḣ q̇ + G·q̇
+        (equal to :meth:`power`)."""
         return self._scalar(self.module.power_nogyro(q, dq, ddq, self.p))
 
     def reactions(self, q, dq, ddq):
+        """(F, M), each (…, N, 3), base frame: F_j the force on body j from body j−1, M_j its
+        moment about the pole O_j."""
         m = self.module
         return m.joint_F(q, dq, ddq, self.p), m.joint_M(q, dq, ddq, self.p)
 
     def reactions_body(self, q, dq, ddq):
+        """(F, M) as :meth:`reactions`, in frame-j components."""
         m = self.module
         return m.joint_F_body(q, dq, ddq, self.p), m.joint_M_body(q, dq, ddq, self.p)
 

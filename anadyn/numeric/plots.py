@@ -25,6 +25,8 @@ def _label(sim, j):
 
 
 def simulation_figures(sim) -> dict:
+    """The figures of ``sim`` by name (module docstring): ``joints``, ``energy``, ``power`` and,
+    under control, ``errors`` — matplotlib Figures, no pyplot state."""
     figs = {}
     title = f"{sim.robot} — {sim.integrator}" + (f" (order {sim.order})" if sim.order else "")
     fig, (ax,) = _figure()

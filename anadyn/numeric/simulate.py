@@ -115,6 +115,7 @@ class Simulation:
 
     @property
     def N(self) -> int:
+        """N, the number of joints (columns of q)."""
         return self.q.shape[1]
 
     @property
@@ -134,10 +135,12 @@ class Simulation:
 
     @property
     def dx(self) -> np.ndarray | None:
+        """Velocity tracking error ẋ = q̇ − q̇_p (None without control)."""
         return None if self.dqp is None else self.dq - self.dqp
 
     def energy_drift(self) -> float:
-        """max |E − E(0)| / max(|E_k|, |E_p − E_p(0)|, 1e-300): relative energy error (free motion)."""
+        """max |E − E(0)| / max(|E_k|, |E_p − E_p(0)|, 1e-300): relative energy error (free
+        motion)."""
         return self.energy_error()[1]
 
     def energy_error(self) -> tuple[float, float]:

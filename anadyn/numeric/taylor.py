@@ -17,10 +17,13 @@ coefficients of H, h, G (and of the control law Q) at order k come from **Taylor
 arithmetic over anadyn's own named definitions**: every definition is compiled into a *tape* of
 operations on truncated series (:class:`Tape`), each with its recurrence — no finite differences:
 
-    sum of products   w = c₀ + Σ_i c_i a_i b_i      w_k = c₀[k=0] + Σ_i c_i Σ_{j=0}^{k} a_{i,j} b_{i,k−j}
-    sine and cosine   s = sin u, c = cos u          s_k = (1/k) Σ_{j=1}^{k} j u_j c_{k−j}
-                                                    c_k = −(1/k) Σ_{j=1}^{k} j u_j s_{k−j}
-    power (division)  v = u^α (α ∉ ℕ, e.g. −1, ½)   v_k = (1/(k u_0)) Σ_{j=0}^{k−1} (α(k−j) − j) u_{k−j} v_j
+    sum of products   w = c₀ + Σ_i c_i a_i b_i
+                          w_k = c₀[k=0] + Σ_i c_i Σ_{j=0}^{k} a_{i,j} b_{i,k−j}
+    sine and cosine   s = sin u, c = cos u
+                          s_k = (1/k) Σ_{j=1}^{k} j u_j c_{k−j}
+                          c_k = −(1/k) Σ_{j=1}^{k} j u_j s_{k−j}
+    power (division)  v = u^α (α ∉ ℕ, e.g. −1, ½)
+                          v_k = (1/(k u_0)) Σ_{j=0}^{k−1} (α(k−j) − j) u_{k−j} v_j
 
 (integer powers become products, so u^n works where u_0 = 0).  The tape is scheduled in *waves*
 — operations whose operands are ready — and each wave runs as a few vectorised NumPy operations
@@ -78,9 +81,11 @@ class TapeBuilder:
         return i
 
     def input(self, label: str) -> int:
+        """A node whose coefficients are written from outside (``label``: q_j, q̇_j, …)."""
         return self._add((IN, label))
 
     def const(self, value: float) -> int:
+        """A constant node (shared by value)."""
         return self._add((CONST, float(value)))
 
     def node(self, x) -> int:
@@ -118,9 +123,12 @@ class TapeBuilder:
         return self._add((SOP, float(c0), tuple(sorted((a, b, c) for (a, b), c in acc.items()))))
 
     def mul(self, a, b):
+        """The product a·b as a sum-of-products node (w_k = Σ_j a_j b_{k−j})."""
         return self.sop(0.0, [(1.0, a, b)])
 
     def sincos(self, u) -> tuple:
+        """(sin u, cos u) as a pair of nodes (s_k = (1/k) Σ j u_j c_{k−j}, c_k = −(1/k) Σ j u_j
+        s_{k−j}), or two floats for a constant u."""
         if isinstance(u, float):
             return math.sin(u), math.cos(u)
         s = self._add((SIN, u))
@@ -128,6 +136,9 @@ class TapeBuilder:
         return s, c
 
     def pow(self, u, alpha: float):
+        """u^α: u itself for α = 1, 1 for α = 0, a product for a positive integer α, otherwise a
+        power node (v_k = (1/(k u_0)) Σ_{j<k} (α(k−j) − j) u_{k−j} v_j); a float for a
+        constant u."""
         if isinstance(u, float):
             return u ** alpha
         if alpha == 1.0:
@@ -159,6 +170,7 @@ class TapeBuilder:
         return self.sop(0.0, [(c, fs[0], fs[1])])
 
     def build(self) -> "Tape":
+        """The finished :class:`Tape` of the nodes built so far."""
         return Tape(self.nodes, self.ONE, self.ZERO)
 
 
@@ -535,6 +547,8 @@ class TaylorSystem:
         self.tape = b.build()
 
     def describe(self) -> str:
+        """One line on the tape: nodes, depth in waves, product terms, sine/cosine pairs and
+        powers."""
         c = self.tape.counts
         return (f"{self.tape.n} nodes, depth {self.tape.depth} waves, {c[SOP]} product terms, "
                 f"{c[SIN]} sine/cosine pairs, {c[POW]} powers")
@@ -623,6 +637,9 @@ class TaylorIntegrator:
         return Y
 
     def step_size(self, Y: np.ndarray) -> float:
+        """The step h from the Taylor coefficients ``Y`` of the state (module docstring): the
+        fixed step, or exp(−0.7/(K−1))·min_{j∈{K−1,K}} (ε/‖y_j‖∞)^{1/j} with ε = atol +
+        rtol‖y_0‖∞, capped at ``max_step``."""
         if self.step is not None:
             return self.step
         K = self.K

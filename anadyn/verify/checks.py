@@ -23,6 +23,9 @@ TOL = 1e-9
 
 @dataclass
 class Check:
+    """One numeric check: its name, the error found (relative, :func:`rel_error`), the tolerance
+    it must stay within and a detail for the report."""
+
     name: str
     error: float
     tol: float = TOL
@@ -30,6 +33,7 @@ class Check:
 
     @property
     def ok(self) -> bool:
+        """Whether error ≤ tol."""
         return bool(self.error <= self.tol)
 
 
@@ -45,6 +49,8 @@ def rel_error(a, b, floor: float = 0.0) -> float:
 
 
 def random_states(N: int, n: int, seed: int = 0):
+    """``n`` random states (q, q̇, q̈), each an (n, N) array: q uniform on [−π, π], q̇ ~ N(0,
+    1.5²), q̈ ~ N(0, 3²), from a generator seeded with ``seed``."""
     rng = np.random.default_rng(seed)
     return (rng.uniform(-np.pi, np.pi, (n, N)), rng.normal(0, 1.5, (n, N)),
             rng.normal(0, 3.0, (n, N)))
@@ -52,6 +58,15 @@ def random_states(N: int, n: int, seed: int = 0):
 
 def numeric_checks(dyn, values: Mapping[str, float] | None = None, n_states: int = 100,
                    seed: int = 0, pinocchio: bool = True) -> list[Check]:
+    """The identities of the module docstring at ``n_states`` random states, the derived
+    equations evaluated by :class:`~anadyn.numeric.evaluate.Evaluator` (parameters: the
+    model's defaults over ``values``):
+
+    * τ, H, h (forms 2 and 3) and G ≡ anadyn's reference recursive Newton–Euler;
+    * τ = H(q) q̈ + h(q, q̇) + G(q);  H = Hᵀ;  H positive definite (smallest eigenvalue > 0);
+    * Σ_j g_j q̇_j = 0 for the gyroscopic forces of form 3;
+    * Ḣ − 2C skew-symmetric (Ḣ along q̇ by a five-point difference, tolerance 1e-7);
+    * with ``pinocchio``, the checks of :func:`pinocchio_checks`."""
     ev = Evaluator(dyn, values)
     nm = dyn.model.numeric(ev.values)
     N = dyn.N
@@ -96,6 +111,10 @@ def numeric_checks(dyn, values: Mapping[str, float] | None = None, n_states: int
 
 
 def pinocchio_checks(nm, q, dq, ddq, tau, H, h, G, s_h=0.0, s_tau=0.0) -> list[Check]:
+    """τ ≡ Pinocchio's rnea, H ≡ crba, h ≡ nle − g, G ≡ computeGeneralizedGravity on the same
+    numeric model ``nm`` at the states (q, q̇, q̈) — errors relative as in
+    :func:`numeric_checks` (``s_h``, ``s_tau`` the floors of h and G); one skipped check when
+    ``pin`` is not installed."""
     try:
         from anadyn.verify.pinocchio_model import (build_pinocchio, pin_crba, pin_gravity,
                                                    pin_nle, pin_rnea)

@@ -5,7 +5,8 @@ Mapping from a :class:`~anadyn.model.model.NumericModel`:
 * joint j is attached to joint j−1 with the placement SE3(E, offset_j) — identity rotation, since
   every body frame is parallel to the base frame at q = 0 — so Pinocchio's joint frame j has its
   origin at our pole O_j and its axes along those of our frame j;
-* revolute → ``JointModelRevoluteUnaligned(a_j)``, prismatic → ``JointModelPrismaticUnaligned(a_j)``,
+* revolute → ``JointModelRevoluteUnaligned(a_j)``,
+  prismatic → ``JointModelPrismaticUnaligned(a_j)``,
   helical → ``JointModelHelicalUnaligned(a_j, ρ_j)``.  Pinocchio's helical *pitch* is the
   translation per radian (checked in tests/verify: a rotation q moves the frame by pitch·q along the
   axis), which is exactly our ρ_j = h/2π, not the pitch h per turn;

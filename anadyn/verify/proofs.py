@@ -23,6 +23,9 @@ from anadyn.symbolic.trig import normal_form
 
 @dataclass
 class Proof:
+    """The outcome of one symbolic proof: ``status`` proved, failed or skipped (written-out form
+    too large), the number of identities compared and the labels of those that differ."""
+
     name: str
     status: str = "proved"          # proved | failed | skipped
     detail: str = ""
@@ -31,10 +34,15 @@ class Proof:
 
     @property
     def ok(self) -> bool:
+        """Whether the proof did not fail (proved, or skipped as too large)."""
         return self.status != "failed"
 
 
 class Prover:
+    """Proves the identities of the module docstring for one derivation, writing expressions out
+    of ``defs`` (default the derivation's; an extras layer for its child definitions) in s_i,
+    c_i and comparing normal forms; a proof larger than ``max_terms`` terms is skipped."""
+
     def __init__(self, dyn, max_terms: int = 20000, defs=None):
         self.dyn = dyn
         # the layer of definitions expressions are written out from (extras: their child layer)
@@ -118,16 +126,22 @@ class Prover:
         return pr
 
     def symmetry(self) -> Proof:
+        """H_jk from row j ≡ H_kj from row k of the channel recursion, for j < k."""
         f2, N = self.dyn.form2, self.dyn.N
         return self._run("H symmetric", ((f"H{j + 1}{k + 1}", f2.H_lower[j][k] - f2.H_upper[j][k])
                                          for j in range(N) for k in range(j + 1, N)))
 
     def printed_H(self) -> Proof:
+        """The printed H_jk (the cheaper of rows j and k, written out) ≡ H_jk of the recursion
+        (``H_upper``), for j ≤ k."""
         f2, N = self.dyn.form2, self.dyn.N
-        return self._run("printed H = recursion H", ((f"H{j + 1}{k + 1}", f2.H[j][k] - f2.H_upper[j][k])
-                                                   for j in range(N) for k in range(j, N)))
+        return self._run("printed H = recursion H",
+                         ((f"H{j + 1}{k + 1}", f2.H[j][k] - f2.H_upper[j][k])
+                          for j in range(N) for k in range(j, N)))
 
     def gyroscopic_power(self) -> Proof:
+        """Σ_j g_j q̇_j ≡ 0 for the gyroscopic forces g_j of form 3, as a cubic in q̇ (Tait's
+        definition: they do no work)."""
         dyn = self.dyn
         # Σ_j g_j q̇_j = Σ_jkl S_jkl q̇_j q̇_k q̇_l
         S = {(j, k, l): x for j, gj in enumerate(dyn.form3.gyro) for (k, l), x in gj.items()}
@@ -135,6 +149,8 @@ class Prover:
         return self._run("gyroscopic power zero", [("sum g_j dq_j", P)])
 
     def christoffel(self) -> Proof:
+        """∂H_jk/∂q_l ≡ Γ_jkl + Γ_kjl for every j ≤ k and l (Γ the symmetric coefficients of h in
+        form 3), which makes Ḣ − 2C skew-symmetric."""
         dyn, N = self.dyn, self.dyn.N
         f3 = dyn.form3
         items = ((f"dH{j + 1}{k + 1}/dq{l + 1}",
@@ -143,6 +159,9 @@ class Prover:
         return self._run("Christoffel (Hdot - 2C skew)", items)
 
     def forms(self) -> Proof:
+        """The three forms agree, for every j: Q_j(form 1) ≡ Σ_k H_jk q̈_k + h_j + G_j; h_j(form
+        2, quasi-velocities) ≡ h_j(form 3) = Σ_{k≤l} c_jkl q̇_k q̇_l; and h_j(form 3) ≡ its
+        power-carrying part + its gyroscopic part g_j."""
         dyn, N = self.dyn, self.dyn.N
         f3 = dyn.form3
         items = []
@@ -156,6 +175,7 @@ class Prover:
         return self._run("forms agree", items)
 
     def all(self) -> list[Proof]:
+        """Every proof, in order: symmetry, printed H, gyroscopic power, Christoffel, forms."""
         return [self.symmetry(), self.printed_H(), self.gyroscopic_power(), self.christoffel(),
                 self.forms()]
 
