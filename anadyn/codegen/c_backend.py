@@ -33,11 +33,15 @@ OUT_NAME = {"tau": "tau", "H": "H", "h": "h", "G": "G", "fd": "ddq", "gyro": "g"
 
 
 class CPrinter(Printer):
+    """The printer of the C backend (C99, libm): ``sin``, ``cos``, ``sqrt``, …, π as a literal,
+    every number a double literal."""
+
     funcs = {"sin": "sin", "cos": "cos", "tan": "tan", "sqrt": "sqrt", "exp": "exp",
              "log": "log"}
     pi = "3.141592653589793"
 
     def number(self, e) -> str:
+        """A number as a C double literal (``2.0``, ``0.5``, ``1e-06``)."""
         x = float(e)
         s = repr(x)
         if "e" not in s and "." not in s and "inf" not in s and "nan" not in s:
@@ -45,6 +49,7 @@ class CPrinter(Printer):
         return s
 
     def power(self, base: str, k: int) -> str:
+        """base^k: repeated products up to k = 4, ``pow(base, k.0)`` above."""
         if k <= 4:
             return "*".join([base] * k)
         return f"pow({base}, {k}.0)"

@@ -1,8 +1,9 @@
 """The LaTeX backend: the three forms in the paper's notation, as a standalone document.
 
-Each form: the named intermediate quantities (``x_{5}^{z}``, ``\\omega_{5}^{x}``, ``I_{56}^{a}``, …)
-in dependency order, then one equation per joint.  Expressions are printed by SymPy's LaTeX
-printer with anadyn's names mapped to the paper's symbols (:func:`anadyn.symbolic.notation.latex_name`).
+Each form: the named intermediate quantities (``x_{5}^{z}``, ``\\omega_{5}^{x}``,
+``I_{56}^{a}``, …) in dependency order, then one equation per joint.  Expressions are printed by
+SymPy's LaTeX printer with anadyn's names mapped to the paper's symbols
+(:func:`anadyn.symbolic.notation.latex_name`).
 """
 from __future__ import annotations
 
@@ -39,6 +40,8 @@ class LatexPrinter:
             self._fold = disp
 
     def name(self, sym) -> str:
+        """The LaTeX name of ``sym``: the one its definition carries (ω_5^x, x_5^z, **m**_3, …),
+        else :func:`~anadyn.symbolic.notation.latex_name` of its name."""
         s = str(sym)
         if s not in self._names:
             d = self.defs.get(sym) if self.defs is not None else None
@@ -116,7 +119,9 @@ def _folded(pr) -> list[str]:
     rows = []
     for sym, sign, powers in sorted(pr.folded.values(), key=lambda m: str(m[0])):
         val = sign * se.Mul(*[b ** k for b, k in sorted(powers.items(), key=lambda x: str(x[0]))])
-        rows.append(f"  {pr.name(sym)} &= {sympy.latex(sympy.sympify(str(val)), symbol_names={sympy.Symbol(str(b)): pr.name(b) for b in powers}, mul_symbol=' ')} \\\\")
+        names = {sympy.Symbol(str(b)): pr.name(b) for b in powers}
+        tex = sympy.latex(sympy.sympify(str(val)), symbol_names=names, mul_symbol=" ")
+        rows.append(f"  {pr.name(sym)} &= {tex} \\\\")
     rows[-1] = rows[-1].rstrip(" \\")
     return out + rows + ["\\end{align*}"]
 

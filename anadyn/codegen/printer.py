@@ -10,10 +10,16 @@ import symengine as se
 
 
 class Printer:
+    """Prints a SymEngine expression as code (``printer(e)``): sums with ``+``/``-``, products
+    with ``*`` and ``/`` for negative powers, integer powers through :meth:`power`, x^½ as
+    ``sqrt``, functions through ``funcs``; a backend overrides the names, numbers and powers."""
+
     funcs = {"sin": "sin", "cos": "cos", "tan": "tan", "sqrt": "sqrt", "exp": "exp", "log": "log"}
     pi = "pi"
 
     def number(self, e) -> str:
+        """A number as a literal: an integer as ``k.0`` (``float_literals``) or ``k``, a rational
+        as its correctly rounded float, any other number as ``repr(float)``."""
         if e.is_Integer:
             return f"{int(e)}.0" if self.float_literals else str(int(e))
         if e.is_Rational:
@@ -27,6 +33,7 @@ class Printer:
     rename: dict = {}
 
     def symbol(self, e) -> str:
+        """A symbol's name, or the name :meth:`avoid` gave it."""
         return self.rename.get(str(e), str(e))
 
     def avoid(self, taken, names) -> None:
@@ -43,6 +50,7 @@ class Printer:
                 self.rename[n] = m
 
     def power(self, base: str, k: int) -> str:
+        """base^k for an integer k ≥ 1: ``b*b`` for k = 2, ``b**k`` otherwise."""
         if k == 2:
             return f"{base}*{base}"
         return f"{base}**{k}"
@@ -55,6 +63,7 @@ class Printer:
         return s if (e.is_Atom or e.is_Function) and not (e.is_Number and e < 0) else f"({s})"
 
     def print(self, e) -> str:
+        """The code text of ``e`` (an already sympified expression)."""
         if e.is_Symbol:
             return self.symbol(e)
         if e.is_Number:
@@ -112,5 +121,7 @@ class Printer:
 
 
 class NumpyPrinter(Printer):
+    """The printer of the NumPy backend: functions and π as ``np.sin``, …, ``np.pi``."""
+
     funcs = {k: f"np.{v}" for k, v in Printer.funcs.items()}
     pi = "np.pi"

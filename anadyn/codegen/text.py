@@ -76,6 +76,9 @@ def _quadratic(dyn, coeffs: dict) -> str:
 
 
 def form1(dyn) -> str:
+    """The first form as text: the named quantities its equations use (parameter sums, subsystem
+    masses, s_j and c_j, direction cosines, quasi-velocities ω_i^ξ (1.8), quasi-accelerations
+    ω̇_i^ξ (1.9–1.10)), then F_j or M_j = Q_j of each joint, written out."""
     Q = dyn.form1_written
     out = ["Form 1: driving forces and moments in quasi-accelerations and quasi-velocities", ""]
     out += _definitions(dyn.defs, Q)
@@ -87,9 +90,13 @@ def form1(dyn) -> str:
 
 
 def form2(dyn) -> str:
+    """The second form H(q) q̈ + h + G(q) = Q as text: the named quantities, the upper triangle
+    H_jk (j ≤ k, H_kj = H_jk), h_j (with quasi-velocities) and G_j, then Q_j = Σ_k H_jk q̈_k +
+    h_j + G_j for each joint."""
     N = dyn.N
     H, h, G = dyn.H, dyn.h_written, dyn.G
-    out = ["Form 2: H(q) ddq + h + G(q) = Q   (H symmetric: upper triangle shown, H_kj = H_jk)", ""]
+    out = ["Form 2: H(q) ddq + h + G(q) = Q   (H symmetric: upper triangle shown, "
+           "H_kj = H_jk)", ""]
     upper = [H[j][k] for j in range(N) for k in range(j, N)]
     out += _definitions(dyn.defs, [*upper, *h, *G])
     out.append("")
@@ -112,11 +119,16 @@ def form2(dyn) -> str:
 
 
 def form3(dyn) -> str:
+    """The third form as text: for each joint h_j = Σ_{k≤l} c_jkl q̇_k q̇_l (centrifugal terms
+    q̇_k² first, then Coriolis q̇_k q̇_l), the gyroscopic forces g_j and the power-carrying
+    part h_j − g_j = (½ Ḣ q̇)_j."""
     f3 = dyn.form3
     N = dyn.N
-    out = ["Form 3: h in generalized velocities, as centrifugal (dq_k^2) and Coriolis (dq_k*dq_l)",
+    out = ["Form 3: h in generalized velocities, as centrifugal (dq_k^2) and Coriolis "
+           "(dq_k*dq_l)",
            "terms; g_j are the gyroscopic forces (Christoffel rule: h = C dq, C = Hdot/2 + S with",
-           "S skew, g = S dq, so sum_j g_j dq_j = 0); h_j - g_j = (Hdot dq / 2)_j carries the power",
+           "S skew, g = S dq, so sum_j g_j dq_j = 0); h_j - g_j = (Hdot dq / 2)_j carries the "
+           "power",
            ""]
     exprs = [x for part in (f3.c, f3.power, f3.gyro) for cj in part for x in cj.values()]
     out += _definitions(dyn.defs, exprs)
@@ -129,9 +141,12 @@ def form3(dyn) -> str:
 
 
 def render(dyn, forms=("1", "2", "3")) -> str:
+    """The text of ``anadyn derive``: a header (robot, source file name, joints, parameters),
+    then the forms named in ``forms`` ("1", "2", "3"), in that order."""
     m = dyn.model
-    head = [f"{m.name}: {m.title}", f"source: {_source_name(m.source)}", f"N = {m.N}; joints: " + ", ".join(
-        f"{b.joint.name or i + 1} {b.joint.type.name}" for i, b in enumerate(m.bodies)),
+    head = [f"{m.name}: {m.title}", f"source: {_source_name(m.source)}",
+            f"N = {m.N}; joints: " + ", ".join(
+                f"{b.joint.name or i + 1} {b.joint.type.name}" for i, b in enumerate(m.bodies)),
         "parameters: " + (", ".join(str(s) for s in dyn.params) or "none"), ""]
     parts = {"1": form1, "2": form2, "3": form3}
     return "\n".join(head) + "\n" + "\n\n".join(parts[f](dyn) for f in forms) + "\n"
@@ -145,6 +160,7 @@ def _source_name(source) -> str:
 
 
 def ops_summary(exprs) -> dict:
+    """The total operation counts of ``exprs`` as :meth:`Ops.as_dict` ({} for none)."""
     total = None
     for e in exprs:
         o = count_ops(e)
