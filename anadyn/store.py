@@ -19,13 +19,13 @@ that table.  Expressions are kept as nodes (symbol, number, sum, product, power,
 each sum and product with its arguments in SymEngine's own order of iteration, and rebuilt by
 inserting them in the reverse of that order.  The order in which SymEngine iterates (and
 prints) the arguments of a sum depends on how the sum was built; a fresh derivation therefore
-returns its result rebuilt from the very bytes it keeps (:func:`decode` of :func:`encode`), so that a fresh and a
-kept result are built by the same code from the same bytes and print the same bytes (the text,
-the C, the NumPy code; tested).  Loading checks
-the header and the digest before anything is read, builds the expressions from the table with
-SymEngine's constructors (nothing is evaluated), and unpickles the rest with an allow-list
-(anadyn's own classes and plain containers), so a truncated, corrupt or foreign entry is ignored
-— and rebuilt by the caller — never trusted and never a crash.  Writes are atomic (:mod:`anadyn.files`): concurrent processes
+returns its result rebuilt from the very bytes it keeps (:func:`decode` of :func:`encode`), so
+that a fresh and a kept result are built by the same code from the same bytes and print the same
+bytes (the text, the C, the NumPy code; tested).  Loading checks the header and the digest
+before anything is read, builds the expressions from the table with SymEngine's constructors
+(nothing is evaluated), and unpickles the rest with an allow-list (anadyn's own classes and plain
+containers), so a truncated, corrupt or foreign entry is ignored — and rebuilt by the caller —
+never trusted and never a crash.  Writes are atomic (:mod:`anadyn.files`): concurrent processes
 may both derive, the last one's complete entry wins, and a reader never sees half a file.
 The cache folder is the user's own: it is protected against accidents, not against someone who
 can write into it and forge a digest.
@@ -111,6 +111,7 @@ class _Pickler(pickle.Pickler):
         self._index: dict = {}
 
     def persistent_id(self, obj):
+        """A SymEngine expression's index in the node table, None for anything else."""
         return self._node(obj) if isinstance(obj, _Basic()) else None
 
     def _add(self, node) -> int:
@@ -224,9 +225,12 @@ class _Unpickler(pickle.Unpickler):
         self.nodes = nodes
 
     def persistent_load(self, pid):
+        """The expression of node ``pid`` of the table."""
         return self.nodes[pid]
 
     def find_class(self, module, name):
+        """Only plain built-in containers and anadyn's own classes; anything else raises
+        UnpicklingError."""
         if module == "builtins" and name in self.SAFE_BUILTINS:
             return super().find_class(module, name)
         if module.startswith("anadyn."):

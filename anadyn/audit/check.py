@@ -55,6 +55,7 @@ class Result:
 
     @property
     def ok(self) -> bool:
+        """Whether the hand-written entry is right."""
         return self.status == "right"
 
 
@@ -71,6 +72,7 @@ class Report:
 
     @property
     def ok(self) -> bool:
+        """Whether every entry is right and so is the set of gyroscopic forces (if given)."""
         return all(r.ok for r in self.results) and (self.gyro is None or
                                                      self.gyro.status == "right")
 

@@ -85,6 +85,7 @@ class _WrittenOut(PlainAlgebra):
         super().__init__(defs=None, pairs=())
 
     def name(self, v, base: str, kind: str):
+        """ω_j and ω̇_j expanded in full instead of named; any other value returned as it is."""
         return tuple(se.expand(x) for x in v) if kind in ("omega", "domega") else v
 
 

@@ -23,6 +23,9 @@ PLACEHOLDER = "zqtok{}_"
 
 @dataclass(frozen=True)
 class Token:
+    """One name read from a hand-written equation: its text as written, its canonical key (base,
+    subscript and superscript run together, ``x5z``) and a power folded into the superscript."""
+
     text: str            # as written
     key: str             # canonical form: base, subscript, superscript run together (x5z)
     power: int = 1       # the paper's ω^{x2}: a power folded into the superscript

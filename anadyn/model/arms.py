@@ -67,6 +67,7 @@ def arm_yaml(name: str) -> str:
 
 
 def main() -> None:
+    """Write robots/<name>.yaml of every arm of :data:`ARMS` (regenerates the built-ins)."""
     robots = Path(__file__).resolve().parent / "robots"
     for name in ARMS:
         (robots / f"{name}.yaml").write_text(arm_yaml(name), encoding="utf-8")

@@ -96,7 +96,9 @@ def number(x: float | int, where: Mapping[str, Any] | None = None) -> se.Basic:
         if not math.isfinite(x):
             raise _fail(f"expected a finite number, found {x}", where)
         f = Fraction(repr(x))
-        return se.Integer(f.numerator) if f.denominator == 1 else se.Rational(f.numerator, f.denominator)
+        if f.denominator == 1:
+            return se.Integer(f.numerator)
+        return se.Rational(f.numerator, f.denominator)
     raise _fail(f"expected a number, found {type(x).__name__}", where)
 
 
@@ -182,19 +184,23 @@ class _Walker:
         self.names = names
 
     def fail(self, found: str) -> InputError:
+        """The InputError for a construct outside the whitelist (``found``)."""
         return _fail(f"in expression {_short(self.text)!r}: {found} is not allowed; "
                      f"allowed: {ALLOWED}", self.where)
 
     def error(self, message: str) -> InputError:
+        """The InputError for an allowed construct with a bad value (``message``)."""
         return _fail(f"in expression {_short(self.text)!r}: {message}", self.where)
 
     def segment(self, node: ast.AST) -> str | None:
+        """The source text of ``node``, or None."""
         try:
             return ast.get_source_segment(self.text, node)
         except Exception:  # pragma: no cover - defensive
             return None
 
     def run(self, root: ast.AST) -> se.Basic:
+        """The SymEngine expression of the tree ``root``, built bottom-up without recursion."""
         values: list[se.Basic] = []
         stack: list[tuple[ast.AST, bool]] = [(root, False)]
         while stack:
@@ -243,11 +249,14 @@ class _Walker:
         raise self.fail(f"{kind} {_short(seg)!r}" if seg else kind)
 
     def leaf(self, node: ast.AST) -> se.Basic:
+        """The value of a constant or a name."""
         if isinstance(node, ast.Constant):
             return self.constant(node)
         return self.name(node.id)
 
     def combine(self, node: ast.AST, values: list[se.Basic]) -> se.Basic:
+        """The value of an inner node from its operands' values (popped off ``values``): ±a, a ∘
+        b, or an allowed function of its argument (sqrt of a negative number refused)."""
         if isinstance(node, ast.UnaryOp):
             a = values.pop()
             return -a if isinstance(node.op, ast.USub) else a
@@ -262,6 +271,7 @@ class _Walker:
         return FUNCTIONS[fname](arg)
 
     def constant(self, node: ast.Constant) -> se.Basic:
+        """An int or float literal as an exact number; any other constant refused."""
         v = node.value
         if isinstance(v, bool) or v is None or v is Ellipsis:
             raise self.fail(f"the constant {v!r}")
@@ -276,6 +286,8 @@ class _Walker:
         raise self.fail(f"the constant {_short(repr(v))}")  # pragma: no cover
 
     def name(self, ident: str) -> se.Basic:
+        """A name as ``pi``, through the caller's ``names``, or as a parameter symbol
+        (joint-variable names and non-identifiers refused)."""
         if ident in CONSTANTS:
             return CONSTANTS[ident]
         if ident in FUNCTIONS:
@@ -292,6 +304,7 @@ class _Walker:
         return se.Symbol(ident)
 
     def binop(self, op: type, a: se.Basic, b: se.Basic) -> se.Basic:
+        """a + b, a − b, a·b, a / b (b ≠ 0) or a ** b; a non-finite result refused."""
         if op is ast.Add:
             r = a + b
         elif op is ast.Sub:
@@ -309,6 +322,7 @@ class _Walker:
         return r
 
     def power(self, a: se.Basic, b: se.Basic) -> se.Basic:
+        """a ** b, refused when the exponent or the exact number would be too large."""
         if is_numeric(b):
             bv = float(b) if b.is_Number else to_float(b)
             if not abs(bv) <= MAX_EXPONENT:

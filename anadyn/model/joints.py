@@ -28,6 +28,10 @@ import symengine as se
 
 @dataclass(frozen=True)
 class JointType:
+    """One kind of kinematic pair (module docstring): its name, whether body j turns about a_j
+    (``rotates``), whether it needs a pitch h, and the SI units of its drive Q_j and its
+    coordinate q_j; :meth:`drive` and :meth:`rho` are its two facts."""
+
     name: str
     rotates: bool
     needs_pitch: bool
@@ -67,21 +71,25 @@ class _Scalars:
 
     @staticmethod
     def dot(a, v):
+        """The scalar product a·v."""
         return a[0] * v[0] + a[1] * v[1] + a[2] * v[2]
 
     @staticmethod
     def sscale(s, k):
+        """The scalar s times k."""
         return k * s
 
     @staticmethod
     def sadd(*ss):
+        """The sum of scalars s_1 + s_2 + …."""
         return se.Add(*ss)
 
 
 _PLAIN = _Scalars()
 
 JOINT_TYPES: dict[str, JointType] = {
-    "revolute": JointType("revolute", rotates=True, needs_pitch=False, unit="N·m", coordinate="rad"),
+    "revolute": JointType("revolute", rotates=True, needs_pitch=False, unit="N·m",
+                          coordinate="rad"),
     "prismatic": JointType("prismatic", rotates=False, needs_pitch=False, unit="N", coordinate="m"),
     "helical": JointType("helical", rotates=True, needs_pitch=True, unit="N·m", coordinate="rad"),
 }
@@ -91,5 +99,7 @@ ALIASES = {"continuous": "revolute", "screw": "helical", "rotational": "revolute
 
 
 def joint_type(name: str) -> JointType | None:
+    """The :class:`JointType` of a type name or an accepted alias (``continuous``, ``screw``,
+    ``R``, ``P``, ``H``, …), or None for an unknown name."""
     name = ALIASES.get(name, name)
     return JOINT_TYPES.get(name)

@@ -58,7 +58,8 @@ CHAIN_LOADERS = {".urdf"}
 
 
 def register_loader(suffix: str, loader: Callable[..., Model]) -> None:
-    """Make :func:`load_robot` read files ending in ``suffix`` (e.g. ``".urdf"``) with ``loader``."""
+    """Make :func:`load_robot` read files ending in ``suffix`` (e.g. ``".urdf"``) with
+    ``loader``."""
     LOADERS[suffix.lower() if suffix.startswith(".") else "." + suffix.lower()] = loader
 
 

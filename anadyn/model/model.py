@@ -125,6 +125,7 @@ class Model:
 
     @property
     def N(self) -> int:
+        """N, the number of moving bodies (= joints = coordinates)."""
         return len(self.bodies)
 
     # ---------------------------------------------------------------------------------------
@@ -226,7 +227,8 @@ class Model:
 
     @property
     def parameters(self) -> tuple[se.Symbol, ...]:
-        """Every free symbol of the model, sorted by name (the order of ``p[]`` in generated code)."""
+        """Every free symbol of the model, sorted by name (the order of ``p[]`` in generated
+        code)."""
         syms: set = set()
         for b in self.bodies:
             for e in (*b.joint.axis, b.joint.pitch or se.Integer(0), *b.offset, b.mass,
@@ -277,7 +279,8 @@ class Model:
             offset=np.array([vec(b.offset) for b in self.bodies]).reshape(self.N, 3),
             mass=np.array([num(b.mass) for b in self.bodies]),
             first_moment=np.array([vec(b.first_moment) for b in self.bodies]).reshape(self.N, 3),
-            inertia=np.array([[vec(r) for r in b.inertia] for b in self.bodies]).reshape(self.N, 3, 3),
+            inertia=np.array([[vec(r) for r in b.inertia]
+                              for b in self.bodies]).reshape(self.N, 3, 3),
             gravity=vec(self.gravity),
         )
 
@@ -298,10 +301,12 @@ class NumericModel:
 
     @property
     def N(self) -> int:
+        """N, the number of moving bodies."""
         return len(self.types)
 
     @property
     def rotates(self) -> np.ndarray:
+        """(N,) booleans: joint j rotates (revolute or helical; not prismatic)."""
         return np.array([t != "prismatic" for t in self.types])
 
     @property

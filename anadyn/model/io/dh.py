@@ -35,9 +35,10 @@ off-diagonal entries are −xy, −xz, −yz).  θ and α must be numeric (they 
 a and the inertial data may be expressions with parameters.
 
 Conversion to the formal description (all at q = 0, base components;
-:func:`anadyn.model.poses.model_from_poses` does the rest): the pole of body j is the origin of F_{j−1} (standard) or of F_j (modified), a
-point on joint j's axis; the axis is z_{j−1} (standard) or z_j (modified); the mass centre is
-O_{F_j} + R_j c_j and the tensor about it R_j I_j R_jᵀ.
+:func:`anadyn.model.poses.model_from_poses` does the rest): the pole of body j is the origin of
+F_{j−1} (standard) or of F_j (modified), a point on joint j's axis; the axis is z_{j−1}
+(standard) or z_j (modified); the mass centre is O_{F_j} + R_j c_j and the tensor about it
+R_j I_j R_jᵀ.
 """
 from __future__ import annotations
 

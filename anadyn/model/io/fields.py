@@ -59,10 +59,12 @@ class Context:
         self.source, self.body, self.body_name = source, body, body_name
 
     def where(self, field: str | None) -> dict:
+        """The location fields of an InputError here (source, body, body name, field)."""
         return {"source": self.source, "body": self.body, "body_name": self.body_name,
                 "field": field}
 
     def error(self, message: str, field: str | None = None) -> InputError:
+        """An InputError with ``message`` naming this file, body and ``field``."""
         return InputError(message, **self.where(field))
 
     def expr(self, value: Any, field: str) -> se.Basic:
@@ -86,6 +88,7 @@ def kind(x: Any) -> str:
 
 
 def join(prefix: str, key: str) -> str:
+    """The dotted field path ``prefix.key`` (``key`` alone at the top)."""
     return f"{prefix}.{key}" if prefix else key
 
 

@@ -22,8 +22,9 @@ Chain selection (``base``, ``tip``: link names):
 Conversion (at q = 0, base frame = frame of ``base``): the pole of body j is the origin of joint
 j's frame, its axis that joint's axis, and its mass, mass centre and inertia about the mass
 centre those of the merged body, rotated into the base axes;
-:func:`anadyn.model.poses.model_from_poses` writes the formal description from them.  Body names are the URDF child links of the joints, joint
-names the URDF joint names (characters outside ``[A-Za-z0-9_.-]`` become ``_``).
+:func:`anadyn.model.poses.model_from_poses` writes the formal description from them.  Body names
+are the URDF child links of the joints, joint names the URDF joint names (characters outside
+``[A-Za-z0-9_.-]`` become ``_``).
 
 URDF has no gravity: the default is ROS's ``[0, 0, -9.81]`` (z up); ``gravity`` overrides it.
 """
@@ -346,7 +347,8 @@ def load_urdf(path_or_text: str | os.PathLike, *, base: str | None = None,
         jn = red.names[k]
         lp = red.jointPlacements[k]
         R, p = compose(frames[red.parents[k]],
-                        (rotation_entries(lp.rotation), tuple(from_float(x) for x in lp.translation)))
+                       (rotation_entries(lp.rotation),
+                        tuple(from_float(x) for x in lp.translation)))
         frames[k] = (R, p)
         J = np.array(pin.getJointJacobian(red, data, k, pin.ReferenceFrame.LOCAL)).reshape(6, -1)
         S = J[:, red.idx_vs[k]]
