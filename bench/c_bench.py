@@ -113,23 +113,36 @@ template <class F> static double median_ns(F f, int n, int blocks) {
     Eigen::VectorXd Q({N}), V({N}), A({N});
     double err = 0;
     for (int s = 0; s < S; ++s) {{
-      for (int k = 0; k < {N}; ++k) {{ Q[k] = q[s*{N}+k]; V[k] = v[s*{N}+k]; A[k] = a[s*{N}+k]; }}
+      for (int k = 0; k < {N}; ++k) {{
+        Q[k] = q[s*{N}+k]; V[k] = v[s*{N}+k]; A[k] = a[s*{N}+k];
+      }}
       {i}_tau(q + s*{N}, v + s*{N}, a + s*{N}, out{pa});
       pinocchio::rnea(model, data, Q, V, A);
-      for (int k = 0; k < {N}; ++k) err = std::max(err, std::fabs(out[k] - data.tau[k]) / (1 + std::fabs(data.tau[k])));
+      for (int k = 0; k < {N}; ++k)
+        err = std::max(err, std::fabs(out[k] - data.tau[k]) / (1 + std::fabs(data.tau[k])));
       {i}_fd(q + s*{N}, v + s*{N}, a + s*{N}, out{pa});
       pinocchio::aba(model, data, Q, V, A);
-      for (int k = 0; k < {N}; ++k) err = std::max(err, std::fabs(out[k] - data.ddq[k]) / (1 + std::fabs(data.ddq[k])));
+      for (int k = 0; k < {N}; ++k)
+        err = std::max(err, std::fabs(out[k] - data.ddq[k]) / (1 + std::fabs(data.ddq[k])));
     }}
     std::vector<Eigen::VectorXd> QS(S, Eigen::VectorXd({N})), VS = QS, AS = QS;
-    for (int s = 0; s < S; ++s) for (int k = 0; k < {N}; ++k) {{ QS[s][k] = q[s*{N}+k]; VS[s][k] = v[s*{N}+k]; AS[s][k] = a[s*{N}+k]; }}
-    double t_tau = median_ns([&](int s) {{ {i}_tau(q + s*{N}, v + s*{N}, a + s*{N}, out{pa}); sink = out[0]; }}, S, B);
+    for (int s = 0; s < S; ++s) for (int k = 0; k < {N}; ++k) {{
+      QS[s][k] = q[s*{N}+k]; VS[s][k] = v[s*{N}+k]; AS[s][k] = a[s*{N}+k];
+    }}
+    double t_tau = median_ns([&](int s) {{
+      {i}_tau(q + s*{N}, v + s*{N}, a + s*{N}, out{pa}); sink = out[0]; }}, S, B);
     double t_H = median_ns([&](int s) {{ {i}_H(q + s*{N}, out{pa}); sink = out[0]; }}, S, B);
-    double t_fd = median_ns([&](int s) {{ {i}_fd(q + s*{N}, v + s*{N}, a + s*{N}, out{pa}); sink = out[0]; }}, S, B);
-    double t_rnea = median_ns([&](int s) {{ pinocchio::rnea(model, data, QS[s], VS[s], AS[s]); sink = data.tau[0]; }}, S, B);
-    double t_crba = median_ns([&](int s) {{ pinocchio::crba(model, data, QS[s]); sink = data.M(0, 0); }}, S, B);
-    double t_aba = median_ns([&](int s) {{ pinocchio::aba(model, data, QS[s], VS[s], AS[s]); sink = data.ddq[0]; }}, S, B);
-    std::printf("{{\\"robot\\": \\"{r['name']}\\", \\"tau\\": %.1f, \\"H\\": %.1f, \\"fd\\": %.1f, \\"rnea\\": %.1f, \\"crba\\": %.1f, \\"aba\\": %.1f, \\"err\\": %.3g}}\\n", t_tau, t_H, t_fd, t_rnea, t_crba, t_aba, err);
+    double t_fd = median_ns([&](int s) {{
+      {i}_fd(q + s*{N}, v + s*{N}, a + s*{N}, out{pa}); sink = out[0]; }}, S, B);
+    double t_rnea = median_ns([&](int s) {{
+      pinocchio::rnea(model, data, QS[s], VS[s], AS[s]); sink = data.tau[0]; }}, S, B);
+    double t_crba = median_ns([&](int s) {{
+      pinocchio::crba(model, data, QS[s]); sink = data.M(0, 0); }}, S, B);
+    double t_aba = median_ns([&](int s) {{
+      pinocchio::aba(model, data, QS[s], VS[s], AS[s]); sink = data.ddq[0]; }}, S, B);
+    std::printf("{{\\"robot\\": \\"{r['name']}\\", \\"tau\\": %.1f, \\"H\\": %.1f, "
+                "\\"fd\\": %.1f, \\"rnea\\": %.1f, \\"crba\\": %.1f, \\"aba\\": %.1f, "
+                "\\"err\\": %.3g}}\\n", t_tau, t_H, t_fd, t_rnea, t_crba, t_aba, err);
   }}""")
     out.append("  return 0;\n}")
     return "\n".join(out)
@@ -162,9 +175,11 @@ def main(argv=None) -> int:
         ops = {p.name: p.ops for p in progs}
         ev = Evaluator(dyn)
         N = model.N
-        robots.append(dict(name=n, ident=c_backend.c_name(model.name), N=N, header=str(h.resolve()),
+        robots.append(dict(name=n, ident=c_backend.c_name(model.name), N=N,
+                           header=str(h.resolve()),
                            source=str(c.resolve()), nm=model.numeric(ev.values), p=ev.p,
-                           q=rng.uniform(-np.pi, np.pi, (STATES, N)), v=rng.normal(0, 1, (STATES, N)),
+                           q=rng.uniform(-np.pi, np.pi, (STATES, N)),
+                           v=rng.normal(0, 1, (STATES, N)),
                            a=rng.normal(0, 1, (STATES, N)), ops=ops))
     cpp = build / "bench_main.cpp"
     cpp.write_text(harness(robots))
@@ -181,8 +196,8 @@ def main(argv=None) -> int:
     res = subprocess.run([str(exe)], capture_output=True, text=True, check=True,
                          env={**os.environ, "OMP_NUM_THREADS": "1"})
     rows = [json.loads(l) for l in res.stdout.splitlines() if l.startswith("{")]
-    print(f"\n| robot | tau mul/add | tau ns | rnea ns | rnea/tau | H ns | crba ns | crba/H "
-          f"| fd ns | aba ns | aba/fd | derive+C s |")
+    print("\n| robot | tau mul/add | tau ns | rnea ns | rnea/tau | H ns | crba ns | crba/H "
+          "| fd ns | aba ns | aba/fd | derive+C s |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r, row in zip(robots, rows):
         o = r["ops"]["tau"]

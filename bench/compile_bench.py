@@ -96,8 +96,8 @@ def batch_table() -> None:
 
     from anadyn.verify.pinocchio_model import build_pinocchio
 
-    print(f"| robot | B | compile tau ns/state | C loop ns/state | compile / C | "
-          f"pin.rnea loop ns/state | pin / compile |")
+    print("| robot | B | compile tau ns/state | C loop ns/state | compile / C | "
+          "pin.rnea loop ns/state | pin / compile |")
     print("|---|---:|---:|---:|---:|---:|---:|")
     rng = np.random.default_rng(1)
     for name in ROBOTS:

@@ -146,7 +146,8 @@ def settling(case, omega, gyro, eps=1e-4):
     t, dx = r0[0], (r1[1] - r0[1]) / (eps * case.amp)
     env = np.abs(dx).max(axis=1)
     above = np.nonzero(env >= 0.01)[0]
-    ts = t[above[-1] + 1] if len(above) and above[-1] + 1 < len(t) else (math.nan if len(above) else 0.0)
+    ts = (t[above[-1] + 1] if len(above) and above[-1] + 1 < len(t)
+          else (math.nan if len(above) else 0.0))
     return float(ts), (t, env)
 
 
@@ -294,7 +295,8 @@ def plots(res, out_dir):
     for i, r in enumerate(res):
         eg, en = r["envelopes"].get(w, (None, None))
         if en is not None:
-            ax.semilogy(en[0], np.maximum(en[1], 1e-9), color=f"C{i}", label=f"{r['robot']} without g")
+            ax.semilogy(en[0], np.maximum(en[1], 1e-9), color=f"C{i}",
+                        label=f"{r['robot']} without g")
         if i == 0 and eg is not None:
             ax.semilogy(eg[0], np.maximum(eg[1], 1e-9), "k--", lw=1.2, label="with g (every robot)")
     t = np.linspace(0, T_RUN, 400)

@@ -29,8 +29,8 @@ def main() -> int:
     import pinocchio as pin
 
     known = {n for n, _ in list_robots()}
-    print(f"| robot | batch | numpy tau us/state | pin.rnea loop us/state | ratio | "
-          f"numpy H us/state | pin.crba loop us/state | ratio |")
+    print("| robot | batch | numpy tau us/state | pin.rnea loop us/state | ratio | "
+          "numpy H us/state | pin.crba loop us/state | ratio |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     rng = np.random.default_rng(1)
     for n in [r for r in ROBOTS if r in known]:

@@ -3,9 +3,9 @@
     .venv/bin/python bench/reuse_bench.py [--repeat 3] [--json out.json]
 
 Every figure is the best CPU time (``time.process_time``, the least disturbed by other load on
-the machine) of ``repeat`` derivations (more for quick robots: about 2 s of runs) of all three written-out forms (what ``anadyn derive --form
-all`` prints) in this process, each in a copy of the same cache state, reading the cache and
-writing the new results included:
+the machine) of ``repeat`` derivations (more for quick robots: about 2 s of runs) of all three
+written-out forms (what ``anadyn derive --form all`` prints) in this process, each in a copy of
+the same cache state, reading the cache and writing the new results included:
 
 * **fresh**: ``derive(model)``, no cache;
 * **cold**: ``derive_cached`` into an empty cache (the cost of recording);
@@ -132,7 +132,7 @@ def arm(name):
                  bodies=HEADS[name] + wrist(), gravity=(0, -S("g"), 0), source=f"<{name}>")
 
 
-# -- the runs ----------------------------------------------------------------------------------------
+# -- the runs -------------------------------------------------------------------------------
 def row(label, model, fresh_t, t, rep, ok):
     k = rep.reused_from()
     return {"case": label, "robot": model.name, "N": model.N, "fresh_s": round(fresh_t, 3),

@@ -115,7 +115,7 @@ def test_counts_derivations(monkeypatch, tmp_path):
     model = load("telegin-fig3")
     d1 = derive(model, cache=tmp_path)
     d2 = derive(model, cache=tmp_path)
-    assert len(calls) == 1 and d2.model is model
+    assert len(calls) == 1 and d1.model is model and d2.model is model
     derive(model)
     assert len(calls) == 2
 

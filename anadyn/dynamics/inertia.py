@@ -33,7 +33,11 @@ def _rot_sym(D, X):
 
 
 def composite_H(dyn) -> tuple:
-    """H (N×N, symmetric) from the composite subsystems (module docstring)."""
+    """H (N×N, symmetric) from the composite subsystems (module docstring): for each k = N..1
+    the composite tensor I^c_k (named ``Ic{k}xy``, …), the wrench (F, M) that gives subsystem k
+    the unit acceleration q̈_k = 1, carried down to every joint j ≤ k by F ← D_{j+1} F,
+    M ← D_{j+1} M + R_{j+1} × F (named ``Fc{k}_{j}``, ``Mc{k}_{j}``), and
+    H_jk = H_kj = [rotating_j] a_j·M + ρ_j a_j·F."""
     model, fr, defs = dyn.model, dyn.frames, dyn.defs
     mo = dyn.moments
     N = model.N

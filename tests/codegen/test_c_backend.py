@@ -3,7 +3,6 @@ is byte-identical across runs, and is guarded by golden files for the paper's ex
 
 Golden files are rewritten with ``ANADYN_UPDATE_GOLDEN=1 make test``.
 """
-import os
 import shutil
 import subprocess
 from pathlib import Path
@@ -87,7 +86,9 @@ int main(void) {{
     const double p[] = {{{p}}};
     int i, k;
     for (k = 0; k < 50; ++k) {{
-        for (i = 0; i < {N}; ++i) {{ q[i] = 0.1 * (i + k); dq[i] = 0.3 - 0.05 * i * k; ddq[i] = 1.0 + i; }}
+        for (i = 0; i < {N}; ++i) {{
+            q[i] = 0.1 * (i + k); dq[i] = 0.3 - 0.05 * i * k; ddq[i] = 1.0 + i;
+        }}
         telegin_fig1_tau(q, dq, ddq, out, p);
         telegin_fig1_H(q, H, p);
         telegin_fig1_h(q, dq, out, p);

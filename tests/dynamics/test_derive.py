@@ -86,7 +86,8 @@ def test_random_robots(seed, n):
 
 
 def test_single_pendulum_by_hand():
-    """A pendulum about z with its mass centre at distance l along -y: tau = (I_C + m l²) q̈ + m g l sin q."""
+    """A pendulum about z with its mass centre at distance l along -y:
+    tau = (I_C + m l²) q̈ + m g l sin q."""
     text = """
 name: pendulum
 gravity: {axis: -y, value: 9.81}

@@ -233,7 +233,7 @@ def test_the_cache_folder_follows_the_environment(tmp_path, monkeypatch):
     assert reuse.default_cache_dir() == reuse.Path.home() / ".cache" / "anadyn"
 
 
-# -- concurrency ------------------------------------------------------------------------------------
+# -- concurrency -----------------------------------------------------------------------------
 def _derive_in_child(args):
     name, folder, barrier = args
     model = load(name)

@@ -14,7 +14,8 @@ from tests.model.urdf_helpers import PinChain, erd_robots_dir, rel, states
 ARM_NAMES = ["puma560", "stanford", "rx90", "ur5", "panda", "iiwa14"]
 DOF = {"puma560": 6, "stanford": 6, "rx90": 6, "ur5": 6, "panda": 7, "iiwa14": 7}
 CITES = {"puma560": ["Armstrong", "Corke"], "stanford": ["Paul", "AIM-177"],
-         "rx90": ["Khalil", "Dombre", "ILLUSTRATIVE"], "ur5": ["ur_description", "Universal Robots"],
+         "rx90": ["Khalil", "Dombre", "ILLUSTRATIVE"],
+         "ur5": ["ur_description", "Universal Robots"],
          "panda": ["Gaz", "franka"], "iiwa14": ["Drake", "iiwa"]}
 
 

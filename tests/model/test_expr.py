@@ -224,19 +224,22 @@ def _check_one(text, calls):
     assert not calls
 
 
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=400, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.lists(st.sampled_from(FRAGMENTS), max_size=30).map("".join))
 def test_fuzz_fragments(tripwires, text):
     _check_one(text, tripwires)
 
 
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=400, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.text(max_size=80))
 def test_fuzz_text(tripwires, text):
     _check_one(text, tripwires)
 
 
-@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=200, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.one_of(st.integers(), st.floats(), st.booleans(), st.none(),
                  st.lists(st.integers(), max_size=3)))
 def test_fuzz_values(tripwires, value):

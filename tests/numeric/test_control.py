@@ -114,7 +114,8 @@ def test_controller_values(fig3):
     assert v["g"] == plant["g"]
     assert abs(v["mo4"] / 6.0 - 1) <= 0.1 + 1e-12
     assert any(abs(v[k] / plant[k] - 1) > 1e-3 for k in plant if k not in ("g", "mo4"))
-    assert v == Timofeev(perturb=0.1, seed=4, params={"mo4": 6.0}).controller_values(fig3, {"mo4": 4.5})
+    again = Timofeev(perturb=0.1, seed=4, params={"mo4": 6.0})     # the same seed, a new law
+    assert v == again.controller_values(fig3, {"mo4": 4.5})
     with pytest.raises(InputError):
         Timofeev(params={"nosuch": 1.0}).controller_values(fig3, {})
 

@@ -90,7 +90,8 @@ def test_helical_forward_kinematics():
         assert np.allclose(A[0] @ axis, axis)
         assert np.isclose(np.trace(A[0]), 1 + 2 * np.cos(q))
         # right-hand rule: a vector ⊥ axis turns toward axis × vector
-        u = np.cross(axis, [0, 0, 1.0]); u /= np.linalg.norm(u)
+        u = np.cross(axis, [0, 0, 1.0])
+        u /= np.linalg.norm(u)
         assert np.allclose(A[0] @ u, np.cos(q) * u + np.sin(q) * np.cross(axis, u))
 
 

@@ -84,7 +84,8 @@ def test_linear_solve_equals_recurrences(fig3):
     T1 = ti.T.copy()
     T2 = s.tape.new_table(14)
     T2[:, :] = T1
-    T2[[i for i in range(s.tape.n) if s.tape.nodes[i][0] != "in" and s.tape.nodes[i][0] != "const"], 1:] = 0
+    T2[[i for i in range(s.tape.n)
+        if s.tape.nodes[i][0] != "in" and s.tape.nodes[i][0] != "const"], 1:] = 0
     for k in range(1, 14):
         s.tape.run_waves(T2, k)
     assert np.allclose(T1[:, :14], T2[:, :14], rtol=1e-12, atol=1e-12 * np.abs(T1).max())

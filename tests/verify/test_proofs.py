@@ -13,7 +13,8 @@ from anadyn.verify.random_robots import random_model
 @pytest.mark.parametrize("name", ["telegin-fig1", "telegin-fig2", "telegin-fig3"])
 def test_paper_examples_proved(name):
     proofs = Prover(derive(load(name))).all()
-    assert [p.status for p in proofs] == ["proved"] * len(proofs), [(p.name, p.detail) for p in proofs]
+    assert [p.status for p in proofs] == ["proved"] * len(proofs), \
+        [(p.name, p.detail) for p in proofs]
 
 
 @pytest.mark.parametrize("seed", range(6))

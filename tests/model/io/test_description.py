@@ -85,7 +85,8 @@ def test_load_from_file_sets_source(tmp_path):
 def test_every_value_is_a_symengine_expression():
     b = load_body(offset=[1, "2*a", 0.5], com=[0, "l", 0],
                   inertia={"xx": "I1", "yy": 1.5, "zz": "I1/2 + 1"})
-    for e in (*b.offset, b.mass, *b.first_moment, *(x for r in b.inertia for x in r), *b.joint.axis):
+    for e in (*b.offset, b.mass, *b.first_moment, *(x for r in b.inertia for x in r),
+              *b.joint.axis):
         assert isinstance(e, se.Basic)
     assert same_vec(b.offset, (1, 2 * S("a"), se.Rational(1, 2)))
 
@@ -229,7 +230,8 @@ def test_inertia_at_com_symbolic_distance():
     b = load_body(mass="m", com={"direction": "x", "distance": "l"},
                   inertia={"xx": 0, "yy": "m*(2*l)**2/12", "zz": "m*(2*l)**2/12", "at": "com"})
     m, l = S("m"), S("l")
-    expected = ((0, 0, 0), (0, 4 * m * l ** 2 / 3, 0), (0, 0, 4 * m * l ** 2 / 3))  # rod about its end
+    # rod about its end
+    expected = ((0, 0, 0), (0, 4 * m * l ** 2 / 3, 0), (0, 0, 4 * m * l ** 2 / 3))
     for row, erow in zip(b.inertia, expected):
         assert same_vec(row, erow)
 
@@ -373,11 +375,13 @@ BAD = [
      "joint.axis", 2, ["numeric", "a"]),
     ("axis-bad-name", _doc("- {name: arm, mass: 1, joint: {type: revolute, axis: up}}\n"),
      "joint.axis", 2, ["x, y, z, -x, -y, -z"]),
-    ("axis-bad-component", _doc("- {name: arm, mass: 1, joint: {type: revolute, axis: [0, 'x.y', 1]}}\n"),
+    ("axis-bad-component", _doc("- {name: arm, mass: 1, "
+                                "joint: {type: revolute, axis: [0, 'x.y', 1]}}\n"),
      "joint.axis.y", 2, ["attribute access"]),
     ("helical-no-pitch", _doc("- {name: arm, mass: 1, joint: {type: helical, axis: x}}\n"),
      "joint.pitch", 2, ["missing required field", "pitch"]),
-    ("pitch-on-revolute", _doc("- {name: arm, mass: 1, joint: {type: revolute, axis: x, pitch: h}}\n"),
+    ("pitch-on-revolute", _doc("- {name: arm, mass: 1, "
+                               "joint: {type: revolute, axis: x, pitch: h}}\n"),
      "joint.pitch", 2, ["only a helical joint"]),
     ("negative-mass", _doc("- {name: arm, mass: -2, joint: {type: revolute, axis: y}}\n"),
      "mass", 2, ["must be positive", "-2"]),
@@ -404,7 +408,8 @@ BAD = [
      "offset", 2, ["3-vector", "a list of 4"]),
     ("offset-scalar", _doc("- {name: arm, mass: 1, offset: 3, joint: {type: revolute, axis: y}}\n"),
      "offset", 2, ["3-vector"]),
-    ("com-wrong-length", _doc("- {name: arm, mass: 1, com: [1, 2], joint: {type: revolute, axis: y}}\n"),
+    ("com-wrong-length", _doc("- {name: arm, mass: 1, com: [1, 2], "
+                              "joint: {type: revolute, axis: y}}\n"),
      "com", 2, ["3-vector", "a list of 2"]),
     ("com-negative-distance", _doc("- {name: arm, mass: 1, com: {direction: x, distance: -0.2}, "
                                    "joint: {type: revolute, axis: y}}\n"),
@@ -433,7 +438,8 @@ BAD = [
     ("inertia-missing-zz", _doc("- {name: arm, mass: 1, inertia: {xx: 1, yy: 1}, "
                                 "joint: {type: revolute, axis: y}}\n"),
      "inertia.zz", 2, ["missing required field"]),
-    ("inertia-bad-product", _doc("- {name: arm, mass: 1, inertia: {xx: 1, yy: 1, zz: 1, xy: 'a b'}, "
+    ("inertia-bad-product", _doc("- {name: arm, mass: 1, "
+                                 "inertia: {xx: 1, yy: 1, zz: 1, xy: 'a b'}, "
                                  "joint: {type: revolute, axis: y}}\n"),
      "inertia.xy", 2, ["malformed"]),
     ("inertia-bad-at", _doc("- {name: arm, mass: 1, inertia: {xx: 1, yy: 1, zz: 1, at: centre}, "
@@ -466,7 +472,8 @@ BAD = [
      "defaults.q1", None, ["reserved"]),
     ("gravity-wrong-length", "name: bad\ngravity: [0, -9.81]\nbodies:\n" + GOOD_BODY,
      "gravity", None, ["3-vector", "a list of 2"]),
-    ("gravity-unknown-key", "name: bad\ngravity: {axis: -y, magnitude: 9.81}\nbodies:\n" + GOOD_BODY,
+    ("gravity-unknown-key",
+     "name: bad\ngravity: {axis: -y, magnitude: 9.81}\nbodies:\n" + GOOD_BODY,
      "gravity.magnitude", None, ["unknown field 'magnitude'", "axis, value"]),
     ("gravity-bad-value", "name: bad\ngravity: {axis: -y, value: 'g.x'}\nbodies:\n" + GOOD_BODY,
      "gravity.value", None, ["attribute access"]),

@@ -1,4 +1,5 @@
-"""Export: YAML formal description and URDF, round trips that keep the dynamics, `anadyn convert`."""
+"""Export: YAML formal description and URDF, round trips that keep the dynamics,
+`anadyn convert`."""
 from __future__ import annotations
 
 import numpy as np

@@ -263,7 +263,8 @@ ERD = erd_robots_dir()
 @pytest.mark.skipif(ERD is None, reason="example-robot-data is not installed "
                     "(pip install example-robot-data, ~130 MB) - the fixtures above cover the code")
 @pytest.mark.parametrize("path,opts", ERD_ARMS,
-                         ids=[p.split("/")[-1] + ("-" + o["tip"] if o else "") for p, o in ERD_ARMS])
+                         ids=[p.split("/")[-1] + ("-" + o["tip"] if o else "")
+                              for p, o in ERD_ARMS])
 def test_example_robot_data_arm(path, opts):
     file = ERD / path
     m = load_robot(file, **opts)
