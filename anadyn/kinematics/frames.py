@@ -53,14 +53,15 @@ def rotation(a, s, c):
 
 
 def build_frames(model: Model, defs: Defs) -> Frames:
-    """The configuration-level kinematics of ``model`` (module docstring), every entry a named
-    definition in ``defs``:
+    """The configuration-level kinematics of ``model`` (module docstring), its quantities named
+    in ``defs``:
 
     * s_j = sin q_j, c_j = cos q_j of every rotating joint, and D_j = Rot(a_j, q_j) (E for a
       prismatic joint; an oblique axis's entries named x_{j,j−1}^y, …); D_{N+1} = E;
     * ρ_j (named ``rho{j}`` when symbolic) and R_j = offset_j + ρ_j q_j a_j (frame j−1),
       R_{N+1} = 0;
-    * the direction cosines ξ_j^η of every frame with the base axes, (D_1 ⋯ D_j)_{ηξ};
+    * the direction cosines ξ_j^η = (D_1 ⋯ D_j)_{ηξ} with the base axes of every frame j that
+      a rotating joint leads into;
     * gravity in every frame, g_j = D_jᵀ g_{j−1} (for g along a base axis η: g times the paper's
       cosines x_j^η, y_j^η, z_j^η);
     * the sines and cosines of sums of angles of consecutive parallel axes (Table 2)."""
