@@ -109,6 +109,7 @@ class _Pickler(pickle.Pickler):
         self._index: dict = {}
 
     def persistent_id(self, obj):
+        """A SymEngine expression's index in the node table, None for anything else."""
         return self._node(obj) if isinstance(obj, _Basic()) else None
 
     def _add(self, node) -> int:
@@ -222,9 +223,12 @@ class _Unpickler(pickle.Unpickler):
         self.nodes = nodes
 
     def persistent_load(self, pid):
+        """The expression of node ``pid`` of the table."""
         return self.nodes[pid]
 
     def find_class(self, module, name):
+        """Only plain built-in containers and anadyn's own classes; anything else raises
+        UnpicklingError."""
         if module == "builtins" and name in self.SAFE_BUILTINS:
             return super().find_class(module, name)
         if module.startswith("anadyn."):

@@ -24,11 +24,15 @@ ROBOT = typer.Argument(..., metavar="ROBOT", show_default=False,
                        help="a built-in robot (see 'anadyn list') or a .yaml/.urdf path")
 BASE = typer.Option(None, "--base", metavar="LINK", help="URDF: the link the chain starts from")
 TIP = typer.Option(None, "--tip", metavar="LINK", help="URDF: the link the chain ends at")
-GRAVITY = typer.Option(None, "--gravity", metavar="GX,GY,GZ", help="gravity vector gx,gy,gz in the base frame [m/s^2]")
-PARAM = typer.Option(None, "--param", metavar="NAME=VALUE", help="NAME=VALUE, a parameter's number (repeatable)")
-CACHE_DIR = typer.Option(None, "--cache-dir", metavar="DIR", help="the derivation cache folder (default "
-                         "$ANADYN_CACHE_DIR or ~/.cache/anadyn)")
-NO_CACHE = typer.Option(False, "--no-cache", help="derive afresh: neither read nor write the cache")
+GRAVITY = typer.Option(None, "--gravity", metavar="GX,GY,GZ",
+                       help="gravity vector gx,gy,gz in the base frame [m/s^2]")
+PARAM = typer.Option(None, "--param", metavar="NAME=VALUE",
+                     help="NAME=VALUE, a parameter's number (repeatable)")
+CACHE_DIR = typer.Option(None, "--cache-dir", metavar="DIR",
+                         help="the cache folder of derived results (default $ANADYN_CACHE_DIR "
+                         "or ~/.cache/anadyn)")
+NO_CACHE = typer.Option(False, "--no-cache",
+                        help="derive afresh: neither read nor write the cache")
 PROGRESS = typer.Option(None, "--progress/--no-progress",
                         help="name the stage of long steps on stderr (default: when stderr is a "
                              "terminal)")

@@ -41,7 +41,8 @@ BAD = {
     "malformed-expr": ("name: x\nbodies:\n  - joint: {type: revolute, axis: z}\n    mass: m1*(2\n",
                        1, "mass"),
     "code-injection": ("name: x\nbodies:\n  - joint: {type: revolute, axis: z}\n"
-                       "    mass: \"__import__('os').system('touch /tmp/anadyn_pwned')\"\n", 1, "mass"),
+                       "    mass: \"__import__('os').system('touch /tmp/anadyn_pwned')\"\n",
+                       1, "mass"),
     "empty-bodies": ("name: x\nbodies: []\n", None, "bodies"),
     "vector-length": ("name: x\nbodies:\n  - joint: {type: revolute, axis: z}\n    mass: 1\n"
                       "    offset: [0, 1]\n", 1, "offset"),
@@ -72,7 +73,8 @@ def test_python_output_is_standalone_and_deterministic(tmp_path):
     assert run("derive", "telegin-fig3", "--python", a)[0] == 0
     assert run("derive", "telegin-fig3", "--python", b)[0] == 0
     assert a.read_bytes() == b.read_bytes()
-    code = ("import sys, numpy as np; sys.modules.pop('anadyn', None); sys.path = [p for p in sys.path "
+    code = ("import sys, numpy as np; sys.modules.pop('anadyn', None); "
+            "sys.path = [p for p in sys.path "
             "if 'anadyn' not in p and p not in ('', '.')]; import importlib.util as u; "
             f"s = u.spec_from_file_location('m', r'{a}'); m = u.module_from_spec(s); "
             "s.loader.exec_module(m); assert 'anadyn' not in sys.modules; "
