@@ -8,9 +8,9 @@ The equations run as the generated C (:func:`anadyn.compile`, kept in the cache:
 ``eval`` of a robot neither derives nor compiles); with ``--no-cache`` a fresh derivation runs
 in NumPy.  Missing ``--dq``/``--ddq`` mean zeros.  ``--json`` prints one strict JSON object
 (``robot``, ``q``, ``dq``, ``ddq``, ``H`` as a list of rows, ``h``, ``G``, ``tau``; ``Ek``,
-``Ep``, ``power`` and ``reactions`` when asked).  A result that is not finite (inputs too large for floating
-point) is an error, exit status 2, naming the outputs; with ``--json`` the object still goes to
-stdout, with ``null`` for those numbers and the message under ``error``.
+``Ep``, ``power`` and ``reactions`` when asked).  A result that is not finite (inputs too large
+for floating point) is an error, exit status 2, naming the outputs; with ``--json`` the object
+still goes to stdout, with ``null`` for those numbers and the message under ``error``.
 """
 from __future__ import annotations
 
