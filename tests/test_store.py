@@ -114,6 +114,6 @@ def test_concurrent_writers_leave_one_good_entry(tmp_path, model):
     for p in ps:
         p.join(600)
         assert p.exitcode == 0
-    leftovers = [p for p in _entry(tmp_path, model).parent.iterdir() if p.suffix == ".tmp"]
-    assert not leftovers
+    assert not [p for p in tmp_path.rglob("*") if p.suffix == ".tmp"]   # no half-written file
+    assert len(list(tmp_path.rglob("dynamics.pickle"))) == 1
     assert Store(tmp_path).load_dynamics(model) is not None

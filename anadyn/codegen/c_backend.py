@@ -54,6 +54,10 @@ class CPrinter(Printer):
             return "*".join([base] * k)
         return f"pow({base}, {k}.0)"
 
+    def real_power(self, base: str, ex: str) -> str:
+        """base^ex for any other exponent (1.5, −½, a symbol): libm's ``pow``."""
+        return f"pow({base}, {ex})"
+
 
 def c_name(model_name: str) -> str:
     """The C identifier of a robot: its name with ``-`` (and anything else) → ``_``."""

@@ -107,11 +107,16 @@ class Printer:
                 return f"{self.funcs['sqrt']}({self.print(base)})"
             if ex.is_Integer and int(ex) < 0:
                 return f"1.0/{self._paren(se.Pow(base, -ex))}"
-            return f"{b}**{self._paren(ex)}"
+            return self.real_power(b, self._paren(ex))
         if e.is_Function:
             name = type(e).__name__.lower()
             return f"{self.funcs.get(name, name)}({', '.join(self.print(a) for a in e.args)})"
         raise TypeError(f"cannot print {e!r}")
+
+    def real_power(self, base: str, ex: str) -> str:
+        """base^ex for an exponent that is not an integer or ½ (Python's ``**``; both texts
+        come parenthesised where needed)."""
+        return f"{base}**{ex}"
 
     def _factor(self, a) -> str:
         s = self.print(a)

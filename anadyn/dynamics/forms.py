@@ -60,9 +60,15 @@ class Form3:
 
     def Gamma(self, j, k, l):
         """Γ_jkl, symmetric in k, l."""
-        k, l = min(k, l), max(k, l)
-        x = self.c[j].get((k, l), se.Integer(0))
-        return x if k == l else x * HALF
+        return gamma(self.c, j, k, l)
+
+
+def gamma(c: tuple, j: int, k: int, l: int):
+    """Γ_jkl = Γ_jlk from the coefficients c_jkl of h_j = Σ_{k≤l} c_jkl q̇_k q̇_l:
+    Γ_jkk = c_jkk, Γ_jkl = c_jkl / 2 for k ≠ l."""
+    k, l = min(k, l), max(k, l)
+    x = c[j].get((k, l), se.Integer(0))
+    return x if k == l else x * HALF
 
 
 def split_gyroscopic(c: tuple, simplify=lambda e: e) -> tuple[tuple, tuple]:
@@ -70,9 +76,7 @@ def split_gyroscopic(c: tuple, simplify=lambda e: e) -> tuple[tuple, tuple]:
     N = len(c)
 
     def G(j, k, l):
-        k, l = min(k, l), max(k, l)
-        x = c[j].get((k, l), se.Integer(0))
-        return x if k == l else x * HALF
+        return gamma(c, j, k, l)
 
     power, gyro = [], []
     for j in range(N):

@@ -107,7 +107,8 @@ class Prover:
         e = self.written(e)
         out = se.diff(e, dyn.q[l])
         for (s, c) in self.pairs:
-            if str(s) == f"s{l + 1}":
+            d = dyn.defs.get(s)           # the pair of joint l, known by its value sin(q_l)
+            if d is not None and d.expr == se.sin(dyn.q[l]):
                 out += se.diff(e, s) * c - se.diff(e, c) * s
         return out
 

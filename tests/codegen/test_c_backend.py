@@ -188,3 +188,31 @@ def test_c_extras_energy_power_and_joint_forces(tmp_path):
         assert lib("power_nogyro", x, v, a, p=ev.p)[0] == pytest.approx(P, rel=1e-9, abs=1e-9)
         assert rel_error(lib("joint_F", x, v, a, p=ev.p), F) < 1e-9
         assert rel_error(lib("joint_M", x, v, a, p=ev.p), M) < 1e-9
+
+
+def test_powers_that_are_not_integers_compile(tmp_path):
+    """A description may hold l1**1.5 or 1/sqrt(…): the C must compile and agree with NumPy."""
+    from anadyn.model.library import load_yaml
+
+    model = load_yaml("""
+name: odd-powers
+gravity: {axis: -y, value: 9.81}
+defaults: {m1: 2.0, l1: 0.7}
+bodies:
+  - joint: {type: revolute, axis: z}
+    mass: m1
+    com: {direction: x, distance: l1**1.5}
+    inertia: {xx: m1*l1**1.5, yy: m1*l1**2.5, zz: m1*l1**2.5 + m1*l1**1.5, at: pole}
+  - joint: {type: revolute, axis: y}
+    offset: [l1**0.5, 0, 0]
+    mass: m1/2
+    com: {direction: x, distance: l1}
+    inertia: {xx: 0.01, yy: m1*l1**1.5/3, zz: m1*l1**1.5/3, at: com}
+""")
+    dyn = derive(model)
+    lib = c_backend.compile_shared(dyn, tmp_path)
+    ev = Evaluator(dyn)
+    q, dq, ddq = random_states(model.N, 10, seed=3)
+    for x, v, a in zip(q, dq, ddq):
+        assert rel_error(lib("tau", x, v, a, p=ev.p), ev.tau(x, v, a)) < 1e-13
+        assert rel_error(lib("H", x, p=ev.p), ev.H(x)) < 1e-13

@@ -68,3 +68,27 @@ def test_equivalent_forms_are_equal():
     assert normal_form(a * (1 - s ** 2) - a * c ** 2, [(s, c)]) == 0
     assert normal_form(c ** 4 - (1 - s ** 2) ** 2, [(s, c)]) == 0
     assert normal_form(c ** 3 - c, [(s, c)]) != 0
+
+
+def test_a_parameter_named_like_a_sine_does_not_break_the_christoffel_proof():
+    """The sine of joint 2 is s2_2 when a parameter is called s2: ∂/∂q_2 must still find it."""
+    from anadyn.model.library import load_yaml
+
+    model = load_yaml("""
+name: s2-parameter
+gravity: {axis: -y, value: g}
+bodies:
+  - joint: {type: revolute, axis: z}
+    mass: m1
+    com: {direction: x, distance: l1}
+    inertia: {xx: I1, yy: I1, zz: I1}
+  - joint: {type: revolute, axis: y}
+    offset: [s2, 0, 0]
+    mass: m2
+    com: {direction: x, distance: l2}
+    inertia: {xx: I2, yy: I2, zz: 2*I2}
+""")
+    dyn = derive(model)
+    assert "s2_2" in {d.name for d in dyn.defs}
+    christoffel = Prover(dyn).christoffel()
+    assert christoffel.status == "proved", christoffel
