@@ -104,8 +104,8 @@ def batch_table() -> None:
     for name in ROBOTS:
         arm = anadyn.compile(name)
         q, dq, ddq = rng.normal(size=(3, B, arm.N))
-        arm.tau(q[:2], dq[:2], ddq[:2])
-        t_comp = best(lambda: arm.tau(q, dq, ddq)) / B
+        arm.tau(q, dq, ddq)                    # warm: pages of the library and the arrays
+        t_comp = best(lambda: arm.tau(q, dq, ddq), 7) / B
         with tempfile.TemporaryDirectory() as d:
             t_c = c_itself(arm, q, dq, ddq, Path(d))
         pm, pd = build_pinocchio(arm.model.numeric(arm.values))
