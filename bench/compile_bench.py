@@ -26,6 +26,9 @@ import numpy as np
 import anadyn
 from anadyn.numeric.compiled import FLAGS, _compiler
 
+sys.path.insert(0, str(Path(__file__).parent))
+from numpy_bench import best  # noqa: E402  (the same timing rule as part 3)
+
 B = 100_000
 ROBOTS = ["puma560", "ur5", "panda", "telegin-fig1"]
 
@@ -59,15 +62,6 @@ int main(int argc, char **argv) {
     return 0;
 }
 """
-
-
-def best(f, repeat=5):
-    ts = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        f()
-        ts.append(time.perf_counter() - t)
-    return min(ts)
 
 
 def c_itself(arm, q, dq, ddq, work: Path) -> float:
