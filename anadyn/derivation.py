@@ -325,10 +325,11 @@ def derive(model, *, cache=None, reuse=None, progress=None) -> Dynamics:
     ``cache``: None or False — derive in memory only; True — keep and reuse the result in the
     default cache folder (``$ANADYN_CACHE_DIR`` or ``~/.cache/anadyn``); a path — in that folder.
     A kept result is returned only if it was derived from the same model content by the same
-    anadyn code (:mod:`anadyn.store`); a fresh derivation then also reuses the subsystem
-    formulas kept there (:mod:`anadyn.dynamics.reuse`).  ``reuse``: an explicit
-    :class:`~anadyn.dynamics.reuse.ReuseCache`.  ``progress(stage)`` is called as each stage
-    starts.  The result is the same whatever the cache holds.
+    anadyn code (:mod:`anadyn.store`).  ``reuse``: a
+    :class:`~anadyn.dynamics.reuse.ReuseCache` of subsystem formulas a fresh derivation may use
+    (recording them costs about a third more on a first derivation and saves little across
+    robots, so it is asked for, never implied: :func:`derive_with_reuse`).  ``progress(stage)``
+    is called as each stage starts.  The result is the same whatever the cache holds.
     """
     if not isinstance(model, Model):
         from anadyn.model.library import load_robot
@@ -342,12 +343,9 @@ def derive(model, *, cache=None, reuse=None, progress=None) -> Dynamics:
     dyn = store.load_dynamics(model)
     if dyn is not None:
         return dyn
-    if reuse is None:
-        from anadyn.dynamics.reuse import ReuseCache
-
-        reuse = ReuseCache(store.root)
     dyn, data = _derive(model, reuse, progress)
-    reuse.save()
+    if reuse is not None:
+        reuse.save()
     if data is not None:
         store.save_encoded(model, data)
     return dyn

@@ -292,13 +292,11 @@ def compile(robot, values: Mapping[str, float] | None = None, *, cache=True, cc=
         model = load_robot(robot)
     model.parameter_values(values)          # misspelled or missing names: before any work
     compiler = _compiler(cc)
-    store_cache = cache if cache is not False else None
 
     def derived():
         nonlocal dyn
         if dyn is None:
-            dyn = derive(model, cache=store_cache if store_cache is not None else None,
-                         progress=progress)
+            dyn = derive(model, cache=None if cache is False else cache, progress=progress)
         return dyn
 
     if compiler is None:
@@ -314,8 +312,11 @@ def compile(robot, values: Mapping[str, float] | None = None, *, cache=True, cc=
 
     from anadyn.store import Store, model_key
 
-    if cache is False:
+    if cache is False:               # kept for this process only
+        import atexit
+
         root = Path(tempfile.mkdtemp(prefix="anadyn-compile-"))
+        atexit.register(shutil.rmtree, root, True)
     else:
         root = Store(None if cache is True else cache).entry(model)
     flags = hashlib.blake2b(" ".join([compiler, *FLAGS]).encode(), digest_size=6).hexdigest()
