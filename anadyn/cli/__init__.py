@@ -4,6 +4,7 @@
     anadyn derive ROBOT [--form 1|2|3|all] [--latex FILE] [--python FILE] [--c DIR]
     anadyn eval ROBOT --q v1,v2,… [--dq …] [--ddq …] [--param NAME=VALUE …] [--json]
     anadyn ops ROBOT [--json]
+    anadyn regressor ROBOT [--json] [--c DIR] [--python FILE] [--latex FILE]
     anadyn verify ROBOT [--states N] [--seed S] [--param NAME=VALUE …] [--json]
     anadyn convert | audit | simulate …          anadyn --version        anadyn COMMAND -h
 
@@ -27,7 +28,8 @@ from anadyn import __version__
 from anadyn.errors import AnadynError
 
 #: The commands in the order ``anadyn --help`` lists them; module ``anadyn.cli.<name>`` each.
-COMMANDS = ("list", "derive", "eval", "ops", "verify", "convert", "audit", "simulate")
+COMMANDS = ("list", "derive", "eval", "ops", "regressor", "verify", "convert", "audit",
+            "simulate")
 
 app = typer.Typer(add_completion=False, rich_markup_mode=None, pretty_exceptions_enable=False,
                   context_settings={"help_option_names": ["-h", "--help"]},

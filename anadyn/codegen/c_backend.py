@@ -29,7 +29,7 @@ EMITTED = ("tau", "H", "h", "G", "fd")
 # regrouped one (regrouping keeps τ but not the reactions)
 EXTRAS = ("Ek", "Ep", "power", "power_nogyro", "joint_F", "joint_M")
 OUT_NAME = {"tau": "tau", "H": "H", "h": "h", "G": "G", "fd": "ddq", "gyro": "g",
-            "joint_F": "F", "joint_M": "M"}
+            "joint_F": "F", "joint_M": "M", "regressor": "Y"}
 
 
 class CPrinter(Printer):
@@ -119,13 +119,14 @@ def programs(dyn, extras=False, names=EMITTED) -> list[Program]:
     return progs
 
 
-def render(dyn, progs=None, extras: bool = False) -> tuple[str, str, str]:
-    """(file stem, header text, source text); ``progs`` from :func:`programs` if already built."""
+def render(dyn, progs=None, extras: bool = False, stem: str | None = None) -> tuple[str, str, str]:
+    """(file stem, header text, source text); ``progs`` from :func:`programs` if already built;
+    ``stem`` the file stem (default ``anadyn_<name>``)."""
     from anadyn import __version__
 
     model = dyn.model
     prefix = c_name(model.name)
-    stem = f"anadyn_{prefix}"
+    stem = stem or f"anadyn_{prefix}"
     pr = CPrinter()
     has_params = bool(dyn.params)
     funcs = [_function(prefix, p, has_params, pr) for p in (progs or programs(dyn, extras))]
@@ -142,7 +143,7 @@ def render(dyn, progs=None, extras: bool = False) -> tuple[str, str, str]:
     ctx = dict(title=model.title, version=__version__, source=Path(model.source).name,
                N=model.N, joints=joints, params=params,
                all_defaults=bool(params) and all(v is not None for _, v in params), functions=funcs,
-               guard=f"ANADYN_{prefix.upper()}_H", NAME=prefix.upper(), header=f"{stem}.h")
+               guard=f"{c_name(stem).upper()}_H", NAME=prefix.upper(), header=f"{stem}.h")
     return stem, env.get_template("c_header.j2").render(ctx), \
         env.get_template("c_source.j2").render(ctx)
 
@@ -152,13 +153,14 @@ def _c_number(x: float) -> str:
     return CPrinter().number(float(x))
 
 
-def write(dyn, folder, progs=None, extras: bool = False) -> list[Path]:
-    """Write the header and source into ``folder`` (both, or neither: atomic writes)."""
+def write(dyn, folder, progs=None, extras: bool = False, stem: str | None = None) -> list[Path]:
+    """Write the header and source into ``folder`` (both, or neither: atomic writes); ``stem``
+    as for :func:`render`."""
     from anadyn.files import atomic_write_many
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    stem, h, c = render(dyn, progs, extras)
+    stem, h, c = render(dyn, progs, extras, stem)
     return atomic_write_many([(folder / f"{stem}.h", h), (folder / f"{stem}.c", c)])
 
 
