@@ -151,7 +151,7 @@ def regressor(model: Model) -> Regressor:
                 continue
             for i, x in terms:
                 out[i] = out.get(i, 0) + x
-        return {i: se.expand(x) for i, x in out.items()}
+        return out              # not expanded: the products keep their factors
 
     for d in defs.closure(tau):
         ds = derivatives(d.expr)
@@ -168,7 +168,7 @@ def regressor(model: Model) -> Regressor:
     th = set(theta)
     for row in Y:
         for d in defs.closure(row):
-            if d.expr.free_symbols & th:
+            if se.expand(d.expr).free_symbols & th:
                 raise AssertionError(f"the regressor column {d.name} depends on θ")
     defs.seal()
     return Regressor(model, defs, tuple(theta), names, tuple(Y), tuple(q), tuple(dq),
