@@ -32,6 +32,7 @@ from typing import Callable
 
 import symengine as se
 
+from anadyn.dynamics.drives import armature, drive_terms, friction
 from anadyn.dynamics.forms import Form1, Form2, Form3, split_gyroscopic
 from anadyn.dynamics.joint_forces import backward
 from anadyn.dynamics.moments import Moments, subsystem_moments
@@ -119,6 +120,12 @@ class Dynamics(Stages):
         **m**_j, eq. 1.23)."""
         return self.form2.G
 
+    @property
+    def F(self):
+        """The friction vector F(q̇) of form 2, F_j = F_v,j q̇_j + Coulomb term
+        (:mod:`anadyn.dynamics.drives`; zeros without friction)."""
+        return self.form2.F
+
     def program(self, name: str):
         """The straight-line program of function ``name`` (``tau``, ``H``, ``h``, …)."""
         for p in self.programs:
@@ -132,7 +139,7 @@ class Dynamics(Stages):
 
     # -- display ----------------------------------------------------------------------------
     def _repr_latex_(self) -> str:
-        """Form 2 for a notebook: H_jk, h_j, G_j and Q_j = Σ H_jk q̈_k + h_j + G_j, one
+        """Form 2 for a notebook: H_jk, h_j, G_j (F_j) and Q_j = Σ H_jk q̈_k + h_j + G_j (+ F_j), one
         ``aligned`` block in the paper's notation."""
         from anadyn.symbolic.display import latex_of
 
@@ -143,10 +150,13 @@ class Dynamics(Stages):
                  for k in range(j, N) if H[j][k] != 0]
         lines += [f"h_{{{j + 1}}} &= {tex(e)}" for j, e in enumerate(self.h_written)]
         lines += [f"G_{{{j + 1}}} &= {tex(e)}" for j, e in enumerate(G) if e != 0]
+        lines += [f"F^{{\\mathrm{{f}}}}_{{{j + 1}}} &= {tex(e)}" for j, e in enumerate(self.F)
+                  if e != 0]
         for j in range(N):
             terms = [f"H_{{{min(j, k) + 1}{max(j, k) + 1}}} \\ddot q_{{{k + 1}}}"
                      for k in range(N) if H[j][k] != 0]
             terms += [f"h_{{{j + 1}}}"] + ([f"G_{{{j + 1}}}"] if G[j] != 0 else [])
+            terms += [f"F^{{\\mathrm{{f}}}}_{{{j + 1}}}"] if self.F[j] != 0 else []
             lines.append(f"{drive[j]}_{{{j + 1}}} &= " + " + ".join(terms))
         return "$$\\begin{aligned}\n" + " \\\\\n".join(lines) + "\n\\end{aligned}$$"
 
@@ -199,7 +209,9 @@ def _recursion(model: Model, reuse=None) -> Stages:
     fh = backward(model, fr, forward(model, fr, hpass, accelerations=False, gravity=False), hpass,
                   name_prefix=("F", "M", "h"))
     h = tuple(hpass.simp(e) for e in fh.Q[1:])
-    form1 = Form1(tuple(plain.simp(e) for e in f1.Q[1:]))
+    links = tuple(plain.simp(e) for e in f1.Q[1:])
+    drive = drive_terms(model, dq, ddq)
+    form1 = Form1(tuple(_plus(e, d) for e, d in zip(links, drive)), links)
     return Stages(model, defs, fr, mo, tuple(q), tuple(dq), tuple(ddq), model.parameters,
                   form1, h)
 
@@ -212,7 +224,9 @@ def _channels(st: Stages) -> tuple[tuple, tuple]:
     fc = backward(model, fr, forward(model, fr, chan, gravity=False), chan,
                   name_prefix=("F", "M", "Q"))
     zero = se.Integer(0)
-    rows = tuple(tuple(chan.simp(fc.Q[j + 1].get((st.ddq[k],), zero)) for k in range(N))
+    Ia = armature(model)
+    rows = tuple(tuple(_plus(chan.simp(fc.Q[j + 1].get((st.ddq[k],), zero)),
+                             Ia[j] if j == k else zero) for k in range(N))
                  for j in range(N))
     index = {s: i for i, s in enumerate(st.dq)}
     c = []
@@ -236,7 +250,10 @@ def _with_code_parts(st: Stages) -> Stages:
         st = dataclasses.replace(st, H_rows=rows, c_raw=c)
     power, gyro = split_gyroscopic(st.c_raw, lambda e: se.expand(e))
     st = dataclasses.replace(st, form3_raw=Form3(st.c_raw, power, gyro))
-    return dataclasses.replace(st, H_composite=composite_H(st))
+    Ia = armature(st.model)
+    H = tuple(tuple(_plus(x, Ia[j]) if j == k else x for k, x in enumerate(row))
+              for j, row in enumerate(composite_H(st)))
+    return dataclasses.replace(st, H_composite=H)
 
 
 def _written_forms(st: Stages, step) -> dict:
@@ -247,7 +264,9 @@ def _written_forms(st: Stages, step) -> dict:
         return Compactor(defs, fr.pairs, atoms, angle_sums=fr.angle_sums)
 
     step("form 1")
-    form1_written = tuple(map(compactor(ACCEL_ATOMS), st.form1.Q))
+    drive = drive_terms(st.model, st.dq, st.ddq)
+    form1_written = tuple(_plus(compactor(ACCEL_ATOMS)(e), d)
+                          for e, d in zip(st.form1.links, drive))
     step("channels")
     rows, c_raw = _channels(st)
     step("form 2")
@@ -260,7 +279,7 @@ def _written_forms(st: Stages, step) -> dict:
     lower = tuple(tuple(rows[j][k] if j >= k else rows[k][j] for k in range(N)) for j in range(N))
     upper = tuple(tuple(rows[j][k] if j <= k else rows[k][j] for k in range(N)) for j in range(N))
     G = tuple(comp(g) for g in st.moments.G[1:])
-    form2 = Form2(tuple(map(tuple, H)), lower, upper, st.h_quasi, G)
+    form2 = Form2(tuple(map(tuple, H)), lower, upper, st.h_quasi, G, friction(st.model, st.dq))
     h_written = tuple(map(compactor(VELOCITY_ATOMS), st.h_quasi))
     step("form 3")
     c = tuple({kl: y for kl, x in cj.items() for y in [comp(x)] if y != 0} for cj in c_raw)
@@ -373,6 +392,12 @@ def derive_with_reuse(model: Model, cache_dir=None, *, cache=None, write: bool =
 
         Store(cache_dir).save_encoded(model, data)
     return dyn, ReuseReport(model.name, model.N, cache, bound[0])
+
+
+def _plus(e, d):
+    """e + d, and ``e`` itself (the same object, so that it prints the same) for d = 0: a robot
+    without drives derives exactly what it derived before drives existed."""
+    return e if d == 0 else se.Add(e, d)
 
 
 def _closure_cost(defs: Defs, e) -> int:

@@ -93,7 +93,8 @@ def model_key(model) -> str:
     return hashlib.blake2b(text.encode(), digest_size=16).hexdigest()
 
 
-_FUNCTIONS = ("sin", "cos", "tan", "log", "asin", "acos", "atan", "sinh", "cosh", "tanh")
+_FUNCTIONS = ("sin", "cos", "tan", "log", "asin", "acos", "atan", "sinh", "cosh", "tanh",
+              "sign")
 
 
 class _Unencodable(Exception):

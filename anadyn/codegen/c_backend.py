@@ -28,7 +28,7 @@ EMITTED = ("tau", "H", "h", "G", "fd")
 # joint forces and moments (base frame, about the pole) — from the plain model, never the
 # regrouped one (regrouping keeps τ but not the reactions)
 EXTRAS = ("Ek", "Ep", "power", "power_nogyro", "joint_F", "joint_M")
-OUT_NAME = {"tau": "tau", "H": "H", "h": "h", "G": "G", "fd": "ddq", "gyro": "g",
+OUT_NAME = {"tau": "tau", "H": "H", "h": "h", "G": "G", "fd": "ddq", "gyro": "g", "F": "F",
             "joint_F": "F", "joint_M": "M"}
 
 
@@ -57,6 +57,15 @@ class CPrinter(Printer):
     def real_power(self, base: str, ex: str) -> str:
         """base^ex for any other exponent (1.5, −½, a symbol): libm's ``pow``."""
         return f"pow({base}, {ex})"
+
+    def print(self, e) -> str:
+        """As :meth:`Printer.print`, with sign x (Coulomb friction) as
+        ``((double)(x > 0.0) - (double)(x < 0.0))``: +1, −1, and 0 at x = 0."""
+        if e.is_Function and type(e).__name__ == "sign":
+            x = self.print(e.args[0])
+            x = x if e.args[0].is_Atom else f"({x})"
+            return f"((double)({x} > 0.0) - (double)({x} < 0.0))"
+        return super().print(e)
 
 
 def c_name(model_name: str) -> str:
@@ -108,6 +117,8 @@ def programs(dyn, extras=False, names=EMITTED) -> list[Program]:
     """The programs the C backend emits (also what ``anadyn ops`` counts): the derivation's own
     (``names``), and with ``extras`` (True, or an :class:`~anadyn.dynamics.extras.Extras`) those
     of :data:`EXTRAS`, built over the extras' layer of definitions."""
+    if names is EMITTED and dyn.model.has_friction:
+        names = EMITTED + ("F",)          # the friction vector F(dq), with friction only
     progs = [dyn.program(n) for n in names]
     if extras:
         from anadyn.dynamics.extras import Extras, extras as build_extras

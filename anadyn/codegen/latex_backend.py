@@ -145,14 +145,23 @@ def render(dyn) -> str:
     Q1 = dyn.form1_written
     doc += _definitions(pr, Q1)
     doc += _equations([f"{_drive(dyn, j)} &= {pr(e)}" for j, e in enumerate(Q1)])
-    doc.append("\\section*{Form 2: $H(q)\\ddot q + h + G = Q$}")
+    friction = m.has_friction
+    doc.append("\\section*{Form 2: $H(q)\\ddot q + h + G" + (" + F^{\\mathrm{f}}(\\dot q)"
+               if friction else "") + " = Q$}")
+    if friction:
+        doc.append("$F^{\\mathrm{f}}$ is the joint friction (its own vector: $h$ and $G$ are the "
+                   "links' alone); the armature is on the diagonal of $H$.")
+    elif m.has_drives:
+        doc.append("The armature is on the diagonal of $H$.")
     upper = [dyn.H[j][k] for j in range(N) for k in range(j, N)]
     hw = dyn.h_written
     doc += _definitions(pr, [*upper, *hw, *dyn.G])
     doc += _equations([f"H_{{{j + 1}{k + 1}}} &= {pr(dyn.H[j][k])}" for j in range(N)
                        for k in range(j, N) if dyn.H[j][k] != 0])
     doc += _equations([f"h_{{{j + 1}}} &= {pr(e)}" for j, e in enumerate(hw)]
-                      + [f"G_{{{j + 1}}} &= {pr(e)}" for j, e in enumerate(dyn.G)])
+                      + [f"G_{{{j + 1}}} &= {pr(e)}" for j, e in enumerate(dyn.G)]
+                      + ([f"F^{{\\mathrm{{f}}}}_{{{j + 1}}} &= {pr(e)}"
+                          for j, e in enumerate(dyn.F)] if friction else []))
     doc.append("\\section*{Form 3: centrifugal, Coriolis and gyroscopic forces}")
     doc.append("Gyroscopic forces $g = S\\dot q$ with $C = \\tfrac12\\dot H + S$, $S$ skew "
                "(so $\\sum_j g_j \\dot q_j = 0$).")
@@ -163,6 +172,9 @@ def render(dyn) -> str:
         lines.append(f"h_{{{j + 1}}} &= {pr(quadratic(f3.c[j], dyn.dq))}")
         lines.append(f"g_{{{j + 1}}} &= {pr(quadratic(f3.gyro[j], dyn.dq))}")
     doc += _equations(lines)
+    if friction:
+        doc.append("With friction, $Q = H(q)\\ddot q + h + G + F^{\\mathrm{f}}(\\dot q)$, "
+                   "$F^{\\mathrm{f}}$ of form 2.")
     doc += _energy_and_reactions(ex, pr)
     at = doc.index("\\maketitle") + 2
     doc[at:at] = _folded(pr)

@@ -126,7 +126,8 @@ class Printer:
 
 
 class NumpyPrinter(Printer):
-    """The printer of the NumPy backend: functions and π as ``np.sin``, …, ``np.pi``."""
+    """The printer of the NumPy backend: functions and π as ``np.sin``, …, ``np.pi``; sign q̇
+    (Coulomb friction) as ``np.sign``."""
 
-    funcs = {k: f"np.{v}" for k, v in Printer.funcs.items()}
+    funcs = {k: f"np.{v}" for k, v in {**Printer.funcs, "sign": "sign"}.items()}
     pi = "np.pi"

@@ -15,6 +15,10 @@ GROUPS = [("param", "parameter sums"), ("mass", "subsystem masses m_j"),
           ("omega", "quasi-velocities (1.8)"), ("domega", "quasi-accelerations (1.9-1.10)")]
 
 
+# the name of the friction vector in the text (F_j names the driving force of a prismatic joint)
+FRICTION = "Ff"
+
+
 def fmt(e) -> str:
     """An expression for reading: exact fractions with long denominators (numbers of imported
     robots) as 12-digit decimals."""
@@ -90,13 +94,21 @@ def form1(dyn) -> str:
 
 
 def form2(dyn) -> str:
-    """The second form H(q) q̈ + h + G(q) = Q as text: the named quantities, the upper triangle
-    H_jk (j ≤ k, H_kj = H_jk), h_j (with quasi-velocities) and G_j, then Q_j = Σ_k H_jk q̈_k +
-    h_j + G_j for each joint."""
+    """The second form H(q) q̈ + h + G(q) + F(q̇) = Q as text: the named quantities, the upper
+    triangle H_jk (j ≤ k, H_kj = H_jk, the armature on the diagonal), h_j (with
+    quasi-velocities), G_j and, with friction, the lines ``Ff<j> = F_j(q̇_j)``, then Q_j = Σ_k
+    H_jk q̈_k + h_j + G_j (+ Ff_j) for each joint."""
     N = dyn.N
     H, h, G = dyn.H, dyn.h_written, dyn.G
-    out = ["Form 2: H(q) ddq + h + G(q) = Q   (H symmetric: upper triangle shown, "
-           "H_kj = H_jk)", ""]
+    if any(f != 0 for f in dyn.F):
+        out = ["Form 2: H(q) ddq + h + G(q) + Ff(dq) = Q   (H symmetric: upper triangle shown, "
+               "H_kj = H_jk;", "  Ff the joint friction, sign(dq) = +1, -1 or 0)", ""]
+    elif dyn.model.has_drives:
+        out = ["Form 2: H(q) ddq + h + G(q) = Q   (H symmetric: upper triangle shown, "
+               "H_kj = H_jk;", "  the armature is on the diagonal of H)", ""]
+    else:
+        out = ["Form 2: H(q) ddq + h + G(q) = Q   (H symmetric: upper triangle shown, "
+               "H_kj = H_jk)", ""]
     upper = [H[j][k] for j in range(N) for k in range(j, N)]
     out += _definitions(dyn.defs, [*upper, *h, *G])
     out.append("")
@@ -109,11 +121,17 @@ def form2(dyn) -> str:
         out.append(f"  h{j + 1} = {fmt(h[j])}")
     for j in range(N):
         out.append(f"  G{j + 1} = {fmt(G[j])}")
+    F = dyn.F
+    friction = any(f != 0 for f in F)
+    if friction:
+        for j in range(N):
+            out.append(f"  {FRICTION}{j + 1} = {fmt(F[j])}")
     out.append("")
     for j in range(N):
         name, label = _joint_label(dyn, j)
         terms = [f"H{min(j, k) + 1}_{max(j, k) + 1}*ddq{k + 1}" for k in range(N) if H[j][k] != 0]
         terms += [f"h{j + 1}"] + ([f"G{j + 1}"] if G[j] != 0 else [])
+        terms += [f"{FRICTION}{j + 1}"] if F[j] != 0 else []
         out.append(f"  {name} = {' + '.join(terms)}      # {label}")
     return "\n".join(out)
 
@@ -137,6 +155,9 @@ def form3(dyn) -> str:
         out.append(f"  h{j + 1} = {_quadratic(dyn, f3.c[j])}")
         out.append(f"  g{j + 1} = {_quadratic(dyn, f3.gyro[j])}")
         out.append(f"  h{j + 1} - g{j + 1} = {_quadratic(dyn, f3.power[j])}")
+    if any(f != 0 for f in dyn.F):
+        out += ["", f"  Q = H(q) ddq + h + G(q) + {FRICTION}(dq), the friction {FRICTION} of form 2 "
+                "(it does not enter h)"]
     return "\n".join(out)
 
 

@@ -23,7 +23,8 @@ come from the base-frame recursions (a_j⁰ = A_{j−1} a_j, R_j⁰ = A_{j−1} 
 ``frame="body"`` writes the same energy in body-frame components instead: the quasi-velocities
 ω_j^ξ of the equations of motion, the constant tensor I_j, and v_j = D_jᵀ (v_{j−1} + ω_{j−1} ×
 R_j + ρ_j q̇_j a_j) — the cheaper form, used as a cross-check.  The total is E_k = Σ_j E_kj
-(= ½ q̇ᵀ H q̇).
+(= ½ q̇ᵀ H q̇).  A joint's armature adds its rotor's ½ I_a,j q̇_j² to E_kj (the body the joint
+drives), consistent with H_jj holding I_a,j (:mod:`anadyn.dynamics.drives`).
 
 **Potential energy** in the gravity field g, zero at the base origin O:
 
@@ -38,13 +39,14 @@ through the bold moment of the whole chain about O_1 (eq. 1.23) in two products:
 form 3 do no work (Σ_j g_j q̇_j ≡ 0; paper 1, §5), the same power is
 
     W_e = Σ_j q̇_j (Σ_k H_jk q̈_k + G_j) + Σ_j q̇_j (h_j − g_j)
-        = q̇ᵀ H q̈ + ½ q̇ᵀ Ḣ q̇ + G·q̇  = dE_k/dt + dE_p/dt,
+        = q̇ᵀ H q̈ + ½ q̇ᵀ Ḣ q̇ + G·q̇ + F·q̇  = dE_k/dt + dE_p/dt + F·q̇,
 
 which :func:`drive_power` writes as the "formula with the gyroscopic forces dropped", the
 velocity part collected into the cubic monomials q̇_a q̇_b q̇_c (a ≤ b ≤ c, coefficient π_abc
 the sum of the power-carrying coefficients of h − g that make it) and nested by first index:
 
-    W_e = Σ_a q̇_a [ G_a + Σ_k H_ak q̈_k + Σ_{b≥a} q̇_b Σ_{c≥b} π_abc q̇_c ].
+    W_e = Σ_a q̇_a [ G_a + F_a + Σ_k H_ak q̈_k + Σ_{b≥a} q̇_b Σ_{c≥b} π_abc q̇_c ]
+(F·q̇ the power the joints' friction dissipates, zero without friction).
 
 The gyroscopic forces drop out of the collected coefficients by themselves (their own cubic
 coefficients sum to zero identically); :func:`closure_ops` counts what each formula costs.
@@ -160,7 +162,10 @@ def _energy(dyn, frame: str, defs) -> Energy:
         wx, wy, wz = w
         rot = (HALF * (Jx * wx ** 2 + Jy * wy ** 2 + Jz * wz ** 2)
                - Jyz * wy * wz - Jxz * wx * wz - Jxy * wx * wy)
-        T = alg.define(f"Ek{j}{'_b' if frame == 'body' else ''}", trans + cross + rot, "energy")
+        # the rotor of joint j (armature I_a,j): ½ I_a,j q̇_j², so that E_k = ½ q̇ᵀ H q̇
+        Ia = se.sympify(b.joint.armature)
+        Tj = trans + cross + rot if Ia == 0 else trans + cross + rot + HALF * Ia * dq ** 2
+        T = alg.define(f"Ek{j}{'_b' if frame == 'body' else ''}", Tj, "energy")
         # potential energy of body j
         gr = gr + _dot(fr.gravity[j - 1], R)
         Vj = alg.define(f"Ep{j}", -b.mass * gr - _dot(fr.gravity[j], b.first_moment), "energy")
@@ -193,7 +198,8 @@ def _power(dyn, defs) -> Power:
     cubic = {key: x for key, x in cubic.items() if x != 0}
     rows = []
     for a in range(N):
-        inner = [dyn.G[a]] + [H[a][k] * ddq[k] for k in range(N) if H[a][k] != 0]
+        inner = [dyn.G[a]] + ([dyn.F[a]] if dyn.F[a] != 0 else []) \
+            + [H[a][k] * ddq[k] for k in range(N) if H[a][k] != 0]
         for b in range(a, N):
             c_terms = [x * dq[c] for (a_, b_, c), x in cubic.items() if a_ == a and b_ == b]
             if c_terms:

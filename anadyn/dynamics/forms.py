@@ -3,7 +3,8 @@
 Form 1 — Q_j from the recursion of :mod:`joint_forces` over the plain algebra: explicit
 quasi-accelerations ω̇_i^ξ and quasi-velocities ω_i^ξ (with their recursions 1.8–1.10).
 
-Form 2 — Q = H q̈ + h + G.  H_jk is the channel q̈_k of Q_j in the channel algebra (the
+Form 2 — Q = H q̈ + h + G + F (F the joints' friction and H_jj holding the armature I_a,j:
+:mod:`anadyn.dynamics.drives`; both zero without drives).  H_jk is the channel q̈_k of Q_j in the channel algebra (the
 multiplier of q̈_k in the j-th equation, exactly as the paper defines it); both triangles are
 computed, the printed matrix uses the cheaper of H_jk, H_kj and the symmetry H_jk ≡ H_kj is
 proved symbolically in :mod:`anadyn.verify.proofs`.  h is form 1 with q̈ = 0, g = 0 (it keeps the
@@ -32,14 +33,17 @@ HALF = se.Rational(1, 2)
 @dataclass(frozen=True)
 class Form1:
     """The first form: Q_j (0-based j) as the recursion of eqs. 1.1–1.2 gives it, in the
-    quasi-accelerations ω̇_i^ξ and quasi-velocities ω_i^ξ (gravity included)."""
+    quasi-accelerations ω̇_i^ξ and quasi-velocities ω_i^ξ (gravity included), plus the drive
+    terms I_a,j q̈_j + F_j(q̇_j) (:mod:`anadyn.dynamics.drives`); ``links`` without them."""
 
     Q: tuple                      # Q_j, j = 0..N−1 (0-based), acceleration-level
+    links: tuple = ()             # Q_j of the links alone, without the drives' I_a,j q̈_j + F_j
 
 
 @dataclass(frozen=True)
 class Form2:
-    """The second form Q = H(q) q̈ + h + G(q): H (the printed symmetric matrix, each H_jk = H_kj the
+    """The second form Q = H(q) q̈ + h + G(q) + F(q̇): H (the printed symmetric matrix, armature
+    on the diagonal, each H_jk = H_kj the
     cheaper of the two rows), both triangles as derived (H_lower from row j for j ≥ k, H_upper for
     j ≤ k: the symmetry proof compares them), h with quasi-velocities and G."""
 
@@ -48,6 +52,7 @@ class Form2:
     H_upper: tuple                # H_jk taken from row j for j ≤ k
     h: tuple                      # with quasi-velocities
     G: tuple
+    F: tuple = ()                 # friction F_j(q̇_j) (:mod:`anadyn.dynamics.drives`)
 
 
 @dataclass(frozen=True)

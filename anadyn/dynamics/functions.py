@@ -34,7 +34,7 @@ class Function:
     defs: object = None  # the layer of definitions the outputs use (None: the derivation's)
 
 
-STANDARD = ("tau", "H", "h", "G", "h3", "gyro", "C", "fd")
+STANDARD = ("tau", "H", "h", "G", "h3", "gyro", "C", "fd", "F")   # "F" only with friction
 EXTRAS = ("Ek", "Ep", "Ek_bodies", "Ep_bodies", "power", "power_nogyro", "joint_F", "joint_M",
           "joint_F_body", "joint_M_body", "joint_F_reaction", "joint_M_reaction")
 
@@ -90,28 +90,39 @@ def ldlt_solve(H, b, prefix: str) -> LDLT:
 
 
 def forward_solve(dyn) -> LDLT:
-    """H q̈ = Q − h − G by :func:`ldlt_solve`: H from the composite subsystems, h of form 2
-    (through the quasi-velocities), G the generalized gravity forces, Q the symbols ``fd_Q{j}``
-    (the input ``Q`` of :func:`~anadyn.symbolic.program.build`)."""
+    """H q̈ = Q − h − G − F by :func:`ldlt_solve`: H from the composite subsystems (the armature
+    I_a,j on its diagonal), h of form 2 (through the quasi-velocities), G the generalized gravity
+    forces, F(q̇) the friction (:mod:`anadyn.dynamics.drives`), Q the symbols ``fd_Q{j}`` (the
+    input ``Q`` of :func:`~anadyn.symbolic.program.build`)."""
+    from anadyn.dynamics.drives import friction
+
     N = dyn.N
     Q = [se.Symbol(f"fd_Q{j + 1}") for j in range(N)]
+    F = friction(dyn.model, dyn.dq)
     b = [Q[j] - dyn.h_quasi[j] - dyn.moments.G[j + 1] for j in range(N)]
+    b = [x if F[j] == 0 else x - F[j] for j, x in enumerate(b)]
     return ldlt_solve(dyn.H_composite, b, "fd_")
 
 
 def forward_dynamics(dyn, solve: LDLT | None = None) -> Function:
-    """The function ``fd(q, dq, Q)``: q̈ = H⁻¹ (Q − h − G), the unrolled LDLᵀ solve of
+    """The function ``fd(q, dq, Q)``: q̈ = H⁻¹ (Q − h − G − F), the unrolled LDLᵀ solve of
     :func:`forward_solve` (pass ``solve`` when already computed, e.g. to keep its pivots)."""
     s = solve if solve is not None else forward_solve(dyn)
     return Function("fd", ("q", "dq", "Q"), s.x, (dyn.N,),
-                    "Forward dynamics: ddq = H^-1 (Q - h - G) (unrolled LDL^T).",
+                    "Forward dynamics: ddq = H^-1 (Q - h - G) (unrolled LDL^T)."
+                    if not dyn.model.has_friction else
+                    "Forward dynamics: ddq = H^-1 (Q - h - G - F) (unrolled LDL^T).",
                     extra=s.assignments)
 
 
 def standard_functions(dyn, names=None):
-    """τ, H, h, G (forms 1–2), h and the gyroscopic forces of form 3, the Christoffel matrix and
-    forward dynamics — only those in ``names`` when given (each built only when asked for)."""
+    """τ, H, h, G (forms 1–2), h and the gyroscopic forces of form 3, the Christoffel matrix,
+    forward dynamics and, for a model with friction, the friction vector F(q̇) — only those in
+    ``names`` when given (each built only when asked for)."""
+    from anadyn.dynamics.drives import friction
+
     N = dyn.N
+    drives = dyn.model.has_drives
 
     def christoffel():
         f3 = dyn.form3_raw          # the coefficients as derived: no writing-out needed for code
@@ -121,10 +132,13 @@ def standard_functions(dyn, names=None):
 
     builders = {
         "tau": lambda: Function("tau", ("q", "dq", "ddq"), dyn.tau, (N,),
-                                "Q = H(q) ddq + h(q, dq) + G(q) (form 1)."),
+                                "Q = H(q) ddq + h(q, dq) + G(q) (form 1)." if not drives else
+                                "Q = H(q) ddq + h(q, dq) + G(q) + F(dq) (form 1, with the "
+                                "armature and friction)."),
         "H": lambda: Function("H", ("q",), tuple(x for row in dyn.H_composite for x in row),
                               (N, N), "Inertia matrix H(q) (form 2, from the composite "
-                              "subsystems), symmetric."),
+                              "subsystems), symmetric." + (" The armature is on the diagonal."
+                                                           if drives else "")),
         "h": lambda: Function("h", ("q", "dq"), dyn.h_quasi, (N,),
                               "h(q, dq) through the quasi-velocities (form 2)."),
         "G": lambda: Function("G", ("q",), dyn.moments.G[1:], (N,),
@@ -137,6 +151,10 @@ def standard_functions(dyn, names=None):
         "C": christoffel,
         "fd": lambda: forward_dynamics(dyn),
     }
+    if dyn.model.has_friction:
+        builders["F"] = lambda: Function(
+            "F", ("dq",), friction(dyn.model, dyn.dq), (N,),
+            "Joint friction F(dq): F_j = Fv_j dq_j + Fc+_j [dq_j > 0] - Fc-_j [dq_j < 0].")
     return [build() for name, build in builders.items() if names is None or name in names]
 
 
@@ -144,7 +162,7 @@ def energy_functions(ex):
     """E_k, E_p (total and per body) and the drive power two ways, over ``ex.defs``.
 
     E_k is the body-frame form (the quasi-velocities and the constant tensors: the fewest
-    operations; :mod:`anadyn.dynamics.energy`)."""
+    operations; :mod:`anadyn.dynamics.energy`), the rotors' ½ I_a,j q̇_j² included."""
     dyn, en, N = ex.dynamics, ex.energy, ex.dynamics.N
     full = se.Add(*[dyn.tau[j] * dyn.dq[j] for j in range(N)])     # Σ Q_j q̇_j, form 1
     d = ex.defs

@@ -124,7 +124,7 @@ def _build(dyn, defs) -> Reactions:
         F, M = jf.F[j], jf.M[j]
         Fa = alg.simp(_dot(a, F))
         Ma = alg.simp(_dot(a, M))
-        Q = alg.simp(dyn.tau[j - 1])
+        Q = alg.simp(dyn.form1.links[j - 1])      # the links' Q_j: the drives act outside
         rotates = b.joint.type.rotates
         if rotates:
             Fd, Md = (ZERO,) * 3, tuple(alg.simp(Q * x) for x in a)

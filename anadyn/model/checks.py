@@ -1,4 +1,5 @@
-"""Physical realisability of a model: positive masses and inertia tensors a rigid body can have.
+"""Physical realisability of a model: positive masses, inertia tensors a rigid body can have, and
+armatures and friction coefficients that are zero or positive.
 
 A tensor about the mass centre is realisable when it is symmetric, its principal moments are
 ≥ 0 and each is at most the sum of the other two (the triangle inequalities).  The tensor about
@@ -55,6 +56,16 @@ def check_physical(model: Model, values: Mapping[str, float] | None = None) -> N
             return InputError(message, source=model.source, body=i, body_name=body.name,
                               field=field)
 
+        j = body.joint
+        for field, e in (("joint.armature", j.armature), ("joint.friction.viscous", j.viscous),
+                         ("joint.friction.coulomb", j.coulomb[0]),
+                         ("joint.friction.coulomb", j.coulomb[1])):
+            e = se.sympify(e)
+            x = e.subs(sub) if sub and e.free_symbols else e
+            if is_numeric(x) and to_float(x) < 0:
+                used = ", ".join(f"{s} = {vals[str(s)]:g}" for s in sorted(e.free_symbols, key=str))
+                raise error(f"must be zero or positive, found {to_float(x):g}"
+                            + (f" (with {used})" if used else ""), field)
         m = body.mass.subs(sub) if sub else body.mass
         used = sorted(str(s) for s in body.mass.free_symbols)
         if not is_numeric(m):

@@ -73,14 +73,33 @@ def inertia_about_com(inertia_pole, mass, d=None, *, first_moment=None) -> tuple
     return _shifted(inertia_pole, parallel_axis(mass, d, first_moment=first_moment), -1)
 
 
+_ZERO = se.Integer(0)
+
+
 @dataclass(frozen=True)
 class Joint:
-    """Joint j: its type, unit axis a_j (frame j−1) and, for a screw pair, the pitch h."""
+    """Joint j: its type, unit axis a_j (frame j−1), for a screw pair the pitch h, and its drive:
+    the armature I_a,j (rotor inertia reflected to the joint, e.g. G²·J_m, added to H_jj) and the
+    friction F_j(q̇_j) = F_v,j q̇_j + F_c+,j [q̇_j > 0] − F_c−,j [q̇_j < 0] (viscous ``viscous``,
+    Coulomb ``coulomb`` = (F_c+, F_c−); zero at q̇_j = 0).  All zero: a joint without a drive."""
 
     type: JointType
     axis: Vec3
     pitch: se.Basic | None = None
     name: str = ""
+    armature: se.Basic = _ZERO
+    viscous: se.Basic = _ZERO
+    coulomb: tuple = (_ZERO, _ZERO)     # (F_c+, F_c−)
+
+    @property
+    def has_drive(self) -> bool:
+        """Whether the joint has an armature or friction (any of them not identically zero)."""
+        return any(se.sympify(x) != 0 for x in (self.armature, self.viscous, *self.coulomb))
+
+    @property
+    def has_friction(self) -> bool:
+        """Whether F_j(q̇_j) is not identically zero."""
+        return any(se.sympify(x) != 0 for x in (self.viscous, *self.coulomb))
 
     @property
     def rho(self) -> se.Basic:
@@ -127,6 +146,16 @@ class Model:
     def N(self) -> int:
         """N, the number of moving bodies (= joints = coordinates)."""
         return len(self.bodies)
+
+    @property
+    def has_drives(self) -> bool:
+        """Whether any joint has an armature or friction (:class:`Joint`)."""
+        return any(b.joint.has_drive for b in self.bodies)
+
+    @property
+    def has_friction(self) -> bool:
+        """Whether any joint has friction (the vector F(q̇) is not identically zero)."""
+        return any(b.joint.has_friction for b in self.bodies)
 
     # ---------------------------------------------------------------------------------------
     # showing the model
@@ -231,7 +260,9 @@ class Model:
         code)."""
         syms: set = set()
         for b in self.bodies:
-            for e in (*b.joint.axis, b.joint.pitch or se.Integer(0), *b.offset, b.mass,
+            j = b.joint
+            for e in (*j.axis, j.pitch or se.Integer(0), j.armature, j.viscous, *j.coulomb,
+                      *b.offset, b.mass,
                       *b.first_moment, *(x for row in b.inertia for x in row)):
                 syms |= se.sympify(e).free_symbols
         for e in self.gravity:
@@ -282,6 +313,10 @@ class Model:
             inertia=np.array([[vec(r) for r in b.inertia]
                               for b in self.bodies]).reshape(self.N, 3, 3),
             gravity=vec(self.gravity),
+            armature=np.array([num(b.joint.armature) for b in self.bodies]),
+            viscous=np.array([num(b.joint.viscous) for b in self.bodies]),
+            coulomb=np.array([[num(c) for c in b.joint.coulomb]
+                              for b in self.bodies]).reshape(self.N, 2),
         )
 
 
@@ -298,11 +333,26 @@ class NumericModel:
     first_moment: np.ndarray  # (N, 3) m_oi O_iC_i, frame i
     inertia: np.ndarray       # (N, 3, 3) about the pole, frame i
     gravity: np.ndarray       # (3,) base frame
+    armature: np.ndarray | None = None   # (N,) I_a,j (None: no drives)
+    viscous: np.ndarray | None = None    # (N,) F_v,j
+    coulomb: np.ndarray | None = None    # (N, 2) (F_c+,j, F_c−,j)
 
     @property
     def N(self) -> int:
         """N, the number of moving bodies."""
         return len(self.types)
+
+    @property
+    def Ia(self) -> np.ndarray:
+        """(N,) the armatures I_a,j (zeros when the model has none)."""
+        return np.zeros(self.N) if self.armature is None else np.asarray(self.armature, float)
+
+    def friction(self, dq) -> np.ndarray:
+        """F(q̇) (…, N): F_j = F_v,j q̇_j + F_c+,j [q̇_j > 0] − F_c−,j [q̇_j < 0]."""
+        dq = np.asarray(dq, dtype=float)
+        Fv = np.zeros(self.N) if self.viscous is None else self.viscous
+        Fc = np.zeros((self.N, 2)) if self.coulomb is None else self.coulomb
+        return Fv * dq + np.where(dq > 0, Fc[:, 0], 0.0) - np.where(dq < 0, Fc[:, 1], 0.0)
 
     @property
     def rotates(self) -> np.ndarray:

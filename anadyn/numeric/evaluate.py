@@ -10,7 +10,8 @@ NumPy backend (straight-line code, every definition computed once) and offers
     h3(q, dq)         h of the third form  Σ c_jkl q̇_k q̇_l
     gyro(q, dq)       the gyroscopic forces g of the third form
     C(q, dq)          the Christoffel matrix, h = C q̇ (C = ½Ḣ + S)
-    fd(q, dq, Q)      forward dynamics q̈ = H⁻¹(Q − h − G)
+    fd(q, dq, Q)      forward dynamics q̈ = H⁻¹(Q − h − G − F)
+    F(dq)             the joints' friction F(q̇) (zeros for a model without friction)
 
 Each accepts one state (1-D arrays) or a batch (arrays with a leading batch axis).  A value for
 a name that is not a parameter of the model, or a parameter without a value, raises InputError
@@ -78,5 +79,12 @@ class Evaluator:
         return self.module.C(q, dq, self.p)
 
     def fd(self, q, dq, Q):
-        """q̈ = H⁻¹(Q − h − G)."""
+        """q̈ = H⁻¹(Q − h − G − F), H with the armature on its diagonal."""
         return self.module.fd(q, dq, Q, self.p)
+
+    def F(self, dq):
+        """The friction F(q̇), F_j = F_v,j q̇_j + F_c+,j [q̇_j > 0] − F_c−,j [q̇_j < 0] (zeros
+        without friction: that model has no program F)."""
+        if not self.dyn.model.has_friction:
+            return np.zeros(np.shape(dq), dtype=float)
+        return self.module.F(dq, self.p)

@@ -109,7 +109,10 @@ class ExtraEvaluator:
     def reaction_split(self, q, dq, ddq):
         """(Q, F_r, M_r): driving components (…, N) and reaction wrenches (…, N, 3), frame j."""
         m = self.module
-        Q = self._evaluator.tau(q, dq, ddq)
+        ev = self._evaluator
+        # the links' driving components: τ less the drives' I_a q̈ + F(q̇)
+        Q = ev.tau(q, dq, ddq) - self.dyn.model.numeric(self.values).Ia * np.asarray(ddq) \
+            - ev.F(dq)
         return Q, m.joint_F_reaction(q, dq, ddq, self.p), m.joint_M_reaction(q, dq, ddq, self.p)
 
 
@@ -117,7 +120,8 @@ def eval_extras(dyn, values, q, dq, ddq, energy: bool, reactions: bool) -> dict:
     """The keys ``anadyn eval ROBOT … --json --energy --reactions`` adds to its JSON object.
 
     ``energy``: ``Ek`` (kinetic energy), ``Ep`` (potential energy, zero at the base origin,
-    E_p = −Σ m_oi g·r_Ci) and ``power`` (Σ Q_i q̇_i, Q = tau of the derived equations);
+    E_p = −Σ m_oi g·r_Ci), ``power`` (Σ Q_i q̇_i, Q = tau of the derived equations) and, for
+    a model with friction, ``dissipated`` (Σ F_i q̇_i ≥ 0, the power friction takes);
     ``reactions``: a list, one per joint, of ``{"F": [fx, fy, fz], "M": [mx, my, mz]}`` — the
     force on body j from body j−1 and its moment about the pole O_j, base-frame components.
     ``values`` are parameter values (the model's defaults fill the rest); q, dq, ddq one state.
@@ -131,6 +135,8 @@ def eval_extras(dyn, values, q, dq, ddq, energy: bool, reactions: bool) -> dict:
         out["Ek"] = float(ev.Ek(q, dq))
         out["Ep"] = float(ev.Ep(q))
         out["power"] = float(ev.power(q, dq, ddq))
+        if dyn.model.has_friction:
+            out["dissipated"] = float(ev._evaluator.F(dq) @ dq)
     if reactions:
         F, M = ev.reactions(q, dq, ddq)
         out["reactions"] = [{"F": [float(x) for x in F[j]], "M": [float(x) for x in M[j]]}

@@ -28,7 +28,7 @@ import numpy as np
 from anadyn.model.model import NumericModel
 
 __all__ = ["rot", "forward_kinematics", "kinematics", "rnea", "joint_wrenches", "mass_matrix",
-           "bias", "gravity_forces", "kinetic_energy", "potential_energy"]
+           "bias", "gravity_forces", "kinetic_energy", "potential_energy", "friction_forces"]
 
 
 def rot(axis: np.ndarray, angle: float) -> np.ndarray:
@@ -169,15 +169,17 @@ def joint_wrenches(nm: NumericModel, q, dq, ddq) -> tuple[np.ndarray, np.ndarray
 
 
 def rnea(nm: NumericModel, q, dq, ddq, gravity: bool = True) -> np.ndarray:
-    """Inverse dynamics τ = H(q) q̈ + h(q, q̇) + G(q) (G dropped when ``gravity`` is False).
+    """Inverse dynamics τ = H(q) q̈ + h(q, q̇) + G(q) (G dropped when ``gravity`` is False),
+    without the friction (:func:`friction_forces`).
 
-    τ_j = a_j·M_j + ρ_j a_j·F_j, with F_j, M_j from the two recursions (:func:`kinematics`,
-    :func:`_wrenches`).
+    τ_j = a_j·M_j + ρ_j a_j·F_j + I_a,j q̈_j, with F_j, M_j from the two recursions
+    (:func:`kinematics`, :func:`_wrenches`) and I_a,j the armature of joint j (its rotor
+    reflected to the joint, turning with the joint coordinate: H_jj gains I_a,j).
     """
     k = kinematics(nm, q, dq, ddq)
     g = nm.gravity if gravity else np.zeros(3)
     F, M = _wrenches(nm, k, g)
-    return _project(nm, k, F, M)
+    return _project(nm, k, F, M) + nm.Ia * _vec(ddq, nm.N)
 
 
 def mass_matrix(nm: NumericModel, q) -> np.ndarray:
@@ -201,11 +203,23 @@ def gravity_forces(nm: NumericModel, q) -> np.ndarray:
     return rnea(nm, q, z, z, gravity=True)
 
 
+def friction_forces(nm: NumericModel, dq) -> np.ndarray:
+    """F(q̇): F_j = F_v,j q̇_j + F_c+,j for q̇_j > 0, − F_c−,j for q̇_j < 0, 0 at rest."""
+    dq = _vec(dq, nm.N)
+    out = np.empty(nm.N)
+    for j in range(nm.N):
+        fv = 0.0 if nm.viscous is None else nm.viscous[j]
+        cp, cn = (0.0, 0.0) if nm.coulomb is None else nm.coulomb[j]
+        out[j] = fv * dq[j] + (cp if dq[j] > 0 else -cn if dq[j] < 0 else 0.0)
+    return out
+
+
 def kinetic_energy(nm: NumericModel, q, dq) -> float:
-    """E_k = Σ_j [½ m_j |v_Cj|² + ½ ω_jᵀ (A_j I_Cj A_jᵀ) ω_j] (König's theorem)."""
+    """E_k = Σ_j [½ m_j |v_Cj|² + ½ ω_jᵀ (A_j I_Cj A_jᵀ) ω_j + ½ I_a,j q̇_j²] (König's theorem,
+    and the rotors of the armatures)."""
     k = kinematics(nm, q, dq)
     Ic = nm.inertia_com
-    e = 0.0
+    e = 0.5 * float(nm.Ia @ (_vec(dq, nm.N) ** 2))
     for j in range(nm.N):
         I0 = k.A[j] @ Ic[j] @ k.A[j].T
         e += 0.5 * nm.mass[j] * (k.vc[j] @ k.vc[j]) + 0.5 * (k.omega[j] @ I0 @ k.omega[j])

@@ -62,8 +62,9 @@ def numeric_checks(dyn, values: Mapping[str, float] | None = None, n_states: int
     equations evaluated by :class:`~anadyn.numeric.evaluate.Evaluator` (parameters: the
     model's defaults over ``values``; ``ev`` an evaluator the caller already has):
 
-    * τ, H, h (forms 2 and 3) and G ≡ anadyn's reference recursive Newton–Euler;
-    * τ = H(q) q̈ + h(q, q̇) + G(q);  H = Hᵀ;  H positive definite (smallest eigenvalue > 0);
+    * τ, H, h (forms 2 and 3) and G ≡ anadyn's reference recursive Newton–Euler (the armature
+      in both; τ's friction F(q̇) ≡ its closed form :func:`~anadyn.numeric.reference.friction_forces`);
+    * τ = H(q) q̈ + h(q, q̇) + G(q) + F(q̇);  H = Hᵀ;  H positive definite (smallest eigenvalue > 0);
     * Σ_j g_j q̇_j = 0 for the gyroscopic forces of form 3;
     * Ḣ − 2C skew-symmetric (Ḣ along q̇ by a five-point difference, tolerance 1e-7);
     * with ``pinocchio``, the checks of :func:`pinocchio_checks`."""
@@ -72,7 +73,9 @@ def numeric_checks(dyn, values: Mapping[str, float] | None = None, n_states: int
     N = dyn.N
     q, dq, ddq = random_states(N, n_states, seed)
     tau, H, h, h3, G = ev.tau(q, dq, ddq), ev.H(q), ev.h(q, dq), ev.h3(q, dq), ev.G(q)
-    r_tau = np.array([ref.rnea(nm, *s) for s in zip(q, dq, ddq)])
+    F = ev.F(dq)
+    r_F = np.array([ref.friction_forces(nm, v) for v in dq])
+    r_tau = np.array([ref.rnea(nm, *s) for s in zip(q, dq, ddq)]) + r_F
     r_H = np.array([ref.mass_matrix(nm, x) for x in q])
     r_h = np.array([ref.bias(nm, x, v) for x, v in zip(q, dq)])
     r_G = np.array([ref.gravity_forces(nm, x) for x in q])
@@ -85,9 +88,13 @@ def numeric_checks(dyn, values: Mapping[str, float] | None = None, n_states: int
         Check("h (form 2) = reference", rel_error(h, r_h, s_h)),
         Check("h (form 3) = reference", rel_error(h3, r_h, s_h)),
         Check("G = reference", rel_error(G, r_G, s_tau)),
-        Check("tau = H ddq + h + G", rel_error(tau, np.einsum("bjk,bk->bj", H, ddq) + h + G)),
+        Check("tau = H ddq + h + G + F",
+              rel_error(tau, np.einsum("bjk,bk->bj", H, ddq) + h + G + F)),
         Check("H symmetric", rel_error(H, np.swapaxes(H, -1, -2))),
     ]
+    if dyn.model.has_friction:
+        out.append(Check("F = closed form", rel_error(F, r_F, s_tau),
+                         detail="F_j = Fv_j dq_j + Fc+_j [dq_j > 0] - Fc-_j [dq_j < 0]"))
     lam = np.linalg.eigvalsh(H).min(axis=-1)
     out.append(Check("H positive definite", 0.0 if lam.min() > 0 else 1.0, tol=0.0,
                      detail=f"smallest eigenvalue {lam.min():.3g}"))
@@ -106,13 +113,14 @@ def numeric_checks(dyn, values: Mapping[str, float] | None = None, n_states: int
     out.append(Check("Hdot - 2C skew", float(sym_part / s_c), tol=1e-7,
                      detail="Hdot by a five-point difference"))
     if pinocchio:
-        out += pinocchio_checks(nm, q, dq, ddq, tau, H, h, G, s_h, s_tau)
+        out += pinocchio_checks(nm, q, dq, ddq, tau - F, H, h, G, s_h, s_tau)
     return out
 
 
 def pinocchio_checks(nm, q, dq, ddq, tau, H, h, G, s_h=0.0, s_tau=0.0) -> list[Check]:
     """τ ≡ Pinocchio's rnea, H ≡ crba, h ≡ nle − g, G ≡ computeGeneralizedGravity on the same
-    numeric model ``nm`` at the states (q, q̇, q̈) — errors relative as in
+    numeric model ``nm`` (the armature as ``model.armature``) at the states (q, q̇, q̈); ``tau``
+    without the friction, which Pinocchio does not model — errors relative as in
     :func:`numeric_checks` (``s_h``, ``s_tau`` the floors of h and G); one skipped check when
     ``pin`` is not installed."""
     try:

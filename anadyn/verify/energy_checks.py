@@ -1,8 +1,10 @@
 """Checks of the energy, the drive power and the joint reactions (numeric and symbolic).
 
-* :func:`energy_flow_check` — the energy balance of the second paper, W_e = W_k + W_p: along a
+* :func:`energy_flow_check` — the energy balance of the second paper, W_e = W_k + W_p (+ the
+  friction's dissipation Σ F_j q̇_j for a model with friction): along a
   smooth prescribed motion q(t) (a sum of sines per joint), the drive power Σ Q_j q̇_j of the
-  derived equations equals d(E_k + E_p)/dt, the derivative taken of the closed-form energies by
+  derived equations equals d(E_k + E_p)/dt + Σ F_j q̇_j, the derivative taken of the closed-form
+  energies (E_k with the rotors' ½ I_a,j q̇_j², so that E_k = ½ q̇ᵀ H q̇) by
   an eighth-order central difference in time.  Reported: the worst relative residual over the
   samples.  The two sides come from different derivations (the force recursion for Q, the
   kinematics for E), so the check tests both.
@@ -28,7 +30,7 @@ from anadyn.numeric.extras import ExtraEvaluator
 from anadyn.symbolic.ops import cost
 from anadyn.verify.checks import Check, random_states, rel_error
 
-__all__ = ["energy_flow_check", "energy_flow", "extra_checks", "energy_proofs",
+__all__ = ["energy_flow_check", "energy_flow", "energy_balance", "extra_checks", "energy_proofs",
            "prescribed_motion", "ENERGY_FLOW_TOL"]
 
 ENERGY_FLOW_TOL = 1e-8
@@ -58,7 +60,19 @@ def prescribed_motion(N: int, seed: int = 0, n_harmonics: int = 3):
 
 def energy_flow(dyn, values: Mapping[str, float] | None = None, n_samples: int = 200,
                 seed: int = 0, duration: float = 4.0, step: float = 2e-3, ev=None):
-    """(t, W_e, dE/dt) along :func:`prescribed_motion` (arrays of n_samples)."""
+    """(t, W_e, dE/dt + P_f) along :func:`prescribed_motion` (arrays of n_samples): the drive
+    power and what it must equal, the rate of the energy plus the power P_f = Σ F_j q̇_j the
+    friction dissipates (zero without friction; :func:`energy_balance` gives the parts)."""
+    t, W, dE, Pf = energy_balance(dyn, values, n_samples, seed, duration, step, ev)
+    return t, W, dE + Pf
+
+
+def energy_balance(dyn, values: Mapping[str, float] | None = None, n_samples: int = 200,
+                   seed: int = 0, duration: float = 4.0, step: float = 2e-3, ev=None):
+    """(t, W_e, dE/dt, P_f) along :func:`prescribed_motion`: W_e = Σ Q_j q̇_j of the derived
+    τ, dE/dt of the closed-form E_k + E_p (the rotors' ½ I_a q̇² in E_k) by an eighth-order
+    central difference, and P_f = Σ_j F_j(q̇_j) q̇_j of the derived friction F (program ``F``);
+    W_e = dE/dt + P_f."""
     ev = ev or ExtraEvaluator(dyn, values)
     motion = prescribed_motion(dyn.N, seed)
     t = np.linspace(0.0, duration, n_samples)
@@ -69,18 +83,26 @@ def energy_flow(dyn, values: Mapping[str, float] | None = None, n_samples: int =
     qq, vv, _ = motion(tt)
     E = (ev.Ek(qq, vv) + ev.Ep(qq)).reshape(n_samples, 9)
     dE = E @ _D1 / step
-    return t, np.asarray(W), dE
+    Pf = np.einsum("bj,bj->b", ev._evaluator.F(dq), dq) if dyn.model.has_friction \
+        else np.zeros(n_samples)
+    return t, np.asarray(W), dE, Pf
 
 
 def energy_flow_check(dyn, values: Mapping[str, float] | None = None, n_samples: int = 200,
                       seed: int = 0, duration: float = 4.0, ev=None) -> Check:
-    """W_e = dE_k/dt + dE_p/dt along a prescribed motion; the worst relative residual
-    max |W_e − dE/dt| / max(|W_e|, |dE/dt|) over ``n_samples`` instants of ``duration`` s."""
-    t, W, dE = energy_flow(dyn, values, n_samples, seed, duration, ev=ev)
-    err = rel_error(W, dE)
-    return Check("energy flow: power = dEk/dt + dEp/dt", err, tol=ENERGY_FLOW_TOL,
-                 detail=f"{n_samples} instants of a prescribed motion, dE/dt by 8th-order "
-                        "differences")
+    """W_e = dE_k/dt + dE_p/dt + P_f along a prescribed motion (P_f = Σ F_j q̇_j the friction's
+    dissipation, 0 without friction); the worst relative residual max |W_e − dE/dt − P_f| /
+    max(|W_e|, |dE/dt + P_f|) over ``n_samples`` instants of ``duration`` s; the detail reports
+    the dissipated power."""
+    ev = ev or ExtraEvaluator(dyn, values)
+    t, W, dE, Pf = energy_balance(dyn, values, n_samples, seed, duration, ev=ev)
+    detail = f"{n_samples} instants of a prescribed motion, dE/dt by 8th-order differences"
+    if not dyn.model.has_friction:
+        return Check("energy flow: power = dEk/dt + dEp/dt", rel_error(W, dE),
+                     tol=ENERGY_FLOW_TOL, detail=detail)
+    return Check("energy flow: power = dEk/dt + dEp/dt + friction", rel_error(W, dE + Pf),
+                 tol=ENERGY_FLOW_TOL, detail=detail + f"; friction dissipates up to "
+                 f"{Pf.max():.4g} W (mean {Pf.mean():.4g} W, never negative: {Pf.min() >= 0})")
 
 
 def extra_checks(dyn, values: Mapping[str, float] | None = None, n_states: int = 100,
@@ -118,7 +140,8 @@ def extra_checks(dyn, values: Mapping[str, float] | None = None, n_states: int =
     axis, rho = nm.axis, nm.rho
     rot = nm.rotates.astype(float)
     drive = (rot * np.einsum("jk,bjk->bj", axis, Mb) + rho * np.einsum("jk,bjk->bj", axis, Fb))
-    out.append(Check("driving component = tau", rel_error(drive, tau, s_w)))
+    links_tau = tau - nm.Ia * ddq - ev.F(dq)        # τ less the drives' I_a q̈ + F(q̇)
+    out.append(Check("driving component = tau", rel_error(drive, links_tau, s_w)))
     _, Fr, Mr = ex.reaction_split(q, dq, ddq)
     work = rot * np.einsum("jk,bjk->bj", axis, Mr) + rho * np.einsum("jk,bjk->bj", axis, Fr)
     out.append(Check("reaction wrench does no work", float(np.abs(work).max() / s_w)))

@@ -11,7 +11,9 @@ Mapping from a :class:`~anadyn.model.model.NumericModel`:
   translation per radian (checked in tests/verify: a rotation q moves the frame by pitch·q along the
   axis), which is exactly our ρ_j = h/2π, not the pitch h per turn;
 * body inertia ``pin.Inertia(m_j, O_jC_j, I_Cj)`` (inertia about the mass centre, frame j);
-* ``model.gravity.linear = g``.
+* ``model.gravity.linear = g``;
+* the armatures I_a,j → ``model.armature`` (Pinocchio's rnea adds I_a,j q̈_j, crba I_a,j on
+  the diagonal); friction has no Pinocchio counterpart and is checked on its own.
 
 Pinocchio is imported lazily, so anadyn runs without it.
 """
@@ -59,6 +61,7 @@ def build_pinocchio(nm: NumericModel):
         model.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
         parent = jid
     model.gravity.linear = np.asarray(nm.gravity, dtype=float)
+    model.armature = np.asarray(nm.Ia, dtype=float)     # rnea and crba add I_a q̈, I_a
     return model, model.createData()
 
 

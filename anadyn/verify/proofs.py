@@ -160,14 +160,16 @@ class Prover:
         return self._run("Christoffel (Hdot - 2C skew)", items)
 
     def forms(self) -> Proof:
-        """The three forms agree, for every j: Q_j(form 1) ≡ Σ_k H_jk q̈_k + h_j + G_j; h_j(form
+        """The three forms agree, for every j: Q_j(form 1) ≡ Σ_k H_jk q̈_k + h_j + G_j + F_j (F_j
+        the friction, sign q̇_j an atom of both sides); h_j(form
         2, quasi-velocities) ≡ h_j(form 3) = Σ_{k≤l} c_jkl q̇_k q̇_l; and h_j(form 3) ≡ its
         power-carrying part + its gyroscopic part g_j."""
         dyn, N = self.dyn, self.dyn.N
         f3 = dyn.form3
         items = []
         for j in range(N):
-            rhs = se.Add(*[dyn.H[j][k] * dyn.ddq[k] for k in range(N)]) + dyn.h[j] + dyn.G[j]
+            rhs = se.Add(*[dyn.H[j][k] * dyn.ddq[k] for k in range(N)]) + dyn.h[j] + dyn.G[j] \
+                + dyn.F[j]
             items.append((f"Q{j + 1}", dyn.tau[j] - rhs))
             h3 = quadratic(f3.c[j], dyn.dq)
             items.append((f"h{j + 1}", dyn.h[j] - h3))

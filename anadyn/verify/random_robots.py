@@ -132,6 +132,27 @@ def random_model(rng: np.random.Generator, n_bodies: int, *,
                  gravity=v3(g), source=f"<{name}>")
 
 
+def with_random_drives(model: Model, rng: np.random.Generator, exact: bool = True) -> Model:
+    """``model`` with a random drive on every joint: armature I_a ∈ [0.01, 0.5], viscous
+    friction F_v ∈ [0, 2], Coulomb friction F_c+ ∈ [0, 1.5] and, evenly, F_c− = F_c+ (symmetric)
+    or F_c− ∈ [0, 1.5] (asymmetric); each of the three left out with probability 1/5."""
+    import dataclasses
+
+    num = (lambda f: se.Rational(f.numerator, f.denominator)) if exact else \
+        (lambda f: se.Float(float(f)))
+
+    def draw(lo, hi):
+        return num(_frac(rng.uniform(lo, hi))) if rng.random() >= 0.2 else se.Integer(0)
+
+    bodies = []
+    for b in model.bodies:
+        Ia, Fv, cp = draw(0.01, 0.5), draw(0.0, 2.0), draw(0.0, 1.5)
+        cn = cp if rng.random() < 0.5 else num(_frac(rng.uniform(0.0, 1.5)))
+        bodies.append(dataclasses.replace(b, joint=dataclasses.replace(
+            b.joint, armature=Ia, viscous=Fv, coulomb=(cp, cn))))
+    return dataclasses.replace(model, bodies=tuple(bodies))
+
+
 def random_state(rng: np.random.Generator, N: int, scale: float = 1.0):
     """(q, q̇, q̈): q uniform in [−π, π), q̇ and q̈ normal with standard deviation ``scale``."""
     q = rng.uniform(-np.pi, np.pi, size=N)

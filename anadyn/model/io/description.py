@@ -6,9 +6,11 @@ The schema is a contract (DESIGN.md, "The YAML formal description")::
     title: ...                          # optional (default: the name)
     gravity: {axis: -y, value: g}       # default; value an expression; or a 3-vector [gx, gy, gz]
     defaults: {mo1: 12.5, g: 9.81}      # optional numeric values of parameters
+    payload: {mass: mp, com: [0, 0, lp]}    # optional: held by the last body (its frame)
     bodies:                             # required, non-empty; body i, base outward
       - name: carriage                  # optional, default body<i>
         joint: {type: prismatic, axis: z, name: j1}   # helical also needs pitch: h
+        # optional drive: armature: Ia1, friction: {viscous: Fv1, coulomb: Fc1 | [Fcp, Fcn]}
         offset: [0, 0, 0]               # optional, frame i-1
         mass: m1                        # required
         com: {direction: -z, distance: l1}   # or {direction: ..., moment: mc1}, or [x, y, z]
@@ -32,6 +34,12 @@ What it computes:
   except a vector of decimals whose length is 1 within 1e-12 but not exactly (a unit vector
   written to double precision, as the exporter writes an imported axis turned by a generic
   rotation): it is normalised in floating point.
+* A joint's ``armature`` I_a (rotor inertia reflected to the joint, added to H_jj) and
+  ``friction`` (F_j = F_v q̇_j + F_c+ for q̇_j > 0, − F_c− for q̇_j < 0, zero at rest; one
+  ``coulomb`` value is F_c+ = F_c−) must be zero or positive when numeric
+  (:mod:`anadyn.dynamics.drives`).
+* A ``payload`` (mass, com, inertia with a body's rules, in the last body's frame) is added to
+  the last body: masses, first moments and tensors about the pole add.
 * A body's mass must be positive and its inertia one that a rigid body can have (about the mass
   centre: positive semidefinite, principal moments obeying the triangle inequalities); both are
   checked whenever the values are numeric, directly or through ``defaults``
@@ -51,7 +59,10 @@ from anadyn.model.model import Body, Joint, Model, inertia_about_pole, parallel_
 
 TOP_KEYS = ("name", "title", "gravity", "defaults", "bodies")
 BODY_KEYS = ("name", "joint", "offset", "mass", "com", "inertia")
-JOINT_KEYS = ("type", "axis", "pitch", "name")
+JOINT_KEYS = ("type", "axis", "pitch", "name", "armature", "friction")
+FRICTION_KEYS = ("viscous", "coulomb")
+TOP_KEYS = TOP_KEYS + ("payload",)
+PAYLOAD_KEYS = ("mass", "com", "inertia")
 
 DEFAULT_GRAVITY = {"axis": "-y", "value": "g"}
 _ZERO = se.Integer(0)
@@ -79,7 +90,43 @@ def _joint(ctx: Context, value: Any, index: int) -> Joint:
                         "joint.pitch")
     name = fl.label(ctx, data["name"], "joint.name") if data.get("name") is not None \
         else f"j{index}"
-    return Joint(type=jt, axis=axis, pitch=pitch, name=name)
+    armature = _ZERO
+    if data.get("armature") is not None:
+        armature = ctx.expr(data["armature"], "joint.armature")
+        fl.positive(ctx, armature, "joint.armature", "the armature", strict=False)
+    viscous, coulomb = _friction(ctx, data.get("friction"))
+    return Joint(type=jt, axis=axis, pitch=pitch, name=name, armature=armature,
+                 viscous=viscous, coulomb=coulomb)
+
+
+def _friction(ctx: Context, value: Any) -> tuple:
+    """(F_v, (F_c+, F_c−)) of ``friction: {viscous: F_v, coulomb: F_c | [F_c+, F_c-]}``; every
+    numeric value zero or positive."""
+    if value is None:
+        return _ZERO, (_ZERO, _ZERO)
+    data = fl.mapping(ctx, value, FRICTION_KEYS, "joint.friction",
+                      "a mapping {viscous: F_v, coulomb: F_c or [F_c+, F_c-]}")
+    viscous = _ZERO
+    if data.get("viscous") is not None:
+        viscous = ctx.expr(data["viscous"], "joint.friction.viscous")
+        fl.positive(ctx, viscous, "joint.friction.viscous", "the viscous friction coefficient",
+                    strict=False)
+    raw = data.get("coulomb")
+    if raw is None:
+        return viscous, (_ZERO, _ZERO)
+    field = "joint.friction.coulomb"
+    if isinstance(raw, list):
+        if len(raw) != 2:
+            raise ctx.error(f"expected one value F_c or two [F_c+, F_c-], found a list of "
+                            f"{len(raw)}", field)
+        pair = tuple(ctx.expr(x, f"{field}[{i}]") for i, x in enumerate(raw))
+    else:
+        c = ctx.expr(raw, field)
+        pair = (c, c)
+    for i, c in enumerate(pair):
+        fl.positive(ctx, c, field if pair[0] is pair[1] else f"{field}[{i}]",
+                    "the Coulomb friction force", strict=False)
+    return viscous, pair
 
 
 def _inertia(ctx: Context, value: Any, mass: se.Basic, d) -> tuple:
@@ -148,10 +195,41 @@ def model_from_dict(data: Any, source: str = "<model>") -> Model:
         body_names[body.name] = i
         joint_names[body.joint.name] = i
         bodies.append(body)
+    if data.get("payload") is not None:
+        bodies[-1] = _with_payload(Context(source, len(bodies), bodies[-1].name),
+                                   data["payload"], bodies[-1])
     model = Model(name=name, title=title, bodies=tuple(bodies), gravity=gravity,
                   defaults=defaults, source=source)
     check_physical(model, {})
     return model
+
+
+def _with_payload(ctx: Context, value: Any, body: Body) -> Body:
+    """The last body with the payload held by it added: masses, first moments and tensors
+    about the pole O_N add (the payload's tensor moved to O_N by the parallel-axis theorem);
+    ``com`` and ``inertia`` are in the last body's frame, with a body's field rules."""
+    data = fl.mapping(ctx, value, PAYLOAD_KEYS, "payload",
+                      "a mapping {mass: ..., com: ..., inertia: ...}")
+    pctx = _PayloadContext(ctx)
+    m = fl.mass(pctx, data, "the payload's mass, a number or an expression")
+    f, d = fl.com(pctx, data.get("com"), m)
+    I = _inertia(pctx, data.get("inertia"), m, d)
+    return Body(name=body.name, joint=body.joint, offset=body.offset,
+                mass=se.expand(body.mass + m),
+                first_moment=tuple(se.expand(a + b) for a, b in zip(body.first_moment, f)),
+                inertia=tuple(tuple(se.expand(se.sympify(a) + b) for a, b in zip(r1, r2))
+                              for r1, r2 in zip(body.inertia, I)))
+
+
+class _PayloadContext(Context):
+    """Errors of the payload: the file, the last body and the field ``payload.<field>``."""
+
+    def __init__(self, ctx: Context):
+        super().__init__(ctx.source, ctx.body, ctx.body_name)
+
+    def where(self, field):
+        """As :meth:`Context.where`, the field under ``payload``."""
+        return super().where(f"payload.{field}" if field else "payload")
 
 
 __all__ = ["model_from_dict"]

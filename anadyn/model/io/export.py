@@ -16,7 +16,10 @@ Pinocchio (cos q, sin q), so the chain would not have nq = N.  Link j's ``<inert
 mass, the mass centre and the tensor about it (URDF's ixy… are the tensor's entries).  URDF has
 no gravity and no screw joint: the gravity vector is not written (a comment says what it was;
 give it back with ``--gravity`` or ``load_urdf(..., gravity=...)``, whose default is ROS's
-[0, 0, -9.81]), and a helical joint is an error.  Output is deterministic.
+[0, 0, -9.81]), and a helical joint is an error.  A joint's drive is written as
+``<dynamics damping="F_v" friction="F_c"/>`` (URDF's viscous and symmetric Coulomb friction; an
+asymmetric Coulomb friction is an error) with the armature I_a as the attribute ``armature``
+(anadyn's own: URDF has none, other readers ignore it).  Output is deterministic.
 """
 from __future__ import annotations
 
@@ -183,6 +186,18 @@ def model_to_yaml(model: Model, header: str | None = None) -> str:
         if j.pitch is not None:
             jparts.append(f"pitch: {_scalar(j.pitch)}")
         jparts.append(f"name: {_label(j.name)}")
+        if se.sympify(j.armature) != 0:
+            jparts.append(f"armature: {_scalar(j.armature)}")
+        fparts = []
+        if se.sympify(j.viscous) != 0:
+            fparts.append(f"viscous: {_scalar(j.viscous)}")
+        cp, cn = (se.sympify(c) for c in j.coulomb)
+        if cp == cn and cp != 0:
+            fparts.append(f"coulomb: {_scalar(cp)}")
+        elif cp != cn:
+            fparts.append(f"coulomb: [{_scalar(cp)}, {_scalar(cn)}]")
+        if fparts:
+            jparts.append(f"friction: {{{', '.join(fparts)}}}")
         lines.append(f"  - name: {_label(b.name)}")
         lines.append(f"    joint: {{{', '.join(jparts)}}}")
         if any(se.sympify(c) != 0 for c in b.offset):
@@ -268,6 +283,16 @@ def model_to_urdf(model: Model, values=None) -> str:
         out.append(f"    <axis xyz=\"{_triple(num(c) for c in b.joint.axis)}\"/>")
         out.append(f'    <limit lower="-{LIMIT}" upper="{LIMIT}" effort="{EFFORT}" '
                    f'velocity="{VELOCITY}"/>')
+        cp, cn = (num(c) for c in b.joint.coulomb)
+        if cp != cn:
+            raise InputError("URDF has only a symmetric Coulomb friction; this joint's is "
+                             f"[{cp}, {cn}]", source=model.source, body=i, body_name=b.name,
+                             field="joint.friction.coulomb")
+        Ia = num(b.joint.armature)
+        if num(b.joint.viscous) != 0 or cp != 0 or Ia != 0:
+            out.append(f'    <dynamics damping="{_exact_num(num(b.joint.viscous))}" '
+                       f'friction="{_exact_num(cp)}"'
+                       + (f' armature="{_exact_num(Ia)}"' if Ia != 0 else "") + "/>")
         out.append("  </joint>")
         out.append(f"  <link name={quoteattr(b.name)}>")
         out.append("    <inertial>")

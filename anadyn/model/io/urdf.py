@@ -19,6 +19,10 @@ Chain selection (``base``, ``tip``: link names):
   ``base`` are held at zero too and do not matter (the base is fixed).
 * Mimic, floating and planar joints on the chain are an error.
 
+A joint's ``<dynamics damping="F_v" friction="F_c"/>`` is read as its viscous and symmetric
+Coulomb friction, and the attribute ``armature`` (anadyn's own, written by its exporter) as its
+armature (:mod:`anadyn.dynamics.drives`).
+
 Conversion (at q = 0, base frame = frame of ``base``): the pole of body j is the origin of joint
 j's frame, its axis that joint's axis, and its mass, mass centre and inertia about the mass
 centre those of the merged body, rotated into the base axes;
@@ -185,6 +189,11 @@ def check_urdf_text(text: str, source: str) -> _Tree:
             if math.sqrt(sum(x * x for x in v)) < 1e-12:
                 raise err(f"the axis [{', '.join(f'{x:g}' for x in v)}] has zero length",
                           "axis.xyz")
+        dyn = el.find("dynamics")
+        if dyn is not None:
+            for a in ("damping", "friction", "armature"):
+                if dyn.get(a) is not None and _float_attr(dyn, a, err, f"dynamics.{a}") < 0:
+                    raise err(f"must be zero or positive, found {dyn.get(a)}", f"dynamics.{a}")
         if jtype in ("revolute", "prismatic"):
             lim = el.find("limit")
             if lim is None:
@@ -343,8 +352,10 @@ def load_urdf(path_or_text: str | os.PathLike, *, base: str | None = None,
     used_b: set = set()
     used_j: set = set()
     poses = []
+    drives = []
     for k in range(1, red.njoints):
         jn = red.names[k]
+        drives.append(_drive(tree.joints[jn].find("dynamics")))
         lp = red.jointPlacements[k]
         R, p = compose(frames[red.parents[k]],
                        (rotation_entries(lp.rotation),
@@ -384,7 +395,24 @@ def load_urdf(path_or_text: str | os.PathLike, *, base: str | None = None,
     name = _model_name(tree.robot_name, path)
     title = f"{tree.robot_name or name} (URDF {path.name if not text_given else src}, " \
             f"chain {base} -> {tip})"
-    return model_from_poses(name=name, title=title, bodies=poses, gravity=g, source=src)
+    model = model_from_poses(name=name, title=title, bodies=poses, gravity=g, source=src)
+    if any(any(x != 0 for x in d) for d in drives):
+        import dataclasses
+
+        model = dataclasses.replace(model, bodies=tuple(
+            dataclasses.replace(b, joint=dataclasses.replace(
+                b.joint, viscous=Fv, coulomb=(Fc, Fc), armature=Ia))
+            for b, (Fv, Fc, Ia) in zip(model.bodies, drives)))
+    return model
+
+
+def _drive(el) -> tuple:
+    """(F_v, F_c, I_a) of a joint's ``<dynamics damping="F_v" friction="F_c"/>`` (URDF's viscous
+    and symmetric Coulomb friction) and anadyn's ``armature`` attribute; zeros when absent."""
+    if el is None:
+        return (se.Integer(0),) * 3
+    return tuple(from_float(float(el.get(a))) if el.get(a) is not None else se.Integer(0)
+                 for a in ("damping", "friction", "armature"))
 
 
 def _tips(children: dict, start: int, child_link) -> list[str]:
