@@ -1,5 +1,5 @@
-"""``anadyn eval ROBOT --q …``: H, h, G and τ = H q̈ + h + G at one state, from the derived
-equations (not from the reference Newton–Euler).
+"""``anadyn eval ROBOT --q …``: H, h, G and τ = H q̈ + h + G (+ F(q̇), the joints' friction) at
+one state, from the derived equations (not from the reference Newton–Euler).
 
     anadyn eval ROBOT --q v1,… [--dq …] [--ddq …] [--param NAME=VALUE …] [--energy]
                       [--reactions] [--json] [--cache-dir DIR | --no-cache]
@@ -7,8 +7,9 @@ equations (not from the reference Newton–Euler).
 The equations run as the generated C (:func:`anadyn.compile`, kept in the cache: the second
 ``eval`` of a robot neither derives nor compiles); with ``--no-cache`` a fresh derivation runs
 in NumPy.  Missing ``--dq``/``--ddq`` mean zeros.  ``--json`` prints one strict JSON object
-(``robot``, ``q``, ``dq``, ``ddq``, ``H`` as a list of rows, ``h``, ``G``, ``tau``; ``Ek``,
-``Ep``, ``power`` and ``reactions`` when asked).  A result that is not finite (inputs too large
+(``robot``, ``q``, ``dq``, ``ddq``, ``H`` as a list of rows, ``h``, ``G``, ``F`` only for a
+model with friction, ``tau``; ``Ek``, ``Ep``, ``power`` (and ``dissipated``, Σ F_j q̇_j, with
+friction) and ``reactions`` when asked).  With drives H holds the armature on its diagonal.  A result that is not finite (inputs too large
 for floating point) is an error, exit status 2, naming the outputs; with ``--json`` the object
 still goes to stdout, with ``null`` for those numbers and the message under ``error``.
 """
@@ -23,7 +24,7 @@ from anadyn.cli import args
 from anadyn.errors import InputError
 
 #: Units of the scalar outputs (τ, h, G mix forces [N] and moments [N m] with the joint types).
-UNITS = {"Ek": "J", "Ep": "J", "power": "W"}
+UNITS = {"Ek": "J", "Ep": "J", "power": "W", "dissipated": "W"}
 
 
 def command(robot: str = args.ROBOT,
@@ -75,7 +76,12 @@ def command(robot: str = args.ROBOT,
                     extra = eval_extras(dyn, values, x, dx, ddx, energy=energy,
                                         reactions=reactions)
                 tau = H @ ddx + h + G
-                out.update(H=H.tolist(), h=h.tolist(), G=G.tolist(), tau=tau.tolist())
+                out.update(H=H.tolist(), h=h.tolist(), G=G.tolist())
+                if model.has_friction:            # τ = H q̈ + h + G + F(q̇)
+                    F = arm.F(dx) if arm is not None else ev.F(dx)
+                    tau = tau + F
+                    out["F"] = F.tolist()
+                out["tau"] = tau.tolist()
                 out.update(extra)
             except OverflowError:
                 out["error"] = args.not_finite_message(["the evaluation"], _HINT)
@@ -115,6 +121,8 @@ def _extras(arm, q, dq, ddq, energy: bool, reactions: bool) -> dict:
         out["Ek"] = float(arm.Ek(q, dq))
         out["Ep"] = float(arm.Ep(q))
         out["power"] = float(arm.power(q, dq, ddq))
+        if arm.model.has_friction:
+            out["dissipated"] = float(arm.F(dq) @ dq)
     if reactions:
         F, M = arm.joint_F(q, dq, ddq), arm.joint_M(q, dq, ddq)
         out["reactions"] = [{"F": [float(v) for v in F[j]], "M": [float(v) for v in M[j]]}
@@ -128,7 +136,7 @@ def text(out: dict) -> str:
     import numpy as np
 
     lines = ["H =", _indent(np.array2string(np.asarray(out["H"]), precision=6), 2)]
-    for k in ("h", "G", "tau", "Ek", "Ep", "power"):
+    for k in ("h", "G", "F", "tau", "Ek", "Ep", "power", "dissipated"):
         if k in out:
             v = out[k]
             shown = (np.array2string(np.asarray(v), precision=6) if isinstance(v, list)

@@ -156,8 +156,8 @@ def form3(dyn) -> str:
         out.append(f"  g{j + 1} = {_quadratic(dyn, f3.gyro[j])}")
         out.append(f"  h{j + 1} - g{j + 1} = {_quadratic(dyn, f3.power[j])}")
     if any(f != 0 for f in dyn.F):
-        out += ["", f"  Q = H(q) ddq + h + G(q) + {FRICTION}(dq), the friction {FRICTION} of form 2 "
-                "(it does not enter h)"]
+        out += ["", f"  Q = H(q) ddq + h + G(q) + {FRICTION}(dq), the friction {FRICTION} of "
+                "form 2 (it does not enter h)"]
     return "\n".join(out)
 
 

@@ -4,11 +4,11 @@ Form 1 — Q_j from the recursion of :mod:`joint_forces` over the plain algebra:
 quasi-accelerations ω̇_i^ξ and quasi-velocities ω_i^ξ (with their recursions 1.8–1.10).
 
 Form 2 — Q = H q̈ + h + G + F (F the joints' friction and H_jj holding the armature I_a,j:
-:mod:`anadyn.dynamics.drives`; both zero without drives).  H_jk is the channel q̈_k of Q_j in the channel algebra (the
-multiplier of q̈_k in the j-th equation, exactly as the paper defines it); both triangles are
-computed, the printed matrix uses the cheaper of H_jk, H_kj and the symmetry H_jk ≡ H_kj is
-proved symbolically in :mod:`anadyn.verify.proofs`.  h is form 1 with q̈ = 0, g = 0 (it keeps the
-quasi-velocities); G comes from the bold moments **m**_j (:mod:`moments`).
+:mod:`anadyn.dynamics.drives`; both zero without drives). H_jk is the channel q̈_k of Q_j in the
+channel algebra (the multiplier of q̈_k in the j-th equation, exactly as the paper defines it);
+both triangles are computed, the printed matrix uses the cheaper of H_jk, H_kj and the symmetry
+H_jk ≡ H_kj is proved symbolically in :mod:`anadyn.verify.proofs`. h is form 1 with q̈ = 0, g = 0
+(it keeps the quasi-velocities); G comes from the bold moments **m**_j (:mod:`moments`).
 
 Form 3 — h in generalized velocities only:  h_j = Σ_{k≤l} c_jkl q̇_k q̇_l, the channels
 (q̇_k, q̇_l) of Q_j.  With Γ_jkl = Γ_jlk the symmetric coefficients (Γ_jkk = c_jkk,

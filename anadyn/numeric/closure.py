@@ -40,6 +40,14 @@ class MathPrinter(Printer):
     funcs = {k: f"math.{v}" for k, v in Printer.funcs.items()}
     pi = "math.pi"
 
+    def print(self, e) -> str:
+        """As :meth:`Printer.print`, with sign x (Coulomb friction) as
+        ``(float(x > 0.0) - float(x < 0.0))``: math has no sign."""
+        if e.is_Function and type(e).__name__ == "sign":
+            x = self.print(e.args[0])
+            return f"(float(({x}) > 0.0) - float(({x}) < 0.0))"
+        return super().print(e)
+
 
 def parameter_vector(dyn, values: Mapping[str, float] | None) -> np.ndarray:
     """p: the values of ``dyn.params`` in order (model defaults overridden by ``values``)."""

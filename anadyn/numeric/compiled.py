@@ -8,13 +8,15 @@
     h(q, dq)          h of form 2;  G(q) gravity forces                 → (B, N)
     h3(q, dq)         h of form 3; gyro(q, dq) the gyroscopic forces    → (B, N)
     C(q, dq)          the Christoffel matrix, h = C q̇                  → (B, N, N)
-    fd(q, dq, Q)      q̈ = H⁻¹(Q − h − G) (unrolled LDLᵀ)               → (B, N)
+    fd(q, dq, Q)      q̈ = H⁻¹(Q − h − G − F) (unrolled LDLᵀ)           → (B, N)
+    F(dq)             the joints' friction F(q̇) (zeros without)        → (B, N)
 
 and the extras ``Ek(q, dq)``, ``Ep(q)``, ``power(q, dq, ddq)``, ``power_nogyro(q, dq, ddq)``
 (→ (B,)), ``joint_F(q, dq, ddq)``, ``joint_M(q, dq, ddq)`` (→ (B, N, 3): force on body j from
 body j−1 and its moment about the pole, base frame).  τ, H, h, G and q̈ are one library,
 compiled at once; form 3's long functions (h3, gyro, C) and the extras are libraries of their
-own, compiled on first use.
+own, compiled on first use, and so is the friction F of a model with friction.  With drives
+τ includes the armature and the friction and H the armature.
 
 The library is built with the system C compiler (``$CC`` or ``cc``; C99, ``-O2``) from the
 programs of the sealed derivation, loaded with :mod:`ctypes`, and kept in the derivation's
@@ -46,7 +48,8 @@ FORM3 = ("h3", "gyro", "C")
 EXTRA = ("Ek", "Ep", "power", "power_nogyro", "joint_F", "joint_M")
 # the libraries of one robot, by folder suffix: the equations of motion are compiled at once,
 # form 3's (long) functions and the extras on first use
-GROUPS = {"": MAIN, "-form3": FORM3, "-extras": EXTRA}
+DRIVES = ("F",)          # the friction vector, for a model with friction (on first use)
+GROUPS = {"": MAIN, "-form3": FORM3, "-extras": EXTRA, "-drives": DRIVES}
 GROUP_OF = {f: tag for tag, names in GROUPS.items() for f in names}
 FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared")
 
@@ -240,8 +243,17 @@ class Compiled:
         return self._run("C", ("q", "dq"), (q, dq)).reshape(*np.shape(q)[:-1], self.N, self.N)
 
     def fd(self, q, dq, Q):
-        """Forward dynamics q̈ = H⁻¹(Q − h − G)."""
+        """Forward dynamics q̈ = H⁻¹(Q − h − G − F), H with the armature."""
         return self._run("fd", ("q", "dq", "Q"), (q, dq, Q))
+
+    def F(self, dq):
+        """The joints' friction F(q̇), F_j = F_v,j q̇_j + F_c+,j [q̇_j > 0] − F_c−,j [q̇_j < 0]
+        (zeros for a model without friction)."""
+        if not self.model.has_friction:
+            x = np.asarray(dq, dtype=float)
+            self._states("F", ("dq",), (dq,))
+            return np.zeros(x.shape)
+        return self._run("F", ("dq",), (dq,))
 
     # -- the extras -----------------------------------------------------------------------------
     def Ek(self, q, dq):

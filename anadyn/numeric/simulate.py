@@ -6,8 +6,8 @@ Three lines in a notebook::
     res = simulate("telegin-fig3", duration=2.0, integrator="taylor")
     res.plot("out/")                      # or res.t, res.q, res.dq, res.E, res.to_csv(...)
 
-The equations integrated are H(q) q̈ + h(q, q̇) + G(q) = Q (form 2), as the first-order system
-y = (q, q̇), ẏ = (q̇, H⁻¹(Q − h − G)), by
+The equations integrated are H(q) q̈ + h(q, q̇) + G(q) + F(q̇) = Q (form 2, the armature in H and
+the joints' friction F), as the first-order system y = (q, q̇), ẏ = (q̇, H⁻¹(Q − h − G − F)), by
 
 * ``"taylor"`` — the power-series method of :mod:`anadyn.numeric.taylor` (``order``, ``step``);
 * ``"dop853"``, ``"rk45"`` — SciPy's explicit Runge–Kutta pairs, on the forward dynamics of
@@ -20,7 +20,8 @@ a Model, a built-in name or a path.
 ``Q`` is zero (free motion), a constant vector, or a :class:`~anadyn.numeric.control.Timofeev`
 law.  The result carries the energy E = E_k + E_p with E_k = ½ q̇ᵀ H(q) q̇ and
 E_p = −Σ_i m_oi g·r_Ci (closed form, :func:`potential_energy_expr`; ∂E_p/∂q = G), the drive
-power Σ_i Q_i q̇_i, and the cost (steps, evaluations, wall time); it shows itself as a short
+power Σ_i Q_i q̇_i, the power friction dissipates (and its integral, in the energy drift's
+balance), and the cost (steps, evaluations, wall time); it shows itself as a short
 summary (``repr`` and, in a notebook, an HTML table), never as its arrays.
 """
 from __future__ import annotations
@@ -129,6 +130,24 @@ class Simulation:
         return np.einsum("ni,ni->n", self.Q, self.dq)
 
     @property
+    def dissipation(self) -> np.ndarray:
+        """The power the joints' friction dissipates, P_f = Σ_i F_i(q̇_i) q̇_i ≥ 0 (zeros without
+        friction)."""
+        model = self.dyn.model
+        if not model.has_friction:
+            return np.zeros(len(self.t))
+        F = model.numeric(self.values).friction(self.dq)
+        return np.einsum("ni,ni->n", F, self.dq)
+
+    @property
+    def dissipated(self) -> np.ndarray:
+        """The energy friction has dissipated since t_0, ∫ P_f dt (trapezoid rule over the
+        samples: as exact as the sampling is fine)."""
+        P = self.dissipation
+        dt = np.diff(self.t)
+        return np.concatenate([[0.0], np.cumsum(0.5 * dt * (P[1:] + P[:-1]))])
+
+    @property
     def x(self) -> np.ndarray | None:
         """Tracking error q − q_p (None without control)."""
         return None if self.qp is None else self.q - self.qp
@@ -145,11 +164,13 @@ class Simulation:
 
     def energy_error(self) -> tuple[float, float]:
         """(max |E' − E'(0)|, the same relative to max(|E_k|, |E_p − E_p(0)|, 1e-300)) for the
-        quantity the motion conserves: E' = E_k + E_p − Q·(q − q(0)) under constant drive forces
-        Q (E' = E for free motion, Q = 0).  Under control the drives do work: NaN, NaN."""
+        quantity the motion conserves: E' = E_k + E_p − Q·(q − q(0)) + W_f under constant drive
+        forces Q (E' = E for free motion, Q = 0), W_f the energy friction dissipated
+        (:attr:`dissipated`, by the trapezoid rule over the samples).  Under control the drives
+        do work: NaN, NaN."""
         if self.control is not None:
             return math.nan, math.nan
-        E = self.E - np.einsum("ni,ni->n", self.Q, self.q - self.q[0])
+        E = self.E - np.einsum("ni,ni->n", self.Q, self.q - self.q[0]) + self.dissipated
         scale = max(np.abs(self.Ek).max(), np.abs(self.Ep - self.Ep[0]).max(), 1e-300)
         drift = float(np.abs(E - E[0]).max())
         return drift, drift / scale
@@ -176,6 +197,9 @@ class Simulation:
         if self.control is None:
             drift, rel = self.energy_error()
             what = "energy drift" if not np.any(self.Q) else "energy drift (E − Q·Δq)"
+            if self.dyn.model.has_friction:
+                what += " + dissipated"
+                rows.append(("dissipated", f"{self.dissipated[-1]:.6g} J by friction"))
             rows.append((what, f"max |E − E0| = {drift:.3e} (relative {rel:.2e})"))
         else:
             final, worst, tw = self.tracking_error()

@@ -503,7 +503,8 @@ class Compiler:
 # the mechanical system on a tape
 # ----------------------------------------------------------------------------------------------
 class TaylorSystem:
-    """H(q) q̈ = r, r = Q − h(q, q̇) − G(q), compiled into one tape.
+    """H(q) q̈ = r, r = Q − h(q, q̇) − G(q) − F(q̇), compiled into one tape (H with the armature;
+    F viscous only: Coulomb friction is not smooth and is refused).
 
     ``Q``: None (free motion), a constant vector, or a control law with
     ``law.tape_expressions(dyn)`` → (expressions of Q_j, {symbol: name} of its exogenous inputs,
@@ -527,6 +528,11 @@ class TaylorSystem:
                 H[i][j] = H[j][i] = b.node(plant(dyn.H[i][j]))
         h = [plant(x) for x in dyn.h]
         G = [plant(x) for x in dyn.G]
+        if any(se.sympify(c) != 0 for b_ in dyn.model.bodies for c in b_.joint.coulomb):
+            raise InputError("the Taylor method needs smooth equations and Coulomb friction "
+                             "(sign dq) is not: use the integrator dop853 or rk45")
+        # viscous friction F_j = F_v,j q̇_j is smooth: r = Q − h − G − F
+        F = [plant(x) if x != 0 else None for x in dyn.F]
         self.law = None
         self.exo: dict[str, int] = {}
         if Q is None or not hasattr(Q, "tape_expressions"):
@@ -542,7 +548,9 @@ class TaylorSystem:
             ctrl = Compiler(b, dyn.defs, syms, cvals)
             Qn = [ctrl(e) for e in exprs]
         self.r = [b.node(b.sop(0.0, [(1.0, Qn[j], b.ONE), (-1.0, h[j], b.ONE),
-                                      (-1.0, G[j], b.ONE)])) for j in range(N)]
+                                      (-1.0, G[j], b.ONE)]
+                               + ([(-1.0, F[j], b.ONE)] if F[j] is not None else [])))
+                  for j in range(N)]
         self.H_idx = np.array(H)
         self.tape = b.build()
 

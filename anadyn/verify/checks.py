@@ -63,7 +63,8 @@ def numeric_checks(dyn, values: Mapping[str, float] | None = None, n_states: int
     model's defaults over ``values``; ``ev`` an evaluator the caller already has):
 
     * τ, H, h (forms 2 and 3) and G ≡ anadyn's reference recursive Newton–Euler (the armature
-      in both; τ's friction F(q̇) ≡ its closed form :func:`~anadyn.numeric.reference.friction_forces`);
+      in both; τ's friction F(q̇) ≡ its closed form
+      :func:`~anadyn.numeric.reference.friction_forces`);
     * τ = H(q) q̈ + h(q, q̇) + G(q) + F(q̇);  H = Hᵀ;  H positive definite (smallest eigenvalue > 0);
     * Σ_j g_j q̇_j = 0 for the gyroscopic forces of form 3;
     * Ḣ − 2C skew-symmetric (Ḣ along q̇ by a five-point difference, tolerance 1e-7);
@@ -94,7 +95,7 @@ def numeric_checks(dyn, values: Mapping[str, float] | None = None, n_states: int
     ]
     if dyn.model.has_friction:
         out.append(Check("F = closed form", rel_error(F, r_F, s_tau),
-                         detail="F_j = Fv_j dq_j + Fc+_j [dq_j > 0] - Fc-_j [dq_j < 0]"))
+                         detail="F_j = Fv_j dq_j + Fc+_j if dq_j > 0, - Fc-_j if dq_j < 0"))
     lam = np.linalg.eigvalsh(H).min(axis=-1)
     out.append(Check("H positive definite", 0.0 if lam.min() > 0 else 1.0, tol=0.0,
                      detail=f"smallest eigenvalue {lam.min():.3g}"))
