@@ -9,9 +9,10 @@ The equations run as the generated C (:func:`anadyn.compile`, kept in the cache:
 in NumPy.  Missing ``--dq``/``--ddq`` mean zeros.  ``--json`` prints one strict JSON object
 (``robot``, ``q``, ``dq``, ``ddq``, ``H`` as a list of rows, ``h``, ``G``, ``F`` only for a
 model with friction, ``tau``; ``Ek``, ``Ep``, ``power`` (and ``dissipated``, Σ F_j q̇_j, with
-friction) and ``reactions`` when asked).  With drives H holds the armature on its diagonal.  A result that is not finite (inputs too large
-for floating point) is an error, exit status 2, naming the outputs; with ``--json`` the object
-still goes to stdout, with ``null`` for those numbers and the message under ``error``.
+friction) and ``reactions`` when asked).  With drives H holds the armature on its diagonal.
+A result that is not finite (inputs too large for floating point) is an error, exit status 2,
+naming the outputs; with ``--json`` the object still goes to stdout, with ``null`` for those
+numbers and the message under ``error``.
 """
 from __future__ import annotations
 
