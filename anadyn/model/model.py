@@ -189,7 +189,8 @@ class Model:
     def summary(self) -> str:
         """A text table of the model: title, source, gravity, parameters and one row per body
         (joint name, type, axis, pitch, offset, mass, mass centre O_iC_i and the inertia about
-        the pole, products with the paper's sign)."""
+        the pole, products with the paper's sign), then one line per joint with a drive
+        (armature, viscous and Coulomb friction)."""
         rows = self._rows()
         head = [c for c, _ in _COLUMNS]
         width = {c: max([len(t) for t, k in _COLUMNS if k == c] + [len(r[c]) for r in rows])
@@ -201,6 +202,14 @@ class Model:
                                              for p in self.parameters) or "none"),
                  "  ".join(titles[c].ljust(width[c]) for c in head).rstrip()]
         lines += ["  ".join(r[c].ljust(width[c]) for c in head).rstrip() for r in rows]
+        for b in self.bodies:
+            j = b.joint
+            if j.has_drive:
+                cp, cn = j.coulomb
+                c = _text(cp) if se.sympify(cp) == se.sympify(cn) else \
+                    f"[{_text(cp)}, {_text(cn)}]"
+                lines.append(f"drive of {j.name}: armature {_text(j.armature)}, friction "
+                             f"viscous {_text(j.viscous)}, coulomb {c}")
         return "\n".join(lines)
 
     def _repr_html_(self) -> str:

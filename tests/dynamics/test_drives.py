@@ -83,6 +83,8 @@ def test_model_reads_the_drives():
     assert {"Ia1", "Fc2"} <= {str(s) for s in m.parameters}
     with pytest.raises(dataclasses.FrozenInstanceError):
         j1.armature = 1
+    assert "drive of j1: armature Ia1, friction viscous 0.3, coulomb [0.2, 0.1]" in m.summary()
+    assert "drive of j3: armature 0, friction viscous 0.05, coulomb 0" in m.summary()
     nm = m.numeric()
     assert np.allclose(nm.armature, [0.1, 0.2, 0.0]) and np.allclose(nm.coulomb[0], [0.2, 0.1])
 
