@@ -2,7 +2,8 @@
 
     Q = H(q) [q̈_p(t) − A ẋ − B x] + h(q, q̇) + G(q),      x = q − q_p(t),  ẋ = q̇ − q̇_p(t)
 
-with A, B constant gain matrices.  With the controller's model equal to the plant, the closed
+with A, B constant gain matrices (for a model with drives H holds the armature and the law adds
+the friction F(q̇), which it then cancels).  With the controller's model equal to the plant, the closed
 loop is exactly linear, ẍ + A ẋ + B x = 0.  Options:
 
 * ``gyro=False`` drops the gyroscopic forces g (form 3, ``dyn.form3.gyro``) from the law:
@@ -348,10 +349,12 @@ class BoundTimofeev:
         return self._scalar.source
 
     def _law_expr(self, j, v):
-        """Q_j = Σ_k H_jk v_k + (h_j [− g_j]) + G_j."""
+        """Q_j = Σ_k H_jk v_k + (h_j [− g_j]) + G_j (+ F_j(q̇_j), the friction, for a model
+        with friction; H with the armature)."""
         dyn = self.dyn
-        return (se.Add(*[dyn.H_composite[j][k] * v[k] for k in range(self.N)])
-                + self.velocity.exprs[j] + dyn.moments.G[j + 1])
+        e = (se.Add(*[dyn.H_composite[j][k] * v[k] for k in range(self.N)])
+             + self.velocity.exprs[j] + dyn.moments.G[j + 1])
+        return e if dyn.F[j] == 0 else e + dyn.F[j]
 
     def v(self, t, q, dq):
         """v = q̈_p − A ẋ − B x."""

@@ -303,6 +303,21 @@ def test_simulation_with_friction():
     assert np.abs(a.q - b.q).max() < 1e-7
 
 
+def test_timofeev_law_cancels_the_friction():
+    """The law adds F(q̇): the closed loop is ẍ + A ẋ + B x = 0 exactly, Coulomb friction too."""
+    from anadyn.numeric.control import Sinusoid, Timofeev, closed_loop_error
+    from anadyn.numeric.simulate import simulate
+
+    dyn = derive(load_yaml(ARM))
+    traj = Sinusoid([0.1, 0.05, -0.2], [0.5, 0.1, 0.4], [2.0, 3.0, 2.5])
+    x0, dx0 = np.array([0.03, -0.02, 0.04]), np.array([0.1, 0.0, -0.1])
+    res = simulate(dyn, duration=1.0, integrator="dop853", control=Timofeev(traj, omega=6.0),
+                   x0=x0, dx0=dx0, rtol=1e-12, atol=1e-12, samples=41)
+    A, B = 12.0 * np.eye(3), 36.0 * np.eye(3)
+    x_exact, _ = closed_loop_error(A, B, x0, dx0, res.t)
+    assert np.abs(res.x - x_exact).max() < 1e-8
+
+
 # ---------------------------------------------------------------------------------------------
 # payload
 
