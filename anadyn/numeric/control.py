@@ -3,8 +3,8 @@
     Q = H(q) [q̈_p(t) − A ẋ − B x] + h(q, q̇) + G(q),      x = q − q_p(t),  ẋ = q̇ − q̇_p(t)
 
 with A, B constant gain matrices (for a model with drives H holds the armature and the law adds
-the friction F(q̇), which it then cancels).  With the controller's model equal to the plant, the closed
-loop is exactly linear, ẍ + A ẋ + B x = 0.  Options:
+the friction F(q̇), which it then cancels).  With the controller's model equal to the plant, the
+closed loop is exactly linear, ẍ + A ẋ + B x = 0.  Options:
 
 * ``gyro=False`` drops the gyroscopic forces g (form 3, ``dyn.form3.gyro``) from the law:
   Q = H v + (h − g) + G, v = q̈_p − A ẋ − B x.  The closed loop then reads
