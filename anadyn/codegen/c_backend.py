@@ -18,10 +18,10 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-import jinja2
 
 from anadyn.codegen.printer import Printer
 from anadyn.symbolic.program import Program
+from anadyn.codegen.template import render as render_template
 
 EMITTED = ("tau", "H", "h", "G", "fd")
 # with extras=True also (issue 5): energies, drive power with and without the gyroscopic forces,
@@ -146,8 +146,6 @@ def render(dyn, progs=None, extras: bool = False, stem: str | None = None) -> tu
         t = b.joint.type
         joints.append(f"q[{i}]: {b.joint.name or 'j%d' % (i + 1)} ({t.name}; body {b.name}; "
                       f"q in {t.coordinate}, Q in {t.unit.replace('·', '*')})")
-    env = jinja2.Environment(loader=jinja2.PackageLoader("anadyn.codegen", "templates"),
-                             keep_trailing_newline=True, undefined=jinja2.StrictUndefined)
     defaults = dict(model.defaults)
     params = [(str(s), _c_number(defaults[str(s)]) if str(s) in defaults else None)
               for s in dyn.params]
@@ -155,8 +153,8 @@ def render(dyn, progs=None, extras: bool = False, stem: str | None = None) -> tu
                N=model.N, joints=joints, params=params,
                all_defaults=bool(params) and all(v is not None for _, v in params), functions=funcs,
                guard=f"{c_name(stem).upper()}_H", NAME=prefix.upper(), header=f"{stem}.h")
-    return stem, env.get_template("c_header.j2").render(ctx), \
-        env.get_template("c_source.j2").render(ctx)
+    return stem, render_template("c_header.j2", **ctx), \
+        render_template("c_source.j2", **ctx)
 
 
 def _c_number(x: float) -> str:
@@ -195,9 +193,7 @@ def render_batch(dyn, progs, stem: str) -> str:
             call.append("p")
         funcs.append(dict(batch_signature=f"{prefix}_{prog.name}_batch(long n, {', '.join(args)})",
                           call=f"{prefix}_{prog.name}({', '.join(call)})"))
-    env = jinja2.Environment(loader=jinja2.PackageLoader("anadyn.codegen", "templates"),
-                             keep_trailing_newline=True, undefined=jinja2.StrictUndefined)
-    return env.get_template("c_batch.j2").render(version=__version__, header=f"{stem}.h",
+    return render_template("c_batch.j2", version=__version__, header=f"{stem}.h",
                                                  functions=funcs, has_params=has_params)
 
 

@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import keyword
 
-import jinja2
 
 from anadyn.codegen.printer import NumpyPrinter
 from anadyn.symbolic.program import build
+from anadyn.codegen.template import render as render_template
 
 def render(dyn, functions=None, *, title: str, p_default=None, programs=None) -> str:
     """Python source of a module defining the derivation's programs (every standard function,
@@ -42,13 +42,10 @@ def render(dyn, functions=None, *, title: str, p_default=None, programs=None) ->
         body.append("return out")
         functions.append(dict(name=prog.name, args=", ".join(prog.inputs) + ", p=P_DEFAULT",
                               doc=prog.doc, body=body))
-    env = jinja2.Environment(loader=jinja2.PackageLoader("anadyn.codegen", "templates"),
-                             keep_trailing_newline=True, undefined=jinja2.StrictUndefined,
-                             autoescape=False)
     joints = ", ".join(f"{b.joint.name or 'j%d' % (i + 1)} ({b.joint.type.name})"
                        for i, b in enumerate(model.bodies))
     p_default = [float(x) for x in p_default] if p_default is not None else []
-    return env.get_template("numpy_module.j2").render(
+    return render_template("numpy_module.j2",
         title=title, source=_source(model), N=model.N, joints=joints,
         params=", ".join(params) or "none", param_tuple=repr(tuple(params)),
         p_default=repr(p_default), ops=ops, functions=functions)

@@ -1,5 +1,8 @@
 """The text backend: the three forms in readable plain text, for ``anadyn derive``.
 
+Printer (:func:`fmt`, SymEngine's text with ``^`` for powers and long fractions as decimals) +
+template (``templates/text_document.j2``), as every backend.
+
 Layout of each form: a heading, the named intermediate quantities the equations use (grouped:
 parameters, sines and cosines, direction cosines, quasi-velocities, …) in dependency order,
 then one equation per joint.
@@ -9,6 +12,7 @@ from __future__ import annotations
 import symengine as se
 
 from anadyn.symbolic.ops import count_ops
+from anadyn.codegen.template import render as render_template
 
 GROUPS = [("param", "parameter sums"), ("mass", "subsystem masses m_j"),
           ("trig", "sines and cosines"), ("dc", "direction cosines xi_j^eta = xi_j . eta"),
@@ -165,12 +169,13 @@ def render(dyn, forms=("1", "2", "3")) -> str:
     """The text of ``anadyn derive``: a header (robot, source file name, joints, parameters),
     then the forms named in ``forms`` ("1", "2", "3"), in that order."""
     m = dyn.model
-    head = [f"{m.name}: {m.title}", f"source: {_source_name(m.source)}",
-            f"N = {m.N}; joints: " + ", ".join(
-                f"{b.joint.name or i + 1} {b.joint.type.name}" for i, b in enumerate(m.bodies)),
-        "parameters: " + (", ".join(str(s) for s in dyn.params) or "none"), ""]
     parts = {"1": form1, "2": form2, "3": form3}
-    return "\n".join(head) + "\n" + "\n\n".join(parts[f](dyn) for f in forms) + "\n"
+    return render_template("text_document.j2",
+        name=m.name, title=m.title, source=_source_name(m.source), N=m.N,
+        joints=", ".join(f"{b.joint.name or i + 1} {b.joint.type.name}"
+                         for i, b in enumerate(m.bodies)),
+        params=", ".join(str(s) for s in dyn.params) or "none",
+        forms=[parts[f](dyn) for f in forms])
 
 
 def _source_name(source) -> str:
