@@ -6,6 +6,7 @@
     anadyn ops ROBOT [--json]
     anadyn regressor ROBOT [--json] [--c DIR] [--python FILE] [--latex FILE]
     anadyn verify ROBOT [--states N] [--seed S] [--param NAME=VALUE …] [--json]
+    anadyn identify ROBOT DATA.csv [--method ols|wls|physical] [--out FILE] [--validate CSV]
     anadyn convert | audit | simulate …          anadyn --version        anadyn COMMAND -h
 
 One module per command (:mod:`anadyn.cli.derive`, …), each defining ``command``; they share
@@ -29,7 +30,7 @@ from anadyn.errors import AnadynError
 
 #: The commands in the order ``anadyn --help`` lists them; module ``anadyn.cli.<name>`` each.
 COMMANDS = ("list", "derive", "eval", "ops", "regressor", "verify", "convert", "audit",
-            "simulate")
+            "simulate", "identify")
 
 app = typer.Typer(add_completion=False, rich_markup_mode=None, pretty_exceptions_enable=False,
                   context_settings={"help_option_names": ["-h", "--help"]},
