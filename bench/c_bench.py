@@ -166,7 +166,7 @@ def main(argv=None) -> int:
     rng = np.random.default_rng(2026)
     robots, gen = [], {}
     for n in names:
-        model = load(n)
+        model = load(n).without_drives()   # rnea/crba/aba: the rigid-body dynamics
         t0 = time.perf_counter()
         dyn = derive(model)
         progs = c_backend.programs(dyn)

@@ -96,7 +96,7 @@ def batch_table() -> None:
     print("|---|---:|---:|---:|---:|---:|---:|")
     rng = np.random.default_rng(1)
     for name in ROBOTS:
-        arm = anadyn.compile(name)
+        arm = anadyn.compile(anadyn.load(name).without_drives())   # like pin.rnea
         q, dq, ddq = rng.normal(size=(3, B, arm.N))
         arm.tau(q, dq, ddq)                    # warm: pages of the library and the arrays
         t_comp = best(lambda: arm.tau(q, dq, ddq), 7) / B

@@ -52,7 +52,7 @@ def robots():
     out = [(n, derive(load(n))) for n in ("telegin-fig1", "telegin-fig2", "telegin-fig3")]
     arms = [n for n in ("puma560", "panda") if n in names]
     for n in arms:
-        out.append((n, derive(load(n))))
+        out.append((n, derive(load(n).without_drives())))   # the tables: rigid bodies
     seed = 1
     while len(out) < 5:
         m = random_model(np.random.default_rng(seed), 6, joint_types=("revolute",),

@@ -34,7 +34,7 @@ def main() -> int:
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     rng = np.random.default_rng(1)
     for n in [r for r in ROBOTS if r in known]:
-        model = load(n)
+        model = load(n).without_drives()   # like pin.rnea/crba: no friction
         ev = Evaluator(derive(model))
         pm, pd = build_pinocchio(model.numeric(ev.values))
         N = model.N

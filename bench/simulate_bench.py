@@ -39,7 +39,7 @@ def robots():
     out = [("telegin-fig1", derive(load("telegin-fig1")))]
     arms = [n for n in INDUSTRIAL if n in names][:2]
     for n in arms:
-        out.append((n, derive(load(n))))
+        out.append((n, derive(load(n).without_drives())))   # the tables: rigid bodies
     seed = 1
     while len(out) < 3:
         m = random_model(np.random.default_rng(seed), 6, joint_types=("revolute",),

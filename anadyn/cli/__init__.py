@@ -61,14 +61,38 @@ def _error(message: str) -> None:
     print(f"anadyn: error: {one_line}", file=sys.stderr, flush=True)
 
 
+def _warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """``anadyn: warning: MESSAGE`` on stderr, on one line (the CLI's ``warnings.showwarning``)."""
+    one_line = " ".join(part.strip() for part in str(message).splitlines() if part.strip())
+    print(f"anadyn: warning: {one_line}", file=sys.stderr, flush=True)
+
+
+def _silent(*args, **kw) -> None:
+    """The ``warnings.showwarning`` of ``--quiet``: nothing."""
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the command line on ``argv`` (default ``sys.argv[1:]``); the exit status.
 
     Never raises and never prints a traceback: input errors (:class:`~anadyn.errors.AnadynError`,
     the parser's usage errors, files that cannot be read or written) print one line on stderr and
     give 2; a failed verification or audit gives 1; anything else (a bug) one line and 3, or the
-    traceback with ``ANADYN_DEBUG=1``.
+    traceback with ``ANADYN_DEBUG=1``.  Python warnings print as one line
+    ``anadyn: warning: …`` (none with ``-q``/``--quiet``).
     """
+    import warnings
+
+    args = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    quiet = any(a in ("-q", "--quiet") for a in args)          # "nothing on stderr but errors"
+    shown, warnings.showwarning = warnings.showwarning, (_silent if quiet else _warning)
+    try:
+        return _main(argv)
+    finally:
+        warnings.showwarning = shown
+
+
+def _main(argv: Optional[Sequence[str]]) -> int:
+    """:func:`main` without the warning printer."""
     try:
         rc = app(args=None if argv is None else [str(a) for a in argv], prog_name="anadyn",
                  standalone_mode=False)

@@ -7,10 +7,17 @@ the mass centre comes from the stored one about the pole by the parallel-axis th
 I_C = I_O − (|f|²E − f fᵀ)/m (:attr:`anadyn.model.model.Body.inertia_com`).  Every reader runs
 :func:`check_physical` on the model it builds; the command line runs it again with the
 ``--param`` values.
+
+A file may exempt named bodies from the inertia test with an explicit top-level opt-in
+``unrealisable: {bodies: [3], reason: "..."}`` (``Model.unrealisable``), for published
+parameter sets that no rigid body has (the PUMA 560's link 3); each such body must really fail
+the test, and loading it warns once on stderr (:class:`UnrealisableInertiaWarning`).
 """
 from __future__ import annotations
 
 from typing import Mapping
+
+import warnings
 
 import numpy as np
 import symengine as se
@@ -43,10 +50,16 @@ def realisable(tensor: np.ndarray, rtol: float = 1e-9) -> str | None:
     return None
 
 
+class UnrealisableInertiaWarning(UserWarning):
+    """A body's inertia is one no rigid body can have, allowed by the file's ``unrealisable``."""
+
+
 def check_physical(model: Model, values: Mapping[str, float] | None = None) -> None:
     """Check every body's mass and inertia wherever they are numeric after substituting
     ``model.defaults`` overridden by ``values``; raise InputError (naming the source, the body
-    and the field ``mass`` or ``inertia``) for the first impossible one.
+    and the field ``mass`` or ``inertia``) for the first impossible one.  A body listed in
+    ``model.unrealisable`` must fail the inertia test (else InputError on ``unrealisable``) and
+    is let through with an :class:`UnrealisableInertiaWarning`.
     """
     vals = dict(model.defaults)
     vals.update(values or {})
@@ -84,6 +97,14 @@ def check_physical(model: Model, values: Mapping[str, float] | None = None) -> N
         num = np.array([[to_float(e.subs(sub)) if sub else to_float(e) for e in row]
                         for row in ic])
         why = realisable(num)
+        if i in model.unrealisable:
+            if not why:
+                raise error("is listed under 'unrealisable' but its inertia is one a rigid body "
+                            "can have: remove it from the list", "unrealisable")
+            warnings.warn(f"{model.source}: body {i} ({body.name}): no rigid body has this "
+                          f"inertia ({why}); allowed by the file's 'unrealisable': "
+                          f"{model.unrealisable_reason}", UnrealisableInertiaWarning)
+            continue
         if why:
             via = (" with the values " + ", ".join(f"{s} = {vals[str(s)]:g}" for s in
                                                   sorted(syms, key=str))) if syms else ""

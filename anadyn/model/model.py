@@ -17,7 +17,7 @@ notebook ``_repr_html_`` / ``_repr_latex_`` give a table of the bodies.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Mapping
 
@@ -141,6 +141,10 @@ class Model:
     gravity: Vec3                      # the vector g (m/s²), base frame
     defaults: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
     source: str = "<model>"
+    #: bodies (1-based) whose inertia tensor is allowed to be one no rigid body can have (the
+    #: file's explicit ``unrealisable: {bodies: [...], reason: ...}``), and why
+    unrealisable: tuple[int, ...] = ()
+    unrealisable_reason: str = ""
 
     @property
     def N(self) -> int:
@@ -156,6 +160,15 @@ class Model:
     def has_friction(self) -> bool:
         """Whether any joint has friction (the vector F(q̇) is not identically zero)."""
         return any(b.joint.has_friction for b in self.bodies)
+
+    def without_drives(self) -> "Model":
+        """The rigid-body model: the same bodies with every joint's armature and friction zero
+        (what Pinocchio's ``rnea``/``crba`` compute without ``armature``)."""
+        if not self.has_drives:
+            return self
+        return replace(self, bodies=tuple(
+            replace(b, joint=replace(b.joint, armature=_ZERO, viscous=_ZERO,
+                                     coulomb=(_ZERO, _ZERO))) for b in self.bodies))
 
     # ---------------------------------------------------------------------------------------
     # showing the model

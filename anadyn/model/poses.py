@@ -63,6 +63,9 @@ class PoseBody:
     mass: se.Basic
     com: tuple                      # C_j
     inertia_com: tuple              # 3×3 tensor about C_j, base axes
+    armature: se.Basic = ZERO       # the joint's drive (:class:`~anadyn.model.model.Joint`)
+    viscous: se.Basic = ZERO
+    coulomb: tuple = (ZERO, ZERO)   # (F_c+, F_c−)
 
 
 def has_float(e) -> bool:
@@ -175,12 +178,13 @@ def rotate_tensor(R, I) -> tuple:
 
 def model_from_poses(*, name: str, title: str, bodies: Sequence[PoseBody], gravity: Sequence,
                      defaults: Mapping[str, float] | None = None, source: str = "<model>",
-                     check: bool = True) -> Model:
+                     check: bool = True, unrealisable: tuple[int, ...] = (),
+                     unrealisable_reason: str = "") -> Model:
     """The :class:`Model` of a chain given by :class:`PoseBody` records (module docstring).
 
     Float-tainted values are made exact by :func:`clean`, axes by :func:`unit_axis`.  With
     ``check`` the model goes through :func:`anadyn.model.checks.check_physical` (positive
-    masses, realisable inertia tensors).
+    masses, realisable inertia tensors, except the ``unrealisable`` bodies a file lets through).
     """
     out = []
     prev = (ZERO, ZERO, ZERO)
@@ -199,13 +203,16 @@ def model_from_poses(*, name: str, title: str, bodies: Sequence[PoseBody], gravi
         Ic = tuple(tuple(clean(b.inertia_com[min(r, c)][max(r, c)]) for c in range(3))
                    for r in range(3))
         Io = inertia_about_pole(Ic, mass, d)
-        out.append(Body(name=b.name, joint=Joint(type=jt, axis=axis, name=b.joint_name),
+        out.append(Body(name=b.name, joint=Joint(type=jt, axis=axis, name=b.joint_name,
+                                                armature=b.armature, viscous=b.viscous,
+                                                coulomb=tuple(b.coulomb)),
                         offset=offset, mass=mass,
                         first_moment=tuple(se.expand(mass * c) for c in d), inertia=Io))
         prev = origin
     model = Model(name=name, title=title, bodies=tuple(out),
                   gravity=tuple(clean(g) for g in gravity),
-                  defaults=MappingProxyType(dict(defaults or {})), source=source)
+                  defaults=MappingProxyType(dict(defaults or {})), source=source,
+                  unrealisable=tuple(unrealisable), unrealisable_reason=unrealisable_reason)
     if check:
         check_physical(model, {})
     return model

@@ -42,7 +42,7 @@ def test_json_python_and_c_agree_with_the_reference(tmp_path):
     assert res["rank"] == len(res["base"]) == 36 and len(res["standard"]) == 60
     assert res["standard"][:3] == ["m1", "mx1", "my1"]
     assert set(res["ops"]) >= {"mul", "add", "div", "trig", "call"} and res["ops"]["mul"] > 0
-    model = load("puma560")
+    model = load("puma560").without_drives()       # Y has no armature/friction columns yet
     nm, theta = _theta(model)
     tb = _base_values(res["base"], theta, {})
     spec = importlib.util.spec_from_file_location("reg_puma", py)
@@ -103,7 +103,7 @@ def test_python_module_of_a_symbolic_robot_reads_p(tmp_path):
 
 
 @pytest.mark.parametrize("argv", [["regressor", "nosuch-robot"],
-                                  ["regressor", "puma560", "--param", "nosuch=1"],
+                                  ["regressor", "rx90", "--param", "nosuch=1"],
                                   ["regressor", "telegin-fig1", "--param", "g=x"]])
 def test_bad_input_is_one_line_exit_2(argv):
     rc, out, err = run(*argv)

@@ -15,6 +15,7 @@ from tests.conftest import check_golden, derived
 from anadyn import derive, load
 from anadyn.codegen import c_backend
 from anadyn.numeric.evaluate import Evaluator
+from anadyn.numeric.reference import friction_forces
 from anadyn.verify.checks import random_states, rel_error
 from anadyn.verify.random_robots import random_model
 
@@ -59,12 +60,13 @@ def test_compiled_c_agrees_with_pinocchio(name, model, tmp_path):
         got["h"].append(lib("h", x, v, p=p))
         got["G"].append(lib("G", x, p=p))
         got["fd"].append(lib("fd", x, v, a, p=p))          # a used as the drive Q
-        want["tau"].append(pin_rnea(pm, pd, x, v, a))
+        Ff = friction_forces(nm, v)            # no Pinocchio counterpart: the reference's F
+        want["tau"].append(pin_rnea(pm, pd, x, v, a) + Ff)
         want["H"].append(pin_crba(pm, pd, x))
         G = pin_gravity(pm, pd, x)
         want["G"].append(G)
         want["h"].append(pin_nle(pm, pd, x, v) - G)
-        want["fd"].append(pin.aba(pm, pd, x, v, a).copy())
+        want["fd"].append(pin.aba(pm, pd, x, v, a - Ff).copy())
     scale_h = np.abs(want["H"]).max() * np.abs(dq).max() ** 2
     for k in got:
         floor = scale_h if k == "h" else np.abs(want["tau"]).max() if k == "G" else 0

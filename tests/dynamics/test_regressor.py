@@ -32,7 +32,7 @@ def _random_models():
 
 
 RANDOM = _random_models()
-MODELS = [load(n) for n in ROBOTS] + RANDOM
+MODELS = [load(n).without_drives() for n in ROBOTS] + RANDOM   # Y: no drive columns yet
 IDS = [m.name for m in MODELS]
 
 

@@ -61,7 +61,7 @@ TOP_KEYS = ("name", "title", "gravity", "defaults", "bodies")
 BODY_KEYS = ("name", "joint", "offset", "mass", "com", "inertia")
 JOINT_KEYS = ("type", "axis", "pitch", "name", "armature", "friction")
 FRICTION_KEYS = ("viscous", "coulomb")
-TOP_KEYS = TOP_KEYS + ("payload",)
+TOP_KEYS = TOP_KEYS + ("payload", "unrealisable")
 PAYLOAD_KEYS = ("mass", "com", "inertia")
 
 DEFAULT_GRAVITY = {"axis": "-y", "value": "g"}
@@ -198,8 +198,9 @@ def model_from_dict(data: Any, source: str = "<model>") -> Model:
     if data.get("payload") is not None:
         bodies[-1] = _with_payload(Context(source, len(bodies), bodies[-1].name),
                                    data["payload"], bodies[-1])
+    exempt, why = fl.unrealisable(ctx, data.get("unrealisable"), len(bodies))
     model = Model(name=name, title=title, bodies=tuple(bodies), gravity=gravity,
-                  defaults=defaults, source=source)
+                  defaults=defaults, source=source, unrealisable=exempt, unrealisable_reason=why)
     check_physical(model, {})
     return model
 

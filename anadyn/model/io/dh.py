@@ -21,6 +21,8 @@ loads by name or path like any robot)::
           mass: 22.9
           com: [0, 0, 0]            # mass centre, DH frame j (default: its origin)
           inertia: {xx: .., yy: .., zz: .., xy: 0, xz: 0, yz: 0, at: com}
+          motor: {Jm: 200e-6, G: -62.6111, B: 1.48e-3, Tc: [0.395, -0.435]}   # optional
+    unrealisable: {bodies: [3], reason: "..."}   # optional opt-in (anadyn.model.checks)
 
 Frames (F_0 = the base frame, F_j fixed to link j):
 
@@ -39,6 +41,13 @@ Conversion to the formal description (all at q = 0, base components;
 F_{j−1} (standard) or of F_j (modified), a point on joint j's axis; the axis is z_{j−1}
 (standard) or z_j (modified); the mass centre is O_{F_j} + R_j c_j and the tensor about it
 R_j I_j R_jᵀ.
+
+``motor`` gives the joint's drive as Corke's toolbox does (``Link.Jm, G, B, Tc``, all on the
+motor side of a gearbox of ratio G, T_c = [T_c+, T_c−] with T_c− ≤ 0, a single T_c meaning
+[T_c, −T_c]); the toolbox's ``rne`` adds G² J_m q̈_j + |G| (|G| B q̇_j + T_c±) to joint j, so
+the joint gets the armature I_a = G² J_m, the viscous friction F_v = G² B and the Coulomb
+friction F_c+ = |G| T_c+, F_c− = −|G| T_c− (:class:`~anadyn.model.model.Joint`).  G must be a
+number (its sign is kept only for the record: it enters squared or as |G|).
 """
 from __future__ import annotations
 
@@ -55,10 +64,11 @@ from anadyn.model.model import Model, inertia_about_com
 from anadyn.model.poses import ONE, ZERO, PoseBody, compose, matvec, model_from_poses, \
     rotate_tensor
 
-DH_TOP_KEYS = ("name", "title", "gravity", "defaults", "dh")
+DH_TOP_KEYS = ("name", "title", "gravity", "defaults", "dh", "unrealisable")
+MOTOR_KEYS = ("Jm", "G", "B", "Tc")
 DH_KEYS = ("convention", "links")
 LINK_KEYS = ("name", "joint_name", "type", "sigma", "theta", "d", "a", "alpha", "mass", "com",
-             "inertia")
+             "inertia", "motor")
 CONVENTIONS = {"standard": "standard", "dh": "standard", "sdh": "standard", "classic": "standard",
                "modified": "modified", "mdh": "modified", "craig": "modified",
                "khalil": "modified"}
@@ -111,6 +121,38 @@ def _inertia(ctx: Context, value: Any, mass: se.Basic, c) -> tuple:
     t, at = fl.inertia(ctx, value, ("com", "frame"),
                        "a mapping {xx: ..., yy: ..., zz: ..., xy: 0, xz: 0, yz: 0, at: com|frame}")
     return t if at == "com" else inertia_about_com(t, mass, c)
+
+
+def _motor(ctx: Context, value: Any) -> tuple:
+    """(I_a, F_v, (F_c+, F_c−)) of ``motor: {Jm, G, B, Tc}`` (module docstring): G² J_m, G² B,
+    |G| T_c+ and −|G| T_c−; zeros when absent."""
+    if value is None:
+        return ZERO, ZERO, (ZERO, ZERO)
+    data = fl.mapping(ctx, value, MOTOR_KEYS, "motor",
+                      "a mapping {Jm: ..., G: ..., B: ..., Tc: [Tc+, Tc-]}")
+    G = ctx.expr(fl.required(ctx, data, "G", "motor", "the gear ratio G, a number"), "motor.G")
+    if not is_numeric(G) or to_float(G) == 0:
+        raise ctx.error(f"the gear ratio must be a non-zero number, found {G}", "motor.G")
+    absG = se.Abs(G)
+    Jm = ctx.expr(data["Jm"], "motor.Jm") if data.get("Jm") is not None else ZERO
+    fl.positive(ctx, Jm, "motor.Jm", "the motor inertia", strict=False)
+    B = ctx.expr(data["B"], "motor.B") if data.get("B") is not None else ZERO
+    fl.positive(ctx, B, "motor.B", "the motor's viscous friction", strict=False)
+    raw = data.get("Tc")
+    if raw is None:
+        tp, tn = ZERO, ZERO
+    elif isinstance(raw, list):
+        if len(raw) != 2:
+            raise ctx.error(f"expected Tc or [Tc+, Tc-], found a list of {len(raw)}", "motor.Tc")
+        tp, tn = (ctx.expr(x, f"motor.Tc[{i}]") for i, x in enumerate(raw))
+    else:
+        tp = ctx.expr(raw, "motor.Tc")
+        tn = -tp
+    fl.positive(ctx, tp, "motor.Tc[0]", "the Coulomb friction Tc+", strict=False)
+    fl.positive(ctx, -tn, "motor.Tc[1]", "minus the Coulomb friction Tc- (Tc- <= 0)",
+                strict=False)
+    return (se.expand(G**2 * Jm), se.expand(G**2 * B),
+            (se.expand(absG * tp), se.expand(-absG * tn)))
 
 
 def is_dh(data: Any) -> bool:
@@ -167,6 +209,7 @@ def model_from_dh(data: Any, source: str = "<model>") -> Model:
         mass = fl.mass(lctx, row, "the link's mass")
         c = fl.com(lctx, row.get("com"), mass, directional=False)[1]
         Ic = _inertia(lctx, row.get("inertia"), mass, c)
+        Ia, Fv, Fc = _motor(lctx, row.get("motor"))
         rot_z = (_rz(ct, st), (ZERO, ZERO, val["d"]))
         rot_x = (_rx(ca, sa), (val["a"], ZERO, ZERO))
         if conv == "standard":
@@ -180,10 +223,13 @@ def model_from_dh(data: Any, source: str = "<model>") -> Model:
         poses.append(PoseBody(name=lname, joint_name=jname, joint_type=jt, origin=origin,
                               axis=axis, mass=mass,
                               com=tuple(se.expand(p[k] + rc[k]) for k in range(3)),
-                              inertia_com=rotate_tensor(R, Ic)))
+                              inertia_com=rotate_tensor(R, Ic), armature=Ia, viscous=Fv,
+                              coulomb=Fc))
         F = Fj
+    exempt, why = fl.unrealisable(ctx, data.get("unrealisable"), len(poses))
     return model_from_poses(name=name, title=title, bodies=poses, gravity=gravity,
-                            defaults=defaults, source=source)
+                            defaults=defaults, source=source, unrealisable=exempt,
+                            unrealisable_reason=why)
 
 
 __all__ = ["model_from_dh", "is_dh"]

@@ -179,6 +179,10 @@ def model_to_yaml(model: Model, header: str | None = None) -> str:
         lines.append("defaults:")
         for k in sorted(model.defaults):
             lines.append(f"  {k}: {repr(float(model.defaults[k]))}")
+    if model.unrealisable:
+        lines.append("unrealisable:")
+        lines.append(f"  bodies: [{', '.join(str(i) for i in model.unrealisable)}]")
+        lines.append(f"  reason: {_quote(model.unrealisable_reason)}")
     lines.append("bodies:")
     for b in model.bodies:
         j = b.joint

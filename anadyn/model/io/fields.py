@@ -305,6 +305,28 @@ def gravity(ctx: Context, value: Any, default: Any) -> tuple[se.Basic, se.Basic,
     return tuple(g * a for a in axis)
 
 
+UNREALISABLE_KEYS = ("bodies", "reason")
+
+
+def unrealisable(ctx: Context, value: Any, n_bodies: int) -> tuple[tuple[int, ...], str]:
+    """The optional opt-in ``unrealisable: {bodies: [j, ...], reason: "..."}``: the bodies
+    (1..N) whose inertia may be one no rigid body has, and the required reason (a text)."""
+    if value is None:
+        return (), ""
+    what = "a mapping {bodies: [j, ...], reason: \"why (e.g. the published values)\"}"
+    data = mapping(ctx, value, UNREALISABLE_KEYS, "unrealisable", what)
+    raw = required(ctx, data, "bodies", "unrealisable", "a list of body numbers 1..N")
+    if not isinstance(raw, list) or not raw or not all(
+            isinstance(j, int) and not isinstance(j, bool) and 1 <= j <= n_bodies for j in raw):
+        raise ctx.error(f"expected a non-empty list of body numbers 1..{n_bodies}, found "
+                        f"{kind(raw)}", "unrealisable.bodies")
+    reason = data.get("reason")
+    if not isinstance(reason, str) or not reason.strip():
+        raise ctx.error(f"expected a text saying why (e.g. the published values), found "
+                        f"{kind(reason)}", "unrealisable.reason")
+    return tuple(sorted(set(raw))), " ".join(reason.split())
+
+
 def defaults(ctx: Context, value: Any) -> Mapping[str, float]:
     """``defaults``: parameter names to finite numbers."""
     if value is None:

@@ -91,12 +91,17 @@ def test_urdf_yaml_urdf_keeps_tau():
     assert tuple(g) == (0, se.Rational(-981, 100), 0)
 
 
+def test_puma560_with_its_asymmetric_friction_is_refused_by_urdf():
+    with pytest.raises(InputError, match="symmetric Coulomb"):
+        model_to_urdf(load_robot("puma560"))
+
+
 def test_exported_puma560_has_one_coordinate_per_joint():
     """URDF export writes revolute joints with limits, not continuous ones: Pinocchio reads
     PUMA 560 with nq = nv = 6 (a continuous joint would take two, cos q and sin q), and the
     same τ as the model at random states."""
     pin = pytest.importorskip("pinocchio")
-    m = load_robot("puma560")
+    m = load_robot("puma560").without_drives()     # URDF: no asymmetric Coulomb friction
     text = model_to_urdf(m)
     assert "<gravity" not in text and 'type="continuous"' not in text
     assert text.count('type="revolute"') == 6 and text.count("<limit ") == 6
