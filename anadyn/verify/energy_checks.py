@@ -8,6 +8,21 @@
   an eighth-order central difference in time.  Reported: the worst relative residual over the
   samples.  The two sides come from different derivations (the force recursion for Q, the
   kinematics for E), so the check tests both.
+* :func:`subsystem_energy_checks` — the same balance on every part of the mechanism, one check
+  per joint j: the bodies j..N are driven by the wrench (F_j, M_j) body j−1 exerts on body j
+  (:mod:`anadyn.dynamics.reactions`, moment about the pole O_j) and by the drives of the joints
+  inside them, k > j (the drive k acts between bodies k−1 and k, both inside: its torque does
+  work Q_k q̇_k on the relative motion, and its rotor and friction are inside too).  So, with
+  E_kj the kinetic energy of body j and of its rotor ½ I_a,j q̇_j² (rotor j turns with joint j,
+  between bodies j−1 and j, and belongs to the subsystem of joint j−1):
+
+      F_j·v_Oj + M_j·ω_j + Σ_{k>j} Q_k q̇_k
+          = d/dt [Σ_{i≥j} (E_ki + E_pi) − ½ I_a,j q̇_j²] + Σ_{k>j} F_k(q̇_k) q̇_k,
+
+  v_Oj and ω_j the velocity of body j's point O_j and its angular velocity (base frame, from
+  the reference kinematics, :func:`anadyn.numeric.reference.kinematics`; F_j, M_j in base
+  components from the derived reactions).  For j = 1 the wrench's power is the links' part of
+  Q_1 q̇_1 and the check is the whole balance less joint 1's rotor and friction.
 * :func:`extra_checks` — at random states: E_k = ½ q̇ᵀ H q̇ and = the reference; E_k in observer
   components = E_k in body components; E_p = the reference and = Σ_j E_pj; the power with the
   gyroscopic forces dropped = Σ Q_j q̇_j; the joint wrenches = the reference Newton–Euler and
@@ -31,7 +46,8 @@ from anadyn.symbolic.ops import cost
 from anadyn.verify.checks import Check, random_states, rel_error
 
 __all__ = ["energy_flow_check", "energy_flow", "energy_balance", "extra_checks", "energy_proofs",
-           "prescribed_motion", "ENERGY_FLOW_TOL"]
+           "prescribed_motion", "subsystem_energy_balance", "subsystem_energy_checks",
+           "ENERGY_FLOW_TOL"]
 
 ENERGY_FLOW_TOL = 1e-8
 # first derivative, central differences of order 8 (offsets −4..4)
@@ -105,6 +121,57 @@ def energy_flow_check(dyn, values: Mapping[str, float] | None = None, n_samples:
                  f"{Pf.max():.4g} W (mean {Pf.mean():.4g} W, never negative: {Pf.min() >= 0})")
 
 
+def subsystem_energy_balance(dyn, values: Mapping[str, float] | None = None,
+                             n_samples: int = 200, seed: int = 0, duration: float = 4.0,
+                             step: float = 2e-3, ev=None):
+    """(t, P_in, dE_f): arrays (n_samples, N) along :func:`prescribed_motion`; column j (0-based)
+    is, for the subsystem of bodies j+1..N, the power entering it F_j·v_Oj + M_j·ω_j +
+    Σ_{k>j} Q_k q̇_k and what it must equal, d/dt [Σ_{i≥j} (E_ki + E_pi) − ½ I_a,j q̇_j²]
+    + Σ_{k>j} F_k q̇_k (the module docstring; dE/dt by an eighth-order central difference)."""
+    ev = ev or ExtraEvaluator(dyn, values)
+    nm = dyn.model.numeric(ev.values)
+    N = dyn.N
+    motion = prescribed_motion(N, seed)
+    t = np.linspace(0.0, duration, n_samples)
+    q, dq, ddq = motion(t)
+    F, M = ev.reactions(q, dq, ddq)
+    kin = [ref.kinematics(nm, *x) for x in zip(q, dq, ddq)]
+    v = np.array([k.v for k in kin])
+    om = np.array([k.omega for k in kin])
+    P_wrench = np.einsum("bjk,bjk->bj", F, v) + np.einsum("bjk,bjk->bj", M, om)
+    tau = ev._evaluator.tau(q, dq, ddq)
+    Ff = ev._evaluator.F(dq) if dyn.model.has_friction else np.zeros_like(dq)
+
+    def after(x):                 # Σ_{k>j} x_k, column j
+        c = np.cumsum(x[:, ::-1], axis=1)[:, ::-1]
+        return np.concatenate([c[:, 1:], np.zeros((len(x), 1))], axis=1)
+
+    P_in = P_wrench + after(tau * dq)
+    offs = np.arange(-4, 5) * step
+    tt = (t[:, None] + offs[None, :]).reshape(-1)
+    qq, vv, _ = motion(tt)
+    Eb = ev.Ek_bodies(qq, vv) + ev.Ep_bodies(qq)
+    Esub = np.cumsum(Eb[:, ::-1], axis=1)[:, ::-1] - 0.5 * nm.Ia * vv**2   # Σ_{i≥j} − rotor j
+    dE = np.einsum("bsj,s->bj", Esub.reshape(n_samples, 9, N), _D1) / step
+    return t, P_in, dE + after(Ff * dq)
+
+
+def subsystem_energy_checks(dyn, values: Mapping[str, float] | None = None,
+                            n_samples: int = 200, seed: int = 0, duration: float = 4.0,
+                            ev=None) -> list[Check]:
+    """One check per joint j: the energy balance of the bodies j..N (module docstring), the
+    worst relative residual over ``n_samples`` instants, scaled by max |power| of that j."""
+    t, P, R = subsystem_energy_balance(dyn, values, n_samples, seed, duration, ev=ev)
+    out = []
+    for j in range(dyn.N):
+        scale = max(np.abs(P[:, j]).max(), np.abs(R[:, j]).max(), 1e-300)
+        out.append(Check(f"energy flow into bodies {j + 1}..{dyn.N}",
+                         float(np.abs(P[:, j] - R[:, j]).max() / scale), tol=ENERGY_FLOW_TOL,
+                         detail=f"F{j + 1}.v + M{j + 1}.w + drives inside = dE/dt + friction "
+                         f"inside; {n_samples} instants, power up to {scale:.4g} W"))
+    return out
+
+
 def extra_checks(dyn, values: Mapping[str, float] | None = None, n_states: int = 100,
                  seed: int = 0, pinocchio: bool = True, extras=None, ev=None) -> list[Check]:
     """The energy, power and reaction checks of the module docstring, at random states
@@ -156,6 +223,7 @@ def extra_checks(dyn, values: Mapping[str, float] | None = None, n_states: int =
             out += [Check("reactions F = Pinocchio data.f", rel_error(F, np.array(pF), s_w)),
                     Check("reactions M = Pinocchio data.f", rel_error(M, np.array(pM), s_w))]
     out.append(energy_flow_check(dyn, ev.values, seed=seed, ev=ex))
+    out += subsystem_energy_checks(dyn, ev.values, seed=seed, ev=ex)
     return out
 
 
