@@ -143,3 +143,16 @@ def test_bad_motor(motor, field):
     with pytest.raises(InputError) as info:
         model_from_dh(data, "<t>")
     assert info.value.field == field
+
+
+def test_formal_description_has_the_same_opt_in():
+    from anadyn.model.io.description import model_from_dict
+
+    body = {"joint": {"type": "revolute", "axis": "z"}, "mass": 1.0,
+            "inertia": {"xx": 0.066, "yy": 0.086, "zz": 0.0125, "at": "com"}}
+    with pytest.raises(InputError, match="no rigid body"):
+        model_from_dict({"name": "t", "bodies": [body]}, "<t>")
+    with pytest.warns(UnrealisableInertiaWarning, match="allowed by the file's 'unrealisable'"):
+        m = model_from_dict({"name": "t", "bodies": [body],
+                             "unrealisable": {"bodies": [1], "reason": "published"}}, "<t>")
+    assert m.unrealisable == (1,)

@@ -149,8 +149,9 @@ def _motor(ctx: Context, value: Any) -> tuple:
         tp = ctx.expr(raw, "motor.Tc")
         tn = -tp
     fl.positive(ctx, tp, "motor.Tc[0]", "the Coulomb friction Tc+", strict=False)
-    fl.positive(ctx, -tn, "motor.Tc[1]", "minus the Coulomb friction Tc- (Tc- <= 0)",
-                strict=False)
+    if is_numeric(tn) and to_float(tn) > 0:
+        raise ctx.error(f"Tc- is the Coulomb friction torque at negative speed, zero or "
+                        f"negative (the toolbox's sign), found {tn}", "motor.Tc[1]")
     return (se.expand(G**2 * Jm), se.expand(G**2 * B),
             (se.expand(absG * tp), se.expand(-absG * tn)))
 
