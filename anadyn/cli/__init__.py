@@ -5,6 +5,7 @@
     anadyn eval ROBOT --q v1,v2,… [--dq …] [--ddq …] [--param NAME=VALUE …] [--json]
     anadyn ops ROBOT [--json]
     anadyn regressor ROBOT [--json] [--c DIR] [--python FILE] [--latex FILE]
+    anadyn excite ROBOT --harmonics K --period T --out FILE [--samples S] [--seed S] [--json]
     anadyn verify ROBOT [--states N] [--seed S] [--param NAME=VALUE …] [--json]
     anadyn convert | audit | simulate …          anadyn --version        anadyn COMMAND -h
 
@@ -28,8 +29,8 @@ from anadyn import __version__
 from anadyn.errors import AnadynError
 
 #: The commands in the order ``anadyn --help`` lists them; module ``anadyn.cli.<name>`` each.
-COMMANDS = ("list", "derive", "eval", "ops", "regressor", "verify", "convert", "audit",
-            "simulate")
+COMMANDS = ("list", "derive", "eval", "ops", "regressor", "excite", "verify", "convert",
+            "audit", "simulate")
 
 app = typer.Typer(add_completion=False, rich_markup_mode=None, pretty_exceptions_enable=False,
                   context_settings={"help_option_names": ["-h", "--help"]},

@@ -6,8 +6,10 @@ parameters.
 
 Prints the standard parameters θ (ten per body), the base parameters each with its combination
 of standard ones, the rank and the operation count of the base regressor Y_base (N × rank);
-``--json`` prints ``{"robot", "standard", "base": [{"name", "combination", "exact"}], "rank",
-"ops"}``.  ``--c`` writes ``anadyn_<name>_regressor.h/.c`` (the function
+``--json`` prints ``{"robot", "standard", "drives", "base": [{"name", "combination", "exact"}],
+"rank", "ops"}`` ("drives": the drive parameters Ia<j>, Fv<j>, Fc<j> or Fcp<j>/Fcm<j> the model
+declares, also the last entries of "standard").  ``--c`` writes
+``anadyn_<name>_regressor.h/.c`` (the function
 ``<name>_regressor(q, dq, ddq, Y[, p])``, Y row-major), ``--python`` a NumPy module with
 ``regressor(q, dq, ddq, p)``, ``--latex`` the base parameters as a LaTeX document.  The base
 parameters are found at the model's parameter values (``--param`` overrides its defaults).
@@ -74,13 +76,15 @@ def command(robot: str = args.ROBOT,
     ops = prog.ops.as_dict()
     if as_json:
         typer.echo(args.json_text({
-            "robot": model.name, "standard": list(reg.names),
+            "robot": model.name, "standard": list(reg.names), "drives": list(reg.drives),
             "base": [{"name": b.name, "combination": str(b.combination), "exact": b.exact}
                      for b in bp.parameters],
             "rank": bp.rank, "ops": ops}))
         return
+    drives = (f" + {len(reg.drives)} drive parameters (armature Ia, viscous Fv, Coulomb Fc or "
+              f"Fcp/Fcm per joint)") if reg.drives else ""
     typer.echo(f"{model.name}: {len(reg.names)} standard parameters (m, mx, my, mz, XX, XY, XZ, "
-               f"YY, YZ, ZZ per body, about the pole, tensor entries), rank {bp.rank}")
+               f"YY, YZ, ZZ per body, about the pole, tensor entries{drives}), rank {bp.rank}")
     typer.echo("standard: " + " ".join(reg.names))
     typer.echo(f"base parameters ({bp.rank}; tau = Y_base(q, dq, ddq) theta_base):")
     width = max(len(b.name) for b in bp.parameters) if bp.parameters else 0

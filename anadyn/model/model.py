@@ -81,7 +81,9 @@ class Joint:
     """Joint j: its type, unit axis a_j (frame j−1), for a screw pair the pitch h, and its drive:
     the armature I_a,j (rotor inertia reflected to the joint, e.g. G²·J_m, added to H_jj) and the
     friction F_j(q̇_j) = F_v,j q̇_j + F_c+,j [q̇_j > 0] − F_c−,j [q̇_j < 0] (viscous ``viscous``,
-    Coulomb ``coulomb`` = (F_c+, F_c−); zero at q̇_j = 0).  All zero: a joint without a drive."""
+    Coulomb ``coulomb`` = (F_c+, F_c−); zero at q̇_j = 0).  All zero: a joint without a drive.
+    ``limits`` = (q_lo, q_hi, q̇_max), floats or None where not given (None: no limits given);
+    the dynamics never read them (trajectory design does, :mod:`anadyn.numeric.excite`)."""
 
     type: JointType
     axis: Vec3
@@ -90,6 +92,7 @@ class Joint:
     armature: se.Basic = _ZERO
     viscous: se.Basic = _ZERO
     coulomb: tuple = (_ZERO, _ZERO)     # (F_c+, F_c−)
+    limits: tuple | None = None         # (q_lo, q_hi, dq_max), floats or None each
 
     @property
     def has_drive(self) -> bool:

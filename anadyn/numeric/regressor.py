@@ -11,6 +11,17 @@ combination Y_d = Σ_k β_dk Y_k of the kept ones (least squares) moves its para
 within 1e-11 and does not change when the model's parameter values change; otherwise it is a
 float at the model's parameter values.  The number of base parameters is the rank of Y, and
 τ = Y_base θ_base with Y_base the kept columns.
+
+The drive columns (armature q̈_j e_j, friction q̇_j e_j and sign q̇_j e_j, after the 10N inertial
+ones) go through the same test: friction columns are independent of everything else, but an
+armature column can be one of the inertial columns the rules leave — for the first joint,
+revolute about a frame axis, ZZ1R's column is q̈_1 e_1 too; on the PUMA 560 YY2R's is q̈_2 e_2
+(the rod-like tensor the rules leave of body 2, about joint 2's axis, is not seen by joint 1's
+rotation); for a prismatic first joint perpendicular to gravity, m1R's — and is then dropped,
+I_a,j joining that base parameter (ZZ1R = ZZ1 + … + Ia1, YY2R = YY2 + … + Ia2).  With Coulomb
+columns a quarter of the sampled q̇_j are exactly 0, so that the asymmetric pair (whose
+difference is sign² q̇_j, 1 whenever the joint moves) is not taken for a constant column such
+as gravity's.
 """
 from __future__ import annotations
 
@@ -74,9 +85,9 @@ class Base:
         return np.array([float(se.sympify(b.combination).xreplace(sub)) for b in self.parameters])
 
 
-def evaluate_columns(reg: Regressor, columns, states, params=None) -> np.ndarray:
-    """Y[:, columns] at ``states`` = (q, dq, ddq) arrays of shape (S, N): shape (S, N, k), by
-    the NumPy backend (``params``: values of the model's parameters, default its defaults)."""
+def columns_function(reg: Regressor, columns, params=None):
+    """``f(q, dq, ddq)`` → Y[:, columns], arrays (S, N) → (S, N, k): the NumPy backend's module,
+    built once (``params``: values of the model's parameters, default its defaults)."""
     from anadyn.codegen.numpy_backend import load_module, render
     from anadyn.symbolic.program import build
 
@@ -84,11 +95,23 @@ def evaluate_columns(reg: Regressor, columns, states, params=None) -> np.ndarray
     p = np.array([vals[str(s)] for s in reg.params], dtype=float)
     prog = build(reg, reg.function(columns))
     mod = load_module(render(reg, programs=[prog], title="regressor", p_default=p))
-    return mod.Y(*states, p)
+    return lambda q, dq, ddq: mod.Y(q, dq, ddq, p)
 
 
-def _random_states(rng, N: int, S: int):
-    return (rng.uniform(-np.pi, np.pi, (S, N)), rng.normal(size=(S, N)), rng.normal(size=(S, N)))
+def evaluate_columns(reg: Regressor, columns, states, params=None) -> np.ndarray:
+    """Y[:, columns] at ``states`` = (q, dq, ddq) arrays of shape (S, N): shape (S, N, k), by
+    the NumPy backend (``params``: values of the model's parameters, default its defaults)."""
+    return columns_function(reg, columns, params)(*states)
+
+
+def _random_states(rng, N: int, S: int, rest: bool = False):
+    """S random states; with ``rest`` a quarter of the q̇_j exactly 0 (sign² q̇_j = 1 away from
+    rest would make the asymmetric Coulomb columns look like constant, gravity-like ones)."""
+    q, dq, ddq = (rng.uniform(-np.pi, np.pi, (S, N)), rng.normal(size=(S, N)),
+                  rng.normal(size=(S, N)))
+    if rest:
+        dq[rng.random((S, N)) < 0.25] = 0.0
+    return q, dq, ddq
 
 
 def _exact(x: float, tol: float = 1e-11):
@@ -128,11 +151,12 @@ def base_parameters(reg: Regressor, values=None, *, states: int = 0, seed: int =
     theta = reg.theta
     disp = {t: se.Symbol(n) for t, n in zip(theta, reg.names)}
     phi = grouped(reg)
-    cand = [k for k in range(10 * N) if phi[k] != 0]
+    cand = [k for k in range(len(theta)) if phi[k] != 0]
     S = states or max(40, 20 + 20 * len(cand) // max(N, 1))
     rng = np.random.default_rng(seed)
     vals = model.parameter_values(values)
-    W = evaluate_columns(reg, cand, _random_states(rng, N, S), vals)
+    rest = any(n.startswith("Fc") for n in reg.drives)
+    W = evaluate_columns(reg, cand, _random_states(rng, N, S, rest), vals)
     W = W.reshape(S * N, len(cand))
     scale = np.linalg.norm(W, axis=0)
     big = scale.max() if scale.size else 0.0
@@ -148,7 +172,7 @@ def base_parameters(reg: Regressor, values=None, *, states: int = 0, seed: int =
     if drop and model.parameters:
         other = {k: v * (1 + 0.2 * rng.uniform(-1, 1)) for k, v in vals.items()}
         W2 = evaluate_columns(reg, [cand[i] for i in keep + drop],
-                              _random_states(rng, N, S), other).reshape(S * N, -1)
+                              _random_states(rng, N, S, rest), other).reshape(S * N, -1)
         b2 = np.linalg.lstsq(W2[:, :len(keep)], W2[:, len(keep):], rcond=None)[0]
         stable = np.abs(b2 - beta) <= 1e-9 * np.maximum(1.0, np.abs(beta))
     out = []

@@ -108,3 +108,63 @@ def test_python_module_of_a_symbolic_robot_reads_p(tmp_path):
 def test_bad_input_is_one_line_exit_2(argv):
     rc, out, err = run(*argv)
     assert rc == 2 and err.startswith("anadyn: error: ") and err.count("\n") == 1, err
+
+
+DRIVEN = """name: driven
+gravity: {axis: -y, value: 9.81}
+bodies:
+  - joint: {type: revolute, axis: z, armature: 0.3, friction: {viscous: 0.5, coulomb: 0.2}}
+    mass: 1.5
+    com: [0.1, 0.02, 0.05]
+    inertia: {xx: 0.02, yy: 0.03, zz: 0.04, at: com}
+  - joint: {type: revolute, axis: y, friction: {coulomb: [0.4, 0.1]}}
+    offset: [0.3, 0, 0]
+    mass: 1.0
+    com: [0.2, 0, 0.01]
+    inertia: {xx: 0.01, yy: 0.02, zz: 0.02, xy: 0.001, at: com}
+  - joint: {type: prismatic, axis: x, armature: 0.05, friction: {viscous: 1.2}}
+    offset: [0.25, 0, 0.1]
+    mass: 0.5
+    com: [0.05, 0.01, 0]
+    inertia: {xx: 0.001, yy: 0.002, zz: 0.002, at: com}
+"""
+
+
+def test_drive_parameters_in_json_python_and_c(tmp_path):
+    """A YAML robot with armature, viscous, symmetric and asymmetric Coulomb friction: the JSON
+    lists the drive parameters; the NumPy and C base regressors (sign q̇ printed by each, joints
+    at rest included) times θ_base is the reference τ + F(q̇)."""
+    from anadyn.numeric.reference import friction_forces
+
+    y = tmp_path / "driven.yaml"
+    y.write_text(DRIVEN)
+    py, cdir = tmp_path / "reg.py", tmp_path / "c"
+    rc, out, err = run("regressor", y, "--json", "--python", py, "--c", cdir)
+    assert rc == 0, err
+    res = json.loads(out)
+    assert res["drives"] == ["Ia1", "Fv1", "Fc1", "Fcp2", "Fcm2", "Ia3", "Fv3"]
+    assert res["standard"][30:] == res["drives"]
+    model = load(str(y))
+    nm, theta = _theta(model)
+    theta.update(Ia1=0.3, Fv1=0.5, Fc1=0.2, Fcp2=0.4, Fcm2=0.1, Ia3=0.05, Fv3=1.2)
+    tb = _base_values(res["base"], theta, {})
+    spec = importlib.util.spec_from_file_location("reg_driven", py)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    lib = tmp_path / "reg.so"
+    subprocess.run(["cc", *CFLAGS, "-shared", "-fPIC", str(cdir / "anadyn_driven_regressor.c"),
+                    "-o", str(lib), "-lm"], check=True)
+    f = ctypes.CDLL(str(lib)).driven_regressor
+    f.restype = None
+    r = res["rank"]
+    rng = np.random.default_rng(6)
+    for k in range(6):
+        q, dq, ddq = rng.uniform(-3, 3, 3), rng.normal(size=3), rng.normal(size=3)
+        dq[k % 3] = 0.0 if k < 3 else dq[k % 3]
+        tau = rnea(nm, q, dq, ddq) + friction_forces(nm, dq)
+        Y = mod.regressor(q, dq, ddq)
+        assert np.abs(Y @ tb - tau).max() <= 1e-9 * max(1.0, np.abs(tau).max())
+        Yc = np.zeros(3 * r)
+        bufs = [np.ascontiguousarray(x) for x in (q, dq, ddq)] + [Yc]
+        f(*[b.ctypes.data_as(ctypes.POINTER(ctypes.c_double)) for b in bufs])
+        assert np.abs(Yc.reshape(3, r) - Y).max() <= 1e-12 * max(1.0, np.abs(Y).max())

@@ -11,6 +11,7 @@ The schema is a contract (DESIGN.md, "The YAML formal description")::
       - name: carriage                  # optional, default body<i>
         joint: {type: prismatic, axis: z, name: j1}   # helical also needs pitch: h
         # optional drive: armature: Ia1, friction: {viscous: Fv1, coulomb: Fc1 | [Fcp, Fcn]}
+        # optional limits: limits: {q: [lo, hi], dq: max}   (numbers; for trajectory design)
         offset: [0, 0, 0]               # optional, frame i-1
         mass: m1                        # required
         com: {direction: -z, distance: l1}   # or {direction: ..., moment: mc1}, or [x, y, z]
@@ -38,6 +39,9 @@ What it computes:
   ``friction`` (F_j = F_v q̇_j + F_c+ for q̇_j > 0, − F_c− for q̇_j < 0, zero at rest; one
   ``coulomb`` value is F_c+ = F_c−) must be zero or positive when numeric
   (:mod:`anadyn.dynamics.drives`).
+* A joint's ``limits: {q: [lo, hi], dq: max}`` (either key optional) are numbers or numeric
+  expressions (``-pi/2``) with lo < hi and max > 0; they are kept on the joint
+  (``Joint.limits``) for trajectory design and never enter the dynamics.
 * A ``payload`` (mass, com, inertia with a body's rules, in the last body's frame) is added to
   the last body: masses, first moments and tensors about the pole add.
 * A body's mass must be positive and its inertia one that a rigid body can have (about the mass
@@ -59,8 +63,9 @@ from anadyn.model.model import Body, Joint, Model, inertia_about_pole, parallel_
 
 TOP_KEYS = ("name", "title", "gravity", "defaults", "bodies")
 BODY_KEYS = ("name", "joint", "offset", "mass", "com", "inertia")
-JOINT_KEYS = ("type", "axis", "pitch", "name", "armature", "friction")
+JOINT_KEYS = ("type", "axis", "pitch", "name", "armature", "friction", "limits")
 FRICTION_KEYS = ("viscous", "coulomb")
+LIMIT_KEYS = ("q", "dq")
 TOP_KEYS = TOP_KEYS + ("payload",)
 PAYLOAD_KEYS = ("mass", "com", "inertia")
 
@@ -95,8 +100,41 @@ def _joint(ctx: Context, value: Any, index: int) -> Joint:
         armature = ctx.expr(data["armature"], "joint.armature")
         fl.positive(ctx, armature, "joint.armature", "the armature", strict=False)
     viscous, coulomb = _friction(ctx, data.get("friction"))
+    limits = _limits(ctx, data.get("limits"))
     return Joint(type=jt, axis=axis, pitch=pitch, name=name, armature=armature,
-                 viscous=viscous, coulomb=coulomb)
+                 viscous=viscous, coulomb=coulomb, limits=limits)
+
+
+def _number(ctx: Context, value: Any, field: str) -> float:
+    e = ctx.expr(value, field)
+    if not fl.is_numeric(e):
+        raise ctx.error(f"a limit must be a number, found {e}", field)
+    return fl.to_float(e)
+
+
+def _limits(ctx: Context, value: Any) -> tuple | None:
+    """(q_lo, q_hi, q̇_max) of ``limits: {q: [lo, hi], dq: max}`` (None where not given), with
+    lo < hi and max > 0."""
+    if value is None:
+        return None
+    data = fl.mapping(ctx, value, LIMIT_KEYS, "joint.limits",
+                      "a mapping {q: [lo, hi], dq: max}")
+    lo = hi = dq = None
+    if data.get("q") is not None:
+        raw = data["q"]
+        if not isinstance(raw, list) or len(raw) != 2:
+            raise ctx.error(f"expected two numbers [lo, hi], found {fl.kind(raw)}",
+                            "joint.limits.q")
+        lo, hi = (_number(ctx, x, f"joint.limits.q[{i}]") for i, x in enumerate(raw))
+        if not lo < hi:
+            raise ctx.error(f"the lower limit must be below the upper one, found [{lo:g}, "
+                            f"{hi:g}]", "joint.limits.q")
+    if data.get("dq") is not None:
+        dq = _number(ctx, data["dq"], "joint.limits.dq")
+        if not dq > 0:
+            raise ctx.error(f"the velocity limit must be positive, found {dq:g}",
+                            "joint.limits.dq")
+    return (lo, hi, dq)
 
 
 def _friction(ctx: Context, value: Any) -> tuple:

@@ -353,9 +353,11 @@ def load_urdf(path_or_text: str | os.PathLike, *, base: str | None = None,
     used_j: set = set()
     poses = []
     drives = []
+    limits = []
     for k in range(1, red.njoints):
         jn = red.names[k]
         drives.append(_drive(tree.joints[jn].find("dynamics")))
+        limits.append(_limit(tree.joints[jn].find("limit")))
         lp = red.jointPlacements[k]
         R, p = compose(frames[red.parents[k]],
                        (rotation_entries(lp.rotation),
@@ -403,7 +405,33 @@ def load_urdf(path_or_text: str | os.PathLike, *, base: str | None = None,
             dataclasses.replace(b, joint=dataclasses.replace(
                 b.joint, viscous=Fv, coulomb=(Fc, Fc), armature=Ia))
             for b, (Fv, Fc, Ia) in zip(model.bodies, drives)))
+    if any(lim is not None for lim in limits):
+        import dataclasses
+
+        model = dataclasses.replace(model, bodies=tuple(
+            dataclasses.replace(b, joint=dataclasses.replace(b.joint, limits=lim))
+            for b, lim in zip(model.bodies, limits)))
     return model
+
+
+def _limit(el) -> tuple | None:
+    """(q_lo, q_hi, q̇_max) of a joint's ``<limit lower upper velocity>`` (None each where not
+    given, ``lower`` = ``upper`` meaning no position limits, ``velocity`` ≤ 0 none); None
+    without ``<limit>``."""
+    if el is None:
+        return None
+
+    def get(a):
+        try:
+            return float(el.get(a)) if el.get(a) is not None else None
+        except ValueError:
+            return None
+    lo, hi, v = get("lower"), get("upper"), get("velocity")
+    if lo is None or hi is None or not lo < hi:
+        lo = hi = None
+    if v is not None and not v > 0:
+        v = None
+    return None if lo is None and v is None else (lo, hi, v)
 
 
 def _drive(el) -> tuple:
