@@ -77,7 +77,8 @@ class Base:
             f, doc=f"Base regressor Y_base (N x {self.rank}, row-major): tau = Y_base theta_base.")
 
     def values(self, theta, params=None) -> np.ndarray:
-        """θ_base for numeric standard parameters ``theta`` (10N numbers) and values of the
+        """θ_base for numeric standard parameters ``theta`` (10N numbers, then the drive
+        parameters: one per name of ``regressor.names``) and values of the
         model's own parameters ``params`` (default: ``at``)."""
         reg = self.regressor
         sub = {se.Symbol(k): v for k, v in (self.at if params is None else params).items()}
