@@ -26,6 +26,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/c_bench.py --json build/bench/c_bench.json
 	$(BIN)/python bench/numpy_bench.py
 	$(BIN)/python bench/compile_bench.py
+	$(BIN)/python bench/regressor_bench.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -201,7 +201,7 @@ def regressor(model: Model) -> Regressor:
             s = f"theta{k}_{n}"
         theta.append(se.Symbol(s))
     tm = _with_parameters(model, theta)
-    links = _with_parameters(_without_drives(model), theta[:10 * N])
+    links = _with_parameters(model.without_drives(), theta[:10 * N])
     q, dq, ddq = joint_symbols(N)
     lv = {s: PARAM for s in tm.parameters}
     lv.update({s: CONFIG for s in q})
@@ -253,13 +253,6 @@ def regressor(model: Model) -> Regressor:
     defs.seal()
     return Regressor(model, defs, tuple(theta), names, tuple(Y), tuple(q), tuple(dq),
                      tuple(ddq), model.parameters)
-
-
-def _without_drives(model: Model) -> Model:
-    bodies = tuple(dataclasses.replace(b, joint=dataclasses.replace(
-        b.joint, armature=se.Integer(0), viscous=se.Integer(0),
-        coulomb=(se.Integer(0), se.Integer(0)))) for b in model.bodies)
-    return dataclasses.replace(model, bodies=bodies)
 
 
 def grouped(reg: Regressor) -> tuple:

@@ -124,3 +124,34 @@ def test_a_motion_that_does_not_excite_is_an_error():
     still = Data(d.t, d.q * 0 + 0.3, d.dq * 0, d.ddq * 0, d.tau)
     with pytest.raises(InputError, match="does not excite"):
         identify(m, still, "ols")
+
+
+def test_drive_parameters_are_identified():
+    """A robot with armature, viscous and asymmetric Coulomb friction on every joint: τ from the
+    reference (rigid bodies + I_a q̈ + F(q̇)); the base parameters, drive columns included, come
+    back noise-free, the physical solution keeps the drive coefficients non-negative, and the
+    robot it writes predicts the same τ."""
+    from anadyn.numeric.reference import friction_forces
+    from anadyn.verify.random_robots import with_random_drives
+
+    rng = np.random.default_rng(21)
+    model = with_random_drives(random_model(rng, 3, name="driven3"), rng)
+    nm = model.numeric()
+    t, q, dq, ddq = motion(model.N, 300, 50.0, 4)
+    tau = np.array([rnea(nm, *x) + friction_forces(nm, x[1]) for x in zip(q, dq, ddq)])
+    data = Data(t, q, dq, ddq, tau)
+    for method in ("ols", "physical"):
+        r = identify(model, data, method)
+        truth = r.K @ r.theta0
+        assert np.max(np.abs(r.theta_base - truth)) <= 1e-7 * np.linalg.norm(truth), method
+    from anadyn.dynamics.regressor import drive_columns
+
+    drives = r.theta[10 * model.N:]                 # Ia, Fv and Fc (or Fc+, Fc-) per joint
+    assert drives.size == len(drive_columns(model)) >= 3 * model.N
+    assert np.all(drives >= -1e-9)
+    m = load_yaml(identified_yaml(r))
+    nm2 = m.numeric()
+    d = simulate(model, S=30, seed=8)
+    pred = np.array([rnea(nm2, *x) + friction_forces(nm2, x[1]) for x in zip(d.q, d.dq, d.ddq)])
+    ref = np.array([rnea(nm, *x) + friction_forces(nm, x[1]) for x in zip(d.q, d.dq, d.ddq)])
+    assert np.max(np.abs(pred - ref)) <= 1e-6 * np.abs(ref).max()
