@@ -1,10 +1,11 @@
-"""Generate docs/identification.md: two robots identified from simulated noisy data.
+"""Generate docs/identification.md: three robots identified from simulated noisy data.
 
     .venv/bin/python docs/make_identification.py      # writes the page and its PNG plots
 
-For the PUMA 560 (its published drives included), telegin-fig3 and a random 4-body robot (``random_model(default_rng(3), 4)``): an exciting
-motion (five sinusoids per joint, 20 s at 50 Hz), τ from the reference Newton–Euler
-(``anadyn.numeric.reference.rnea``) plus Gaussian noise of 2 % of each joint's RMS torque; the
+For the PUMA 560 (its published drives included), telegin-fig3 and a random 4-body robot
+(``random_model(default_rng(3), 4)``): an exciting motion (five sinusoids per joint, 20 s at
+50 Hz), τ from the reference Newton–Euler (``anadyn.numeric.reference.rnea`` plus
+``friction_forces``) plus Gaussian noise of 2 % of each joint's RMS torque; the
 base parameters identified by ``ols``, ``wls`` and ``physical``; the truth, the estimate and its
 σ; the prediction error on a second, noise-free recording (another motion).
 """
