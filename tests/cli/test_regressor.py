@@ -35,14 +35,18 @@ def _base_values(base, theta, params):
 
 
 def test_json_python_and_c_agree_with_the_reference(tmp_path):
+    from anadyn.model.io.export import model_to_yaml
+
     py, cdir = tmp_path / "reg.py", tmp_path / "c"
-    rc, out, err = run("regressor", "puma560", "--json", "--python", py, "--c", cdir)
+    rigid = tmp_path / "puma560.yaml"              # the rigid arm (the published drives removed)
+    rigid.write_text(model_to_yaml(load("puma560").without_drives()))
+    rc, out, err = run("regressor", rigid, "--json", "--python", py, "--c", cdir)
     assert rc == 0, err
     res = json.loads(out)
     assert res["rank"] == len(res["base"]) == 36 and len(res["standard"]) == 60
     assert res["standard"][:3] == ["m1", "mx1", "my1"]
     assert set(res["ops"]) >= {"mul", "add", "div", "trig", "call"} and res["ops"]["mul"] > 0
-    model = load("puma560").without_drives()       # Y has no armature/friction columns yet
+    model = load("puma560").without_drives()
     nm, theta = _theta(model)
     tb = _base_values(res["base"], theta, {})
     spec = importlib.util.spec_from_file_location("reg_puma", py)

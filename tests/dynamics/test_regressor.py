@@ -179,7 +179,7 @@ def test_grouping_by_the_rules_on_a_symbolic_robot(bases):
 def test_base_regressor_program_counts():
     from anadyn.symbolic.program import build
 
-    reg = regressor(load("puma560"))
+    reg = regressor(load("puma560").without_drives())     # the rigid arm of the published table
     base = base_parameters(reg)
     full, small = build(reg, reg.function()), build(reg, base.function())
     assert small.shape == (6, 36) and full.shape == (6, 60)

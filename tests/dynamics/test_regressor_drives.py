@@ -127,7 +127,7 @@ def test_armature_joins_ZZ1R_and_YY2R_on_the_puma():
     (about y, perpendicular to joint 1): what the rules leave of body 2's YY is the tensor
     e_y e_yᵀ, which joint 1's rotation about z does not see, so YY2R's column is q̈_2 e_2 too;
     Ia3 … Ia6 are base parameters of their own: 36 + 4."""
-    m = _with_drive(load("puma560"), 0, armature=se.Symbol("Ja1"))
+    m = _with_drive(load("puma560").without_drives(), 0, armature=se.Symbol("Ja1"))
     for j in range(1, 6):
         m = _with_drive(m, j, armature=se.Rational(1, 5 + j))
     base = base_parameters(regressor(m), {"Ja1": 0.3})
