@@ -24,7 +24,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from anadyn import load  # noqa: E402
-from anadyn.numeric.identify import METHODS, Data, identify, pseudo_inertia  # noqa: E402
+from anadyn.numeric.identify import (METHODS, Data, identify, multisine,  # noqa: E402
+                                     pseudo_inertia)
 from anadyn.numeric.reference import rnea  # noqa: E402
 from anadyn.verify.random_robots import random_model  # noqa: E402
 from anadyn.numeric.reference import friction_forces  # noqa: E402
@@ -34,17 +35,7 @@ S, FS, NOISE = 1000, 50.0, 0.02
 
 
 def motion(N, seed):
-    rng = np.random.default_rng(seed)
-    t = np.arange(S) / FS
-    q, dq, ddq = (np.zeros((S, N)) for _ in range(3))
-    for j in range(N):
-        for k in range(1, 6):
-            w = 2 * np.pi * 0.1 * k * (1 + 0.1 * j)
-            a, ph = rng.normal() * 0.8 / k, rng.uniform(0, 2 * np.pi)
-            q[:, j] += a * np.sin(w * t + ph)
-            dq[:, j] += a * w * np.cos(w * t + ph)
-            ddq[:, j] -= a * w * w * np.sin(w * t + ph)
-    return t, q, dq, ddq
+    return multisine(N, S, FS, seed)
 
 
 def record(model, seed, noise):

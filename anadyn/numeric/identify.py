@@ -102,6 +102,23 @@ def estimate_derivatives(t: np.ndarray, q: np.ndarray, dq: np.ndarray | None = N
     return dq, ddq, CUTOFF_RATIO * fs
 
 
+def multisine(N: int, S: int, fs: float, seed: int = 0):
+    """(t, q, q̇, q̈), S samples at fs Hz of an exciting motion for demonstrations and tests:
+    q_j = Σ_{k=1..5} a_jk sin(ω_jk t + φ_jk), ω_jk = 2π·0.1·k·(1 + 0.1 j), a_jk ~ N(0, 0.8/k),
+    φ_jk uniform (seeded), with its exact derivatives."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(S) / fs
+    q, dq, ddq = (np.zeros((S, N)) for _ in range(3))
+    for j in range(N):
+        for k in range(1, 6):
+            w = 2 * np.pi * 0.1 * k * (1 + 0.1 * j)
+            a, ph = rng.normal() * 0.8 / k, rng.uniform(0, 2 * np.pi)
+            q[:, j] += a * np.sin(w * t + ph)
+            dq[:, j] += a * w * np.cos(w * t + ph)
+            ddq[:, j] -= a * w * w * np.sin(w * t + ph)
+    return t, q, dq, ddq
+
+
 def read_csv(path, N: int) -> Data:
     """DATA.csv with the header ``t,q1..qN,dq1..dqN,ddq1..ddqN,tau1..tauN`` (any order; dq and
     ddq may be absent: :func:`estimate_derivatives`).  InputError (one line naming the file) for

@@ -8,25 +8,15 @@ import pytest
 from anadyn import load
 from anadyn.errors import InputError
 from anadyn.model.library import load_yaml
-from anadyn.numeric.identify import (METHODS, Data, identified_yaml, identify, pseudo_inertia,
-                                     read_csv, write_csv)
+from anadyn.numeric.identify import (METHODS, Data, identified_yaml, identify, multisine,
+                                     pseudo_inertia, read_csv, write_csv)
 from anadyn.numeric.reference import rnea
 from anadyn.verify.random_robots import random_model
 
 
 def motion(N, S, fs, seed):
     """q = Σ_k a_jk sin(ω_jk t + φ_jk), five harmonics per joint, and its exact derivatives."""
-    rng = np.random.default_rng(seed)
-    t = np.arange(S) / fs
-    q, dq, ddq = (np.zeros((S, N)) for _ in range(3))
-    for j in range(N):
-        for k in range(1, 6):
-            w = 2 * np.pi * 0.1 * k * (1 + 0.1 * j)
-            a, ph = rng.normal() * 0.8 / k, rng.uniform(0, 2 * np.pi)
-            q[:, j] += a * np.sin(w * t + ph)
-            dq[:, j] += a * w * np.cos(w * t + ph)
-            ddq[:, j] -= a * w * w * np.sin(w * t + ph)
-    return t, q, dq, ddq
+    return multisine(N, S, fs, seed)
 
 
 def simulate(model, S=300, fs=50.0, seed=1, noise=0.0):
