@@ -10,10 +10,11 @@ numbers a URDF or a data sheet shows; otherwise about the pole, as stored.
 model's defaults): link ``base_link`` is the base; joint j has the origin ``offset_j`` (no
 rotation: link frames are parallel to the base frame at q = 0, with their origins at the poles),
 the axis ``a_j`` and type ``revolute`` or ``prismatic``, each with the ``<limit>`` URDF requires
-(anadyn's model has no joint limits, so they are wide: ±1000 rad or m, effort 1e6, velocity
-1e3).  ``revolute``, not ``continuous``: a continuous joint has two configuration variables in
-Pinocchio (cos q, sin q), so the chain would not have nq = N.  Link j's ``<inertial>`` holds the
-mass, the mass centre and the tensor about it (URDF's ixy… are the tensor's entries).  URDF has
+(the joint's own limits where the model has them, else wide ones: ±1000 rad or m, velocity
+1e3; effort 1e6).  ``revolute``, not ``continuous``: a continuous joint has two configuration
+variables in Pinocchio (cos q, sin q), so the chain would not have nq = N.  Link j's
+``<inertial>`` holds the mass, the mass centre and the tensor about it (URDF's ixy… are the
+tensor's entries).  URDF has
 no gravity and no screw joint: the gravity vector is not written (a comment says what it was;
 give it back with ``--gravity`` or ``load_urdf(..., gravity=...)``, whose default is ROS's
 [0, 0, -9.81]), and a helical joint is an error.  A joint's drive is written as
@@ -33,7 +34,8 @@ from anadyn.errors import InputError
 from anadyn.model.expr import is_numeric
 from anadyn.model.model import Model
 
-#: Joint limits written to URDF (required there; anadyn's model has none): ±LIMIT rad or m.
+#: Joint limits written to URDF for a joint without limits of its own (URDF requires them):
+#: ±LIMIT rad or m, VELOCITY rad/s or m/s.
 LIMIT, EFFORT, VELOCITY = "1000", "1000000", "1000"
 
 AXIS_NAMES = {(1, 0, 0): "x", (-1, 0, 0): "-x", (0, 1, 0): "y", (0, -1, 0): "-y",
@@ -70,6 +72,11 @@ def _float_rational(a):
     f = Fraction(repr(float(a)))
     return se.Integer(f.numerator) if f.denominator == 1 else se.Rational(f.numerator,
                                                                            f.denominator)
+
+
+def _float_text(x: float) -> str:
+    """A limit (a float) as text that reads back to the same number."""
+    return repr(float(x))
 
 
 def _scalar(e) -> str:
@@ -202,6 +209,12 @@ def model_to_yaml(model: Model, header: str | None = None) -> str:
             fparts.append(f"coulomb: [{_scalar(cp)}, {_scalar(cn)}]")
         if fparts:
             jparts.append(f"friction: {{{', '.join(fparts)}}}")
+        if j.limits is not None:
+            lo, hi, dqmax = j.limits
+            lparts = ([f"q: [{_float_text(lo)}, {_float_text(hi)}]"] if lo is not None else []) + \
+                ([f"dq: {_float_text(dqmax)}"] if dqmax is not None else [])
+            if lparts:
+                jparts.append(f"limits: {{{', '.join(lparts)}}}")
         lines.append(f"  - name: {_label(b.name)}")
         lines.append(f"    joint: {{{', '.join(jparts)}}}")
         if any(se.sympify(c) != 0 for c in b.offset):
@@ -285,8 +298,12 @@ def model_to_urdf(model: Model, values=None) -> str:
         out.append(f"    <child link={quoteattr(b.name)}/>")
         out.append(f"    <origin xyz=\"{_triple(num(c) for c in b.offset)}\" rpy=\"0 0 0\"/>")
         out.append(f"    <axis xyz=\"{_triple(num(c) for c in b.joint.axis)}\"/>")
-        out.append(f'    <limit lower="-{LIMIT}" upper="{LIMIT}" effort="{EFFORT}" '
-                   f'velocity="{VELOCITY}"/>')
+        lo, hi, dqmax = b.joint.limits if b.joint.limits is not None else (None, None, None)
+        lower, upper = (f"-{LIMIT}", f"{LIMIT}") if lo is None else (_float_text(lo),
+                                                                       _float_text(hi))
+        vel = VELOCITY if dqmax is None else _float_text(dqmax)
+        out.append(f'    <limit lower="{lower}" upper="{upper}" effort="{EFFORT}" '
+                   f'velocity="{vel}"/>')
         cp, cn = (num(c) for c in b.joint.coulomb)
         if cp != cn:
             raise InputError("URDF has only a symmetric Coulomb friction; this joint's is "

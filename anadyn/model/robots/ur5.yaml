@@ -13,34 +13,34 @@ title: 'Universal Robots UR5 (ROS-Industrial ur_description)'
 gravity: {axis: -z, value: 9.81}
 bodies:
   - name: shoulder_link
-    joint: {type: revolute, axis: z, name: shoulder_pan_joint}
+    joint: {type: revolute, axis: z, name: shoulder_pan_joint, limits: {q: [-6.28318530718, 6.28318530718], dq: 3.15}}
     offset: [0, 0, 0.089159]
     mass: 3.7
     inertia: {xx: 0.010267495893, yy: 0.010267495893, zz: 0.00666, at: com}
   - name: upper_arm_link
-    joint: {type: revolute, axis: y, name: shoulder_lift_joint}
+    joint: {type: revolute, axis: y, name: shoulder_lift_joint, limits: {q: [-6.28318530718, 6.28318530718], dq: 3.15}}
     offset: [0, 0.13585, 0]
     mass: 8.393
     com: [0.28, 0, 0]
     inertia: {xx: 0.0151074, yy: 0.22689067591, zz: 0.22689067591, at: com}
   - name: forearm_link
-    joint: {type: revolute, axis: y, name: elbow_joint}
+    joint: {type: revolute, axis: y, name: elbow_joint, limits: {q: [-3.14159265359, 3.14159265359], dq: 3.15}}
     offset: [0.425, -0.1197, 0]
     mass: 2.275
     com: [0.25, 0, 0]
     inertia: {xx: 0.004095, yy: 0.049443313556, zz: 0.049443313556, at: com}
   - name: wrist_1_link
-    joint: {type: revolute, axis: y, name: wrist_1_joint}
+    joint: {type: revolute, axis: y, name: wrist_1_joint, limits: {q: [-6.28318530718, 6.28318530718], dq: 3.2}}
     offset: [0.39225, 0, 0]
     mass: 1.219
     inertia: {xx: 0.111172755531, yy: 0.111172755531, zz: 0.21942, at: com}
   - name: wrist_2_link
-    joint: {type: revolute, axis: -z, name: wrist_2_joint}
+    joint: {type: revolute, axis: -z, name: wrist_2_joint, limits: {q: [-6.28318530718, 6.28318530718], dq: 3.2}}
     offset: [0, 0.093, 0]
     mass: 1.219
     inertia: {xx: 0.111172755531, yy: 0.111172755531, zz: 0.21942, at: com}
   - name: wrist_3_link
-    joint: {type: revolute, axis: y, name: wrist_3_joint}
+    joint: {type: revolute, axis: y, name: wrist_3_joint, limits: {q: [-6.28318530718, 6.28318530718], dq: 3.2}}
     offset: [0, 0, -0.09465]
     mass: 0.1879
     inertia: {xx: 0.0171364731454, yy: 0.0171364731454, zz: 0.033822, at: com}

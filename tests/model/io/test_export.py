@@ -131,7 +131,8 @@ def test_urdf_export_refuses_helical():
 def test_yaml_output_is_readable():
     text = model_to_yaml(load_robot(DATA / "branching.urdf", tip="wrist"))
     assert "name: forked" in text and "gravity: {axis: -z, value: 9.81}" in text
-    assert "joint: {type: revolute, axis: z, name: j1}" in text
+    # the URDF's <limit lower="-3" upper="3" velocity="1"> is kept
+    assert "joint: {type: revolute, axis: z, name: j1, limits: {q: [-3.0, 3.0], dq: 1.0}}" in text
     assert "offset: [0, 0, 0.2]" in text
     assert "at: com" in text
 
@@ -154,3 +155,29 @@ def test_convert_command(tmp_path, capsys):
     assert tau_error(load_robot("telegin-fig3"), load_robot(urdf, gravity="0,-9.81,0")) < TOL
     assert main(["convert", "telegin-fig3", "--to", "sdf"]) == 2
     assert "--to expects yaml or urdf" in capsys.readouterr().err
+
+
+def test_joint_limits_are_written_and_read_back(tmp_path):
+    """`limits:` survive a YAML round trip, and the URDF gets the joint's own <limit>."""
+    from anadyn.model.io.export import model_to_urdf, model_to_yaml
+    from anadyn.model.library import load_yaml
+
+    text = """
+name: limited
+gravity: {axis: -y, value: 9.81}
+bodies:
+  - joint: {type: revolute, axis: z, limits: {q: [-2.8, 2.75], dq: 3.5}}
+    mass: 1
+    com: {direction: x, distance: 0.2}
+    inertia: {xx: 0.01, yy: 0.02, zz: 0.02, at: com}
+  - joint: {type: prismatic, axis: x, limits: {dq: 0.4}}
+    mass: 0.5
+    inertia: {xx: 0.001, yy: 0.001, zz: 0.001, at: com}
+"""
+    m = load_yaml(text)
+    back = load_yaml(model_to_yaml(m))
+    assert [b.joint.limits for b in back.bodies] == [b.joint.limits for b in m.bodies]
+    assert m.bodies[0].joint.limits[:2] == (-2.8, 2.75)
+    urdf = model_to_urdf(m)
+    assert 'lower="-2.8" upper="2.75"' in urdf and 'velocity="3.5"' in urdf
+    assert 'velocity="0.4"' in urdf
