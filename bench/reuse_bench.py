@@ -3,13 +3,13 @@
     .venv/bin/python bench/reuse_bench.py [--repeat 3] [--json out.json]
 
 Every figure is the best CPU time (``time.process_time``, the least disturbed by other load on
-the machine) of ``repeat`` derivations (more for quick robots: about 2 s of runs) of all three
-written-out forms (what ``anadyn derive --form all`` prints) in this process, each in a copy of
-the same cache state, reading the cache and writing the new results included:
+the machine) of ``repeat`` sealed derivations (more for quick robots: about 2 s of runs) — all
+three written-out forms and the programs — in this process, each in a copy of the same cache
+state, reading the cache and writing the new results included:
 
 * **fresh**: ``derive(model)``, no cache;
-* **cold**: ``derive_cached`` into an empty cache (the cost of recording);
-* **after ...**: ``derive_cached`` with the cache holding only the robots derived before it (the
+* **cold**: ``derive_with_reuse`` into an empty cache (the cost of recording);
+* **after ...**: ``derive_with_reuse`` with the cache holding only the robots derived before it (the
   paper's Example 2 after Example 1; an arm after arms that share its wrist);
 * **again**: a later run of the same robot (its own results cached).
 
@@ -30,24 +30,14 @@ import symengine as se
 
 from anadyn import derive, load
 from anadyn.codegen import text
-from anadyn.dynamics.reuse import FORCE, derive_cached
+from anadyn.derivation import derive_with_reuse
 from anadyn.model.joints import JOINT_TYPES
 from anadyn.model.model import Body, Joint, Model
-
-FORMS = ("1", "2", "3")
-
-
-def force(dyn):
-    for f in FORMS:
-        for attr in FORCE[f]:
-            getattr(dyn, attr)
-    return dyn
-
 
 def reps(model, repeat):
     """``repeat``, or more for a quick robot (about 2 s of runs, at most 15)."""
     t = time.process_time()
-    force(derive(model))
+    derive(model)
     return max(repeat, min(15, int(2.0 / max(time.process_time() - t, 1e-3))))
 
 
@@ -56,13 +46,13 @@ def time_fresh(model, repeat):
     for _ in range(repeat):
         gc.collect()
         t = time.process_time()
-        dyn = force(derive(model))
+        dyn = derive(model)
         ts.append(time.process_time() - t)
     return min(ts), text.render(dyn)
 
 
 def time_cached(model, state: Path | None, repeat, work: Path):
-    """Median time of derive_cached(model) starting each time from a copy of ``state``."""
+    """Best time of derive_with_reuse(model) starting each time from a copy of ``state``."""
     ts, rep, dyn = [], None, None
     for i in range(repeat):
         d = work / f"run{time.perf_counter_ns()}"
@@ -70,7 +60,7 @@ def time_cached(model, state: Path | None, repeat, work: Path):
             shutil.copytree(state, d)
         gc.collect()
         t = time.process_time()
-        dyn, rep = derive_cached(model, d, forms=FORMS)
+        dyn, rep = derive_with_reuse(model, d)
         ts.append(time.process_time() - t)
         shutil.rmtree(d, ignore_errors=True)
     return min(ts), rep, text.render(dyn)
@@ -79,7 +69,7 @@ def time_cached(model, state: Path | None, repeat, work: Path):
 def populate(models, work: Path) -> Path:
     d = Path(tempfile.mkdtemp(dir=work))
     for m in models:
-        derive_cached(m, d, forms=FORMS)
+        derive_with_reuse(m, d)
     return d
 
 
