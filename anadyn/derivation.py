@@ -38,6 +38,7 @@ from anadyn.dynamics.joint_forces import backward
 from anadyn.dynamics.moments import Moments, subsystem_moments
 from anadyn.kinematics.frames import Frames, build_frames
 from anadyn.kinematics.quasi import forward
+from anadyn.kinematics.tip import Tip, tip_kinematics
 from anadyn.model.model import Model
 from anadyn.symbolic.algebra import ChannelAlgebra, PlainAlgebra
 from anadyn.symbolic.compact import Compactor
@@ -51,7 +52,8 @@ VELOCITY_ATOMS = CONFIG_ATOMS + ("omega",)
 ACCEL_ATOMS = VELOCITY_ATOMS + ("domega",)
 
 # the stages, in order, as the progress callback names them
-STAGES = ("recursion", "form 1", "channels", "form 2", "form 3", "code", "regrouped code")
+STAGES = ("recursion", "form 1", "channels", "form 2", "form 3", "code", "regrouped code",
+          "kinematics", "derivatives")
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,7 +96,9 @@ class Dynamics(Stages):
     2 written out), ``form3`` (h in q̇ only, with the gyroscopic forces singled out),
     ``programs`` (one :class:`~anadyn.symbolic.program.Program` per function of
     :data:`~anadyn.dynamics.functions.STANDARD`, the cheapest of the plain and the regrouped
-    model).  The definitions are sealed: extras build on ``defs.child()``.
+    model; then those of :data:`~anadyn.dynamics.functions.KINEMATICS` and
+    :data:`~anadyn.dynamics.functions.DERIVATIVES`), ``tip`` (the tip frame's pose and
+    Jacobian, :mod:`anadyn.kinematics.tip`).  The definitions are sealed: extras build on ``defs.child()``.
     """
 
     form1_written: tuple = ()
@@ -102,6 +106,7 @@ class Dynamics(Stages):
     h_written: tuple = ()
     form3: Form3 | None = None
     programs: tuple = ()
+    tip: Tip | None = None
 
     @property
     def H(self):
@@ -303,6 +308,30 @@ def _programs(st: Stages, reuse, step) -> tuple:
     return tuple(b if weight(b) < weight(a) else a for a, b in zip(mine, theirs))
 
 
+def _kinematic_programs(st: Stages, tip: Tip) -> tuple:
+    """The programs of the tip frame: ``fk`` (T, 4×4), ``jacobian`` (J, 6×N) and ``Jdot_dq``
+    (J̇ q̇, the derivative of the tip twist J q̇ along q̇)."""
+    from anadyn.dynamics.functions import kinematic_functions
+    from anadyn.symbolic.program import build
+    from anadyn.symbolic.tangent import differentiate
+
+    fk, jac, twist = (build(st, f) for f in kinematic_functions(st, tip))
+    jdot = differentiate(twist, None, name="Jdot_dq", directional={"q": st.dq},
+                         doc="Jdot dq: the tip's acceleration (linear, angular; base frame) at "
+                             "ddq = 0, d/dt (J dq) with ddq = 0.")
+    return fk, jac, jdot
+
+
+def _derivative_programs(st: Stages, programs) -> tuple:
+    """``tau_derivatives`` and ``fd_derivatives`` (:mod:`anadyn.dynamics.derivatives`) from the
+    chosen programs of τ and q̈."""
+    from anadyn.dynamics.derivatives import fd_derivatives, tau_derivatives
+
+    by = {p.name: p for p in programs}
+    dtau = tau_derivatives(by["tau"])
+    return dtau, fd_derivatives(by["fd"], dtau, st.ddq)
+
+
 def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = None,
             bound: list | None = None) -> tuple[Dynamics, bytes | None]:
     """One fresh derivation of ``model``, every stage in the order of the module docstring:
@@ -317,10 +346,15 @@ def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = N
     st = dataclasses.replace(st, H_rows=written.pop("H_rows"), c_raw=written.pop("c_raw"))
     st = _with_code_parts(st)
     programs = _programs(st, reuse, step)
+    step("kinematics")
+    tip = tip_kinematics(st.model, st.frames, st.defs)
+    programs += _kinematic_programs(st, tip)
+    step("derivatives")
+    programs += _derivative_programs(st, programs)
     st.defs.memo = None
     st.defs.seal()
     dyn = Dynamics(**{f.name: getattr(st, f.name) for f in dataclasses.fields(Stages)},
-                   **written, programs=programs)
+                   **written, programs=programs, tip=tip)
     return _relaid(dyn)
 
 

@@ -9,6 +9,13 @@ straight-line programs as every backend (:mod:`anadyn.symbolic.program`).  Funct
     void <name>_G(const double q[], double G[]);
     void <name>_fd(const double q[], const double dq[], const double Q[], double ddq[]);
     void <name>_gyro(const double q[], const double dq[], double g[]);
+    void <name>_fk(const double q[], double T[]);          (4×4 row-major pose of the tip frame)
+    void <name>_jacobian(const double q[], double J[]);    (6×N: tip velocity, angular velocity)
+    void <name>_Jdot_dq(const double q[], const double dq[], double Jdq[]);
+    void <name>_tau_derivatives(const double q[], const double dq[], const double ddq[],
+                                double dtau_dq[], double dtau_ddq[]);   (∂τ/∂q, ∂τ/∂q̇, N×N)
+    void <name>_fd_derivatives(const double q[], const double dq[], const double Q[],
+                               double dddq_dq[], double dddq_ddq[], double Hinv[]);
 
 each with ``const double p[]`` last when the model keeps free symbolic parameters.
 """
@@ -23,13 +30,15 @@ from anadyn.codegen.printer import Printer
 from anadyn.symbolic.program import Program
 from anadyn.codegen.template import render as render_template
 
-EMITTED = ("tau", "H", "h", "G", "fd")
+EMITTED = ("tau", "H", "h", "G", "fd", "fk", "jacobian", "Jdot_dq", "tau_derivatives",
+           "fd_derivatives")
 # with extras=True also (issue 5): energies, drive power with and without the gyroscopic forces,
 # joint forces and moments (base frame, about the pole) — from the plain model, never the
 # regrouped one (regrouping keeps τ but not the reactions)
 EXTRAS = ("Ek", "Ep", "power", "power_nogyro", "joint_F", "joint_M")
 OUT_NAME = {"tau": "tau", "H": "H", "h": "h", "G": "G", "fd": "ddq", "gyro": "g", "F": "F",
-            "joint_F": "F", "joint_M": "M", "regressor": "Y"}
+            "joint_F": "F", "joint_M": "M", "regressor": "Y", "fk": "T", "jacobian": "J",
+            "Jdot_dq": "Jdq"}
 
 
 class CPrinter(Printer):
@@ -92,10 +101,12 @@ C_RESERVED = {"auto", "break", "case", "char", "const", "continue", "default", "
 
 def _function(prefix: str, prog: Program, has_params: bool, pr: CPrinter) -> _CFunction:
     args = [f"const double {a}[]" for a in prog.inputs]
-    out = OUT_NAME.get(prog.name, "out")
+    outs = [(OUT_NAME.get(prog.name, "out"), 0)] if not prog.parts else \
+        [(name, first) for name, _, first in prog.out_parts]
     names = {str(s) for s, _, _ in prog.reads} | {str(s) for s, _ in prog.assignments}
-    pr.avoid(C_RESERVED | set(prog.inputs) | {out, "p", f"{prefix}_{prog.name}"}, names)
-    args.append(f"double {out}[]")
+    pr.avoid(C_RESERVED | set(prog.inputs) | {o for o, _ in outs} | {"p", f"{prefix}_{prog.name}"},
+             names)
+    args += [f"double {o}[]" for o, _ in outs]
     if has_params:
         args.append("const double p[]")
     sig = f"{prefix}_{prog.name}({', '.join(args)})"
@@ -108,8 +119,10 @@ def _function(prefix: str, prog: Program, has_params: bool, pr: CPrinter) -> _CF
         body.append(f"const double {pr(s)} = {a}[{i}];")
     for s, e in prog.assignments:
         body.append(f"const double {pr(s)} = {pr(e)};")
-    for idx, e in enumerate(prog.outputs):
-        body.append(f"{out}[{idx}] = {pr(e)};")
+    starts = [first for _, first in outs] + [len(prog.outputs)]
+    for (o, first), end in zip(outs, starts[1:]):
+        for idx in range(first, end):
+            body.append(f"{o}[{idx - first}] = {pr(prog.outputs[idx])};")
     return _CFunction(prog.name, sig, prog.doc, body, prog.ops)
 
 
@@ -152,6 +165,7 @@ def render(dyn, progs=None, extras: bool = False, stem: str | None = None) -> tu
     ctx = dict(title=model.title, version=__version__, source=Path(model.source).name,
                N=model.N, joints=joints, params=params,
                all_defaults=bool(params) and all(v is not None for _, v in params), functions=funcs,
+               name_width=max([8] + [len(f.name) for f in funcs]),
                guard=f"{c_name(stem).upper()}_H", NAME=prefix.upper(), header=f"{stem}.h")
     return stem, render_template("c_header.j2", **ctx), \
         render_template("c_source.j2", **ctx)
@@ -184,11 +198,15 @@ def render_batch(dyn, progs, stem: str) -> str:
     has_params = bool(dyn.params)
     funcs = []
     for prog in progs:
-        size = 1
-        for d in prog.shape:
-            size *= d
-        args = [f"const double *{a}" for a in prog.inputs] + ["double *out", "const double *p"]
-        call = [f"{a} + i * {N}" for a in prog.inputs] + [f"out + i * {size}"]
+        outs = []
+        for name, shape, _ in prog.out_parts:
+            size = 1
+            for d in shape:
+                size *= d
+            outs.append((name, size))
+        args = [f"const double *{a}" for a in prog.inputs] + \
+            [f"double *{o}" for o, _ in outs] + ["const double *p"]
+        call = [f"{a} + i * {N}" for a in prog.inputs] + [f"{o} + i * {n}" for o, n in outs]
         if has_params:
             call.append("p")
         funcs.append(dict(batch_signature=f"{prefix}_{prog.name}_batch(long n, {', '.join(args)})",

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import keyword
 
+import numpy as np
 
 from anadyn.codegen.printer import NumpyPrinter
 from anadyn.symbolic.program import build
@@ -31,15 +32,22 @@ def render(dyn, functions=None, *, title: str, p_default=None, programs=None) ->
     for prog in programs:
         names = {str(x) for x, _, _ in prog.reads} | {str(x) for x, _ in prog.assignments}
         pr.avoid({"np", "p", "out", "P_DEFAULT", "N", "PARAMS", *prog.inputs, prog.name,
+                  *(pname for pname, _ in prog.parts),
                   *keyword.kwlist}, names)
         body = [f"{a} = np.asarray({a}, dtype=float)" for a in prog.inputs]
         body.append("p = np.asarray(p, dtype=float)")
         body += [f"{pr(x)} = {a}[..., {i}]" for x, a, i in prog.reads]
         body += [f"{pr(x)} = {pr(e)}" for x, e in prog.assignments]
-        body.append(f"out = np.zeros(np.shape({prog.inputs[0]})[:-1] + {tuple(prog.shape)!r})")
-        body += [f"out[..., {_index(idx, prog.shape)}] = {pr(e)}"
-                 for idx, e in enumerate(prog.outputs) if e != 0]
-        body.append("return out")
+        batch = f"np.shape({prog.inputs[0]})[:-1]"
+        parts = prog.out_parts
+        for pname, shape, first in parts:
+            out = "out" if len(parts) == 1 else pname
+            body.append(f"{out} = np.zeros({batch} + {tuple(shape)!r})")
+            size = int(np.prod(shape))
+            body += [f"{out}[..., {_index(idx, shape)}] = {pr(e)}"
+                     for idx, e in enumerate(prog.outputs[first:first + size]) if e != 0]
+        body.append("return out" if len(parts) == 1
+                    else f"return {', '.join(pname for pname, _, _ in parts)}")
         functions.append(dict(name=prog.name, args=", ".join(prog.inputs) + ", p=P_DEFAULT",
                               doc=prog.doc, body=body))
     joints = ", ".join(f"{b.joint.name or 'j%d' % (i + 1)} ({b.joint.type.name})"

@@ -35,6 +35,8 @@ class Function:
 
 
 STANDARD = ("tau", "H", "h", "G", "h3", "gyro", "C", "fd", "F")   # "F" only with friction
+KINEMATICS = ("fk", "jacobian", "Jdot_dq")
+DERIVATIVES = ("tau_derivatives", "fd_derivatives")
 EXTRAS = ("Ek", "Ep", "Ek_bodies", "Ep_bodies", "power", "power_nogyro", "joint_F", "joint_M",
           "joint_F_body", "joint_M_body", "joint_F_reaction", "joint_M_reaction")
 
@@ -156,6 +158,23 @@ def standard_functions(dyn, names=None):
             "F", ("dq",), friction(dyn.model, dyn.dq), (N,),
             "Joint friction F(dq): F_j = Fv_j dq_j + Fc+_j [dq_j > 0] - Fc-_j [dq_j < 0].")
     return [build() for name, build in builders.items() if names is None or name in names]
+
+
+def kinematic_functions(dyn, tip):
+    """The tip frame's pose T(q) (4×4), Jacobian J(q) (6×N) and twist J(q) q̇ (6), over the
+    derivation's definitions (:mod:`anadyn.kinematics.tip`)."""
+    N = dyn.N
+    J = [x for row in tip.J for x in row]
+    twist = [se.Add(*[tip.J[r][k] * dyn.dq[k] for k in range(N)]) for r in range(6)]
+    return [
+        Function("fk", ("q",), tuple(x for row in tip.T for x in row), (4, 4),
+                 "Pose of the tip frame T(q), base frame (rotation, origin; last row 0 0 0 1)."),
+        Function("jacobian", ("q",), tuple(J), (6, N),
+                 "Geometric Jacobian of the tip frame J(q): rows 0-2 the velocity of its origin, "
+                 "rows 3-5 the angular velocity, base frame (LOCAL_WORLD_ALIGNED)."),
+        Function("twist", ("q", "dq"), tuple(twist), (6,),
+                 "The tip's twist J(q) dq (linear, angular velocity; base frame)."),
+    ]
 
 
 def energy_functions(ex):

@@ -18,12 +18,13 @@ SOURCES_DIR = Path(__file__).resolve().parent / "robots" / "sources"
 
 #: name → (source file, chain options, title, citation for the header)
 ARMS = {
-    "ur5": ("ur5.urdf", {}, "Universal Robots UR5 (ROS-Industrial ur_description)",
+    "ur5": ("ur5.urdf", {"tip": "tool0"}, "Universal Robots UR5 (ROS-Industrial ur_description)",
             "Universal Robots UR5.  Source: ROS-Industrial ur_description (ur5.urdf.xacro), as\n"
             "shipped in example-robot-data 6.0.0: the DH lengths and link masses published by\n"
             "Universal Robots (\"Parameters for calculations of kinematics and dynamics\"), link\n"
-            "inertias of uniform cylinders.  Chain: world -> wrist_3_link (ee_link and tool0 are\n"
-            "massless frames fixed to it); gravity -9.81 along z (ROS)."),
+            "inertias of uniform cylinders.  Chain: world -> tool0 (ee_link and the flange frame\n"
+            "tool0 are massless frames fixed to wrist_3_link; tool0 is the tip frame); gravity\n"
+            "-9.81 along z (ROS)."),
     "panda": ("panda.urdf", {"tip": "panda_hand"},
               "Franka Emika Panda with hand (Gaz et al. 2019 identified inertial parameters)",
               "Franka Emika Panda.  Source: franka_ros franka_description (panda.urdf.xacro), as\n"
@@ -31,15 +32,16 @@ ARMS = {
               "C. Gaz, M. Cognetti, A. Oliva, P. Robuffo Giordano, A. De Luca, \"Dynamic\n"
               "identification of the Franka Emika Panda robot with retrieval of feasible\n"
               "parameters using penalty-based optimization\", IEEE RA-L 4(4):4147-4154, 2019.\n"
-              "Chain: panda_link0 -> panda_hand; link8 and the hand are fixed to link 7, the two\n"
-              "fingers are held closed (finger joints at 0) and merged into it; gravity -9.81\n"
-              "along z."),
-    "iiwa14": ("iiwa14.urdf", {}, "KUKA LBR iiwa 14 R820 (Drake model)",
+              "Chain: panda_link0 -> panda_hand (the tip frame); link8 and the hand are fixed to\n"
+              "link 7, the two"
+              " fingers are held closed (finger joints at 0) and merged into it; gravity\n"
+              "-9.81 along z."),
+    "iiwa14": ("iiwa14.urdf", {"tip": "iiwa_link_ee"}, "KUKA LBR iiwa 14 R820 (Drake model)",
                "KUKA LBR iiwa 14 R820.  Source: Drake's model (RobotLocomotion/drake,\n"
                "manipulation/models/iiwa_description/urdf/iiwa14_no_collision.urdf; masses, mass\n"
                "centres and inertias from the iiwa_stack / KUKA CAD estimates as tuned there).\n"
-               "Chain: iiwa_link_0 -> iiwa_link_7 (iiwa_link_ee is a massless flange frame);\n"
-               "gravity -9.81 along z."),
+               "Chain: iiwa_link_0 -> iiwa_link_ee (a massless flange frame fixed to iiwa_link_7, the\n"
+               "tip frame); gravity -9.81 along z."),
 }
 
 

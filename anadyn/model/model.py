@@ -148,6 +148,18 @@ class Model:
     #: file's explicit ``unrealisable: {bodies: [...], reason: ...}``), and why
     unrealisable: tuple[int, ...] = ()
     unrealisable_reason: str = ""
+    #: the tip frame relative to the last body's frame: (offset t in frame N, rotation R_t from
+    #: the tip frame to frame N), numbers; None for the last body's frame itself
+    tool: tuple | None = None
+
+    @property
+    def tool_transform(self) -> tuple:
+        """(t, R_t) of :attr:`tool`: zero and the identity when the model has no tool."""
+        if self.tool is None:
+            one, zero = se.Integer(1), _ZERO
+            return ((zero,) * 3,
+                    tuple(tuple(one if r == c else zero for c in range(3)) for r in range(3)))
+        return self.tool
 
     @property
     def N(self) -> int:
@@ -292,6 +304,9 @@ class Model:
                 syms |= se.sympify(e).free_symbols
         for e in self.gravity:
             syms |= se.sympify(e).free_symbols
+        if self.tool is not None:
+            for e in (*self.tool[0], *(x for row in self.tool[1] for x in row)):
+                syms |= se.sympify(e).free_symbols
         return tuple(sorted(syms, key=lambda s: str(s)))
 
     def parameter_values(self, values: Mapping[str, float] | None = None) -> dict[str, float]:
@@ -342,6 +357,8 @@ class Model:
             viscous=np.array([num(b.joint.viscous) for b in self.bodies]),
             coulomb=np.array([[num(c) for c in b.joint.coulomb]
                               for b in self.bodies]).reshape(self.N, 2),
+            tool_offset=vec(self.tool_transform[0]),
+            tool_rotation=np.array([vec(r) for r in self.tool_transform[1]]),
         )
 
 
@@ -361,6 +378,8 @@ class NumericModel:
     armature: np.ndarray | None = None   # (N,) I_a,j (None: no drives)
     viscous: np.ndarray | None = None    # (N,) F_v,j
     coulomb: np.ndarray | None = None    # (N, 2) (F_c+,j, F_c−,j)
+    tool_offset: np.ndarray | None = None    # (3,) tip origin from O_N, frame N
+    tool_rotation: np.ndarray | None = None  # (3, 3) tip frame → frame N
 
     @property
     def N(self) -> int:

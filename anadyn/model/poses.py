@@ -179,12 +179,15 @@ def rotate_tensor(R, I) -> tuple:
 def model_from_poses(*, name: str, title: str, bodies: Sequence[PoseBody], gravity: Sequence,
                      defaults: Mapping[str, float] | None = None, source: str = "<model>",
                      check: bool = True, unrealisable: tuple[int, ...] = (),
-                     unrealisable_reason: str = "") -> Model:
+                     unrealisable_reason: str = "", tip: tuple | None = None) -> Model:
     """The :class:`Model` of a chain given by :class:`PoseBody` records (module docstring).
 
     Float-tainted values are made exact by :func:`clean`, axes by :func:`unit_axis`.  With
     ``check`` the model goes through :func:`anadyn.model.checks.check_physical` (positive
     masses, realisable inertia tensors, except the ``unrealisable`` bodies a file lets through).
+    ``tip``: the pose (R, p) of the tip frame at q = 0, base frame (the model's tool is then
+    that frame relative to the last body's frame: offset p − O_N, rotation R); None: the last
+    body's frame.
     """
     out = []
     prev = (ZERO, ZERO, ZERO)
@@ -212,7 +215,22 @@ def model_from_poses(*, name: str, title: str, bodies: Sequence[PoseBody], gravi
     model = Model(name=name, title=title, bodies=tuple(out),
                   gravity=tuple(clean(g) for g in gravity),
                   defaults=MappingProxyType(dict(defaults or {})), source=source,
-                  unrealisable=tuple(unrealisable), unrealisable_reason=unrealisable_reason)
+                  unrealisable=tuple(unrealisable), unrealisable_reason=unrealisable_reason,
+                  tool=_tool(tip, prev))
     if check:
         check_physical(model, {})
     return model
+
+
+def _tool(tip, origin) -> tuple | None:
+    """The model's tool of a tip frame (R, p) at q = 0 whose last pole is at ``origin``: None when
+    it is the last body's frame itself."""
+    if tip is None:
+        return None
+    R, p = tip
+    offset = tuple(clean(se.expand(se.sympify(p[k]) - origin[k])) for k in range(3))
+    R = tuple(tuple(clean(x) for x in row) for row in R)
+    if all(x == 0 for x in offset) and all(R[r][c] == (ONE if r == c else ZERO)
+                                            for r in range(3) for c in range(3)):
+        return None
+    return offset, R

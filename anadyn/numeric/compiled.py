@@ -10,12 +10,18 @@
     C(q, dq)          the Christoffel matrix, h = C q̇                  → (B, N, N)
     fd(q, dq, Q)      q̈ = H⁻¹(Q − h − G − F) (unrolled LDLᵀ)           → (B, N)
     F(dq)             the joints' friction F(q̇) (zeros without)        → (B, N)
+    fk(q)             the tip frame's pose T(q)                         → (B, 4, 4)
+    jacobian(q)       its geometric Jacobian J(q) (LOCAL_WORLD_ALIGNED) → (B, 6, N)
+    Jdot_dq(q, dq)    J̇ q̇, the tip's acceleration at q̈ = 0           → (B, 6)
+    tau_derivatives(q, dq, ddq)   (∂τ/∂q, ∂τ/∂q̇)                       → 2 × (B, N, N)
+    fd_derivatives(q, dq, Q)      (∂q̈/∂q, ∂q̈/∂q̇, H⁻¹)                 → 3 × (B, N, N)
 
 and the extras ``Ek(q, dq)``, ``Ep(q)``, ``power(q, dq, ddq)``, ``power_nogyro(q, dq, ddq)``
 (→ (B,)), ``joint_F(q, dq, ddq)``, ``joint_M(q, dq, ddq)`` (→ (B, N, 3): force on body j from
 body j−1 and its moment about the pole, base frame).  τ, H, h, G and q̈ are one library,
 compiled at once; form 3's long functions (h3, gyro, C) and the extras are libraries of their
-own, compiled on first use, and so is the friction F of a model with friction.  With drives
+own, compiled on first use, and so are the friction F of a model with friction, the tip
+kinematics and the derivatives.  With drives
 τ includes the armature and the friction and H the armature.
 
 The library is built with the system C compiler (``$CC`` or ``cc``; C99, ``-O2``) from the
@@ -49,7 +55,10 @@ EXTRA = ("Ek", "Ep", "power", "power_nogyro", "joint_F", "joint_M")
 # the libraries of one robot, by folder suffix: the equations of motion are compiled at once,
 # form 3's (long) functions and the extras on first use
 DRIVES = ("F",)          # the friction vector, for a model with friction (on first use)
-GROUPS = {"": MAIN, "-form3": FORM3, "-extras": EXTRA, "-drives": DRIVES}
+KINEMATICS = ("fk", "jacobian", "Jdot_dq")
+DERIVATIVES = ("tau_derivatives", "fd_derivatives")
+GROUPS = {"": MAIN, "-form3": FORM3, "-extras": EXTRA, "-drives": DRIVES,
+          "-kinematics": KINEMATICS, "-derivatives": DERIVATIVES}
 GROUP_OF = {f: tag for tag, names in GROUPS.items() for f in names}
 FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared")
 
@@ -73,19 +82,21 @@ class _Library:
         for name, spec in manifest["functions"].items():
             f = getattr(self.lib, f"{manifest['prefix']}_{name}_batch")
             f.restype = None
-            f.argtypes = [ctypes.c_long] + [dp] * (len(spec["inputs"]) + 2)
-            self.functions[name] = (f, tuple(spec["inputs"]), tuple(spec["shape"]))
+            shapes = [tuple(s) for s in spec.get("parts", [spec["shape"]])]
+            f.argtypes = [ctypes.c_long] + [dp] * (len(spec["inputs"]) + len(shapes) + 1)
+            self.functions[name] = (f, tuple(spec["inputs"]), shapes)
         self._dp = dp
 
     def call(self, name, arrays, p):
         """Run the batch C function ``name`` over ``arrays`` (each (n, N), the inputs in the
-        function's order) and the parameter vector ``p``; returns the (n, *shape) outputs."""
-        f, inputs, shape = self.functions[name]
+        function's order) and the parameter vector ``p``; returns the (n, *shape) output, or a
+        tuple of them for a function with several."""
+        f, inputs, shapes = self.functions[name]
         n = arrays[0].shape[0]
-        out = np.empty((n, *shape))
+        outs = [np.empty((n, *shape)) for shape in shapes]
         ptr = [a.ctypes.data_as(self._dp) for a in arrays]
-        f(n, *ptr, out.ctypes.data_as(self._dp), p.ctypes.data_as(self._dp))
-        return out
+        f(n, *ptr, *(o.ctypes.data_as(self._dp) for o in outs), p.ctypes.data_as(self._dp))
+        return outs[0] if len(outs) == 1 else tuple(outs)
 
 
 def _read_manifest(folder: Path, key: str):
@@ -119,7 +130,9 @@ def _build_library(dyn, progs, folder: Path, cc: str, key: str, tag: str) -> Pat
             raise RuntimeError(f"the C compiler failed: {' '.join(cmd)}\n{res.stderr}")
         manifest = {"format": MANIFEST, "key": key, "prefix": c_name(dyn.model.name),
                     "lib": lib, "N": dyn.N, "params": [str(s) for s in dyn.params],
-                    "functions": {p.name: {"inputs": list(p.inputs), "shape": list(p.shape)}
+                    "functions": {p.name: {"inputs": list(p.inputs), "shape": list(p.shape),
+                                           **({"parts": [list(sh) for _, sh in p.parts]}
+                                              if p.parts else {})}
                                   for p in progs}}
         (tmp / "manifest.json").write_text(json.dumps(manifest, indent=1))
         try:
@@ -197,6 +210,8 @@ class Compiled:
             res = res[:, 0]
         elif extra:
             res = res.reshape(res.shape[0], self.N, 3)
+        if isinstance(res, tuple):
+            return tuple(r[0] for r in res) if single else res
         return res[0] if single else res
 
     def _library(self, tag: str):
@@ -254,6 +269,28 @@ class Compiled:
             self._states("F", ("dq",), (dq,))
             return np.zeros(x.shape)
         return self._run("F", ("dq",), (dq,))
+
+    # -- kinematics of the tip frame and derivatives ---------------------------------------------
+    def fk(self, q):
+        """The pose T(q) of the tip frame, (…, 4, 4) (rotation, origin; base frame)."""
+        return self._run("fk", ("q",), (q,))
+
+    def jacobian(self, q):
+        """The tip frame's geometric Jacobian J(q), (…, 6, N): rows 0–2 the velocity of its
+        origin, rows 3–5 the angular velocity, base frame (LOCAL_WORLD_ALIGNED)."""
+        return self._run("jacobian", ("q",), (q,))
+
+    def Jdot_dq(self, q, dq):
+        """J̇ q̇, (…, 6): the tip's acceleration (linear, angular) at q̈ = 0."""
+        return self._run("Jdot_dq", ("q", "dq"), (q, dq))
+
+    def tau_derivatives(self, q, dq, ddq):
+        """(∂τ/∂q, ∂τ/∂q̇), each (…, N, N), element (i, k) = ∂τ_i/∂x_k (∂τ/∂q̈ = H)."""
+        return self._run("tau_derivatives", ("q", "dq", "ddq"), (q, dq, ddq))
+
+    def fd_derivatives(self, q, dq, Q):
+        """(∂q̈/∂q, ∂q̈/∂q̇, H⁻¹ = ∂q̈/∂Q), each (…, N, N), at q̈ = fd(q, q̇, Q)."""
+        return self._run("fd_derivatives", ("q", "dq", "Q"), (q, dq, Q))
 
     # -- the extras -----------------------------------------------------------------------------
     def Ek(self, q, dq):

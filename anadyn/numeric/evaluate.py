@@ -12,6 +12,9 @@ NumPy backend (straight-line code, every definition computed once) and offers
     C(q, dq)          the Christoffel matrix, h = C q̇ (C = ½Ḣ + S)
     fd(q, dq, Q)      forward dynamics q̈ = H⁻¹(Q − h − G − F)
     F(dq)             the joints' friction F(q̇) (zeros for a model without friction)
+    fk(q), jacobian(q), Jdot_dq(q, dq)          the tip frame's pose, Jacobian and J̇ q̇
+    tau_derivatives(q, dq, ddq)                 (∂τ/∂q, ∂τ/∂q̇)
+    fd_derivatives(q, dq, Q)                    (∂q̈/∂q, ∂q̈/∂q̇, H⁻¹)
 
 Each accepts one state (1-D arrays) or a batch (arrays with a leading batch axis).  A value for
 a name that is not a parameter of the model, or a parameter without a value, raises InputError
@@ -88,3 +91,24 @@ class Evaluator:
         if not self.dyn.model.has_friction:
             return np.zeros(np.shape(dq), dtype=float)
         return self.module.F(dq, self.p)
+
+    def fk(self, q):
+        """The pose T(q) of the tip frame, (…, 4, 4): rotation and origin in the base frame."""
+        return self.module.fk(q, self.p)
+
+    def jacobian(self, q):
+        """The tip frame's geometric Jacobian J(q), (…, 6, N): rows 0–2 the velocity of its
+        origin, rows 3–5 the angular velocity, base frame."""
+        return self.module.jacobian(q, self.p)
+
+    def Jdot_dq(self, q, dq):
+        """J̇(q, q̇) q̇, (…, 6): the tip's acceleration at q̈ = 0."""
+        return self.module.Jdot_dq(q, dq, self.p)
+
+    def tau_derivatives(self, q, dq, ddq):
+        """(∂τ/∂q, ∂τ/∂q̇), each (…, N, N); ∂τ/∂q̈ = H."""
+        return self.module.tau_derivatives(q, dq, ddq, self.p)
+
+    def fd_derivatives(self, q, dq, Q):
+        """(∂q̈/∂q, ∂q̈/∂q̇, H⁻¹), each (…, N, N), at q̈ = fd(q, q̇, Q)."""
+        return self.module.fd_derivatives(q, dq, Q, self.p)

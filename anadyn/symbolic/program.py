@@ -35,6 +35,25 @@ class Program:
     outputs: tuple                 # flat output expressions (row-major)
     shape: tuple
     doc: str
+    #: the output arrays of a function with several (``(("dtau_dq", (N, N)), …)``, the flat
+    #: outputs in that order); empty for one output of shape ``shape``
+    parts: tuple = ()
+    n_joints: int = 0              # N: the length of each of q, dq, ddq, Q
+
+    @property
+    def out_parts(self) -> tuple:
+        """((name, shape, first flat index), …) of the output arrays; one ``("out", shape, 0)``
+        for a single output."""
+        if not self.parts:
+            return (("out", self.shape, 0),)
+        out, k = [], 0
+        for name, shape in self.parts:
+            out.append((name, shape, k))
+            size = 1
+            for d in shape:
+                size *= d
+            k += size
+        return tuple(out)
 
     @property
     def ops(self) -> Ops:
@@ -65,21 +84,7 @@ def build(dyn, f, *, cse: bool = True, extra_inputs: dict | None = None,
     outs = [_fold(se.sympify(e)) for e in f.outputs]
     if cse and (rhs or outs):
         taken = {str(s) for s in names} | {str(s) for s in params}
-        repl, reduced = se.cse(rhs + outs)
-        # SymEngine names its temporaries x0, x1, …; rename only on a clash (rare: renaming
-        # large expressions is slow)
-        taken |= {str(x) for e in rhs + outs for x in e.free_symbols}
-        clash = [sym for sym, _ in repl if str(sym) in taken]
-        if clash:
-            ren, k = {}, 0
-            for sym in clash:
-                while f"t{k}" in taken:
-                    k += 1
-                ren[sym] = se.Symbol(f"t{k}")
-                k += 1
-            repl = [(ren.get(s, s), e.xreplace(ren)) for s, e in repl]
-            reduced = [e.xreplace(ren) for e in reduced]
-        temps = list(repl)
+        temps, reduced = eliminate_common(rhs + outs, taken)
         rhs, outs = reduced[:len(rhs)], reduced[len(rhs):]
         assignments = _order(temps, list(zip(names, rhs)), outs)
     else:
@@ -93,7 +98,29 @@ def build(dyn, f, *, cse: bool = True, extra_inputs: dict | None = None,
     reads = tuple((s, a, i) for a in f.inputs for i, s in enumerate(inputs[a]) if s in used)
     reads += tuple((s, "p", i) for i, s in enumerate(params) if s in used)
     return Program(f.name, tuple(f.inputs), reads, tuple(assignments), tuple(outs),
-                   tuple(f.shape), f.doc)
+                   tuple(f.shape), f.doc, parts=tuple(getattr(f, "parts", ())), n_joints=dyn.N)
+
+
+def eliminate_common(exprs, taken) -> tuple[list, list]:
+    """SymEngine's CSE over ``exprs``: (temporaries ((symbol, expr), …), reduced expressions).
+    SymEngine names its temporaries x0, x1, …; they are renamed t0, t1, … only where a name
+    clashes with one in ``taken`` or with a symbol of ``exprs`` (rare: renaming large
+    expressions is slow)."""
+    if not exprs:
+        return [], []
+    repl, reduced = se.cse(list(exprs))
+    taken = set(taken) | {str(x) for e in exprs for x in e.free_symbols}
+    clash = [sym for sym, _ in repl if str(sym) in taken]
+    if clash:
+        ren, k = {}, 0
+        for sym in clash:
+            while f"t{k}" in taken:
+                k += 1
+            ren[sym] = se.Symbol(f"t{k}")
+            k += 1
+        repl = [(ren.get(s, s), e.xreplace(ren)) for s, e in repl]
+        reduced = [e.xreplace(ren) for e in reduced]
+    return list(repl), list(reduced)
 
 
 def _live(assignments, outs):

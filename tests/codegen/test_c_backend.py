@@ -130,10 +130,15 @@ def test_header_states_the_contract():
     assert "N = 6 joints" in h and f"p[0] = {dyn.params[0]}" in h
     assert "void telegin_fig1_fd(const double q[], const double dq[], const double Q[], " \
            "double ddq[], const double p[]);" in h
-    for name in ("tau", "H", "h", "G", "fd"):
+    for name in ("tau", "H", "h", "G", "fd", "fk", "jacobian", "Jdot_dq"):
         assert f"telegin_fig1_{name}(" in h
+    assert "void telegin_fig1_tau_derivatives(const double q[], const double dq[], const double " \
+           "ddq[], double dtau_dq[], double dtau_ddq[], const double p[]);" in h
+    assert "void telegin_fig1_fd_derivatives(const double q[], const double dq[], const double " \
+           "Q[], double dddq_dq[], double dddq_ddq[], double Hinv[], const double p[]);" in h
     ops = dict(c_backend.programs(dyn)[0].ops.as_dict())
-    assert f"tau      {ops['mul']:5d}  {ops['add']:5d}" in h
+    width = len("tau_derivatives")       # the longest name sets the column
+    assert f"tau{' ' * (width - 3)} {ops['mul']:5d}  {ops['add']:5d}" in h
 
 
 def test_header_defaults_are_the_models(tmp_path):

@@ -7,6 +7,7 @@ The schema is a contract (DESIGN.md, "The YAML formal description")::
     gravity: {axis: -y, value: g}       # default; value an expression; or a 3-vector [gx, gy, gz]
     defaults: {mo1: 12.5, g: 9.81}      # optional numeric values of parameters
     payload: {mass: mp, com: [0, 0, lp]}    # optional: held by the last body (its frame)
+    tool: {offset: [0, 0, 0.1], rpy: [0, 0, 0]}   # optional: the tip frame in the last body's
     bodies:                             # required, non-empty; body i, base outward
       - name: carriage                  # optional, default body<i>
         joint: {type: prismatic, axis: z, name: j1}   # helical also needs pitch: h
@@ -42,6 +43,10 @@ What it computes:
 * A joint's ``limits: {q: [lo, hi], dq: max}`` (either key optional) are numbers or numeric
   expressions (``-pi/2``) with lo < hi and max > 0; they are kept on the joint
   (``Joint.limits``) for trajectory design and never enter the dynamics.
+* A ``tool`` places the tip frame (forward kinematics, Jacobian) relative to the last body's
+  frame: ``offset`` in that frame (numbers or expressions), ``rpy`` numeric roll, pitch, yaw
+  (R = Rz(yaw) Ry(pitch) Rx(roll), URDF's convention); without it the tip frame is the last
+  body's own.  It never enters the dynamics.
 * A ``payload`` (mass, com, inertia with a body's rules, in the last body's frame) is added to
   the last body: masses, first moments and tensors about the pole add.
 * A body's mass must be positive and its inertia one that a rigid body can have (about the mass
@@ -66,7 +71,7 @@ BODY_KEYS = ("name", "joint", "offset", "mass", "com", "inertia")
 JOINT_KEYS = ("type", "axis", "pitch", "name", "armature", "friction", "limits")
 FRICTION_KEYS = ("viscous", "coulomb")
 LIMIT_KEYS = ("q", "dq")
-TOP_KEYS = TOP_KEYS + ("payload", "unrealisable")
+TOP_KEYS = TOP_KEYS + ("payload", "unrealisable", "tool")
 PAYLOAD_KEYS = ("mass", "com", "inertia")
 
 DEFAULT_GRAVITY = {"axis": "-y", "value": "g"}
@@ -238,7 +243,8 @@ def model_from_dict(data: Any, source: str = "<model>") -> Model:
                                    data["payload"], bodies[-1])
     exempt, why = fl.unrealisable(ctx, data.get("unrealisable"), len(bodies))
     model = Model(name=name, title=title, bodies=tuple(bodies), gravity=gravity,
-                  defaults=defaults, source=source, unrealisable=exempt, unrealisable_reason=why)
+                  defaults=defaults, source=source, unrealisable=exempt, unrealisable_reason=why,
+                  tool=fl.tool(ctx, data.get("tool")))
     check_physical(model, {})
     return model
 

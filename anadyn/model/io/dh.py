@@ -64,7 +64,7 @@ from anadyn.model.model import Model, inertia_about_com
 from anadyn.model.poses import ONE, ZERO, PoseBody, compose, matvec, model_from_poses, \
     rotate_tensor
 
-DH_TOP_KEYS = ("name", "title", "gravity", "defaults", "dh", "unrealisable")
+DH_TOP_KEYS = ("name", "title", "gravity", "defaults", "dh", "unrealisable", "tool")
 MOTOR_KEYS = ("Jm", "G", "B", "Tc")
 DH_KEYS = ("convention", "links")
 LINK_KEYS = ("name", "joint_name", "type", "sigma", "theta", "d", "a", "alpha", "mass", "com",
@@ -228,9 +228,12 @@ def model_from_dh(data: Any, source: str = "<model>") -> Model:
                               coulomb=Fc))
         F = Fj
     exempt, why = fl.unrealisable(ctx, data.get("unrealisable"), len(poses))
+    extra = fl.tool(ctx, data.get("tool"))
+    if extra is not None:          # a tool of a DH table is given in the last DH frame
+        F = compose(F, (extra[1], extra[0]))
     return model_from_poses(name=name, title=title, bodies=poses, gravity=gravity,
                             defaults=defaults, source=source, unrealisable=exempt,
-                            unrealisable_reason=why)
+                            unrealisable_reason=why, tip=F)
 
 
 __all__ = ["model_from_dh", "is_dh"]

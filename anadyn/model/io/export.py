@@ -153,6 +153,29 @@ def _com_text(b):
     return _vec(se.expand(c / b.mass) for c in f)
 
 
+def _angle_text(x: float) -> str:
+    """An angle: a multiple of π/4 as ``pi``, ``-pi/2``, … (read back exactly), else digits."""
+    import math
+
+    k = round(x / (math.pi / 4))
+    if abs(x - k * math.pi / 4) < 1e-12:
+        if k == 0:
+            return "0"
+        num, den = Fraction(k, 4).numerator, Fraction(k, 4).denominator
+        head = {1: "pi", -1: "-pi"}.get(num, f"{num}*pi")
+        return head if den == 1 else f"{head}/{den}"
+    return repr(float(x))
+
+
+def _tool_text(tool) -> str:
+    """``{offset: [...], rpy: [...]}`` of a model's tool (the rotation as roll, pitch, yaw)."""
+    from anadyn.model.io.fields import matrix_rpy
+
+    offset, R = tool
+    rpy = ", ".join(_angle_text(a) for a in matrix_rpy(R))
+    return f"{{offset: {_vec(offset)}, rpy: [{rpy}]}}"
+
+
 def _inertia_text(b) -> str:
     numeric = is_numeric(b.mass) and all(is_numeric(c) for c in b.first_moment)
     T = b.inertia_com if numeric else b.inertia
@@ -190,6 +213,8 @@ def model_to_yaml(model: Model, header: str | None = None) -> str:
         lines.append("unrealisable:")
         lines.append(f"  bodies: [{', '.join(str(i) for i in model.unrealisable)}]")
         lines.append(f"  reason: {_quote(model.unrealisable_reason)}")
+    if model.tool is not None:
+        lines.append(f"tool: {_tool_text(model.tool)}")
     lines.append("bodies:")
     for b in model.bodies:
         j = b.joint

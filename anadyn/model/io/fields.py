@@ -471,3 +471,59 @@ def parse_gravity(value, source: str | None = None) -> tuple:
         else:
             out.append(parse_expr(p, where={"source": source, "field": f"gravity.{c}"}))
     return tuple(out)
+
+
+TOOL_KEYS = ("offset", "rpy")
+
+
+def rpy_matrix(r, p, y) -> tuple:
+    """R = Rz(y) Ry(p) Rx(r) (URDF's roll-pitch-yaw about the fixed x, y, z axes), entries
+    expanded."""
+    cr, sr, cp, sp, cy, sy = (se.cos(r), se.sin(r), se.cos(p), se.sin(p), se.cos(y), se.sin(y))
+    M = ((cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr),
+         (sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr),
+         (-sp, cp * sr, cp * cr))
+    return tuple(tuple(se.expand(x) for x in row) for row in M)
+
+
+def tool(ctx: Context, value: Any) -> tuple | None:
+    """(t, R_t) of ``tool: {offset: [x, y, z], rpy: [roll, pitch, yaw]}`` (both optional; the
+    tip frame relative to the last body's frame: offset in that frame, rotation
+    Rz(yaw) Ry(pitch) Rx(roll)); None when absent.  Angles must be numeric."""
+    if value is None:
+        return None
+    data = mapping(ctx, value, TOOL_KEYS, "tool",
+                   "a mapping {offset: [x, y, z], rpy: [roll, pitch, yaw]}")
+    offset = vector(ctx, data["offset"], "tool.offset") if data.get("offset") is not None \
+        else (se.Integer(0),) * 3
+    if data.get("rpy") is not None:
+        rpy = data["rpy"]
+        if not isinstance(rpy, (list, tuple)) or len(rpy) != 3:
+            raise ctx.error(f"expected three angles [roll, pitch, yaw], found {kind(rpy)}",
+                            "tool.rpy")
+        angles = []
+        for v, c in zip(rpy, ("roll", "pitch", "yaw")):
+            a = ctx.expr(v, f"tool.rpy.{c}")
+            if a.free_symbols:
+                raise ctx.error("the tool's angles must be numeric, found "
+                                f"{', '.join(sorted(map(str, a.free_symbols)))}",
+                                f"tool.rpy.{c}")
+            angles.append(a)
+        R = rpy_matrix(*angles)
+    else:
+        one, zero = se.Integer(1), se.Integer(0)
+        R = tuple(tuple(one if r == c else zero for c in range(3)) for r in range(3))
+    return tuple(offset), R
+
+
+def matrix_rpy(R) -> tuple[float, float, float]:
+    """(roll, pitch, yaw) of a numeric rotation, R = Rz(yaw) Ry(pitch) Rx(roll) (the inverse of
+    :func:`rpy_matrix`; pitch in [−π/2, π/2], roll = 0 at the singularity |pitch| = π/2)."""
+    import math
+
+    M = [[float(se.sympify(x).evalf()) for x in row] for row in R]
+    sp = max(-1.0, min(1.0, -M[2][0]))
+    pitch = math.asin(sp)
+    if abs(sp) > 1 - 1e-12:
+        return 0.0, pitch, math.atan2(-M[0][1], M[1][1])
+    return math.atan2(M[2][1], M[2][2]), pitch, math.atan2(M[1][0], M[0][0])

@@ -18,6 +18,8 @@ Chain selection (``base``, ``tip``: link names):
   the chain body they hang from, as Pinocchio's ``buildReducedModel`` does; joints above
   ``base`` are held at zero too and do not matter (the base is fixed).
 * Mimic, floating and planar joints on the chain are an error.
+* The tip link's frame is the model's tip frame (``Model.tool``: its pose relative to the
+  last body's frame), what forward kinematics and the Jacobian are of.
 
 A joint's ``<dynamics damping="F_v" friction="F_c"/>`` is read as its viscous and symmetric
 Coulomb friction, and the attribute ``armature`` (anadyn's own, written by its exporter) as its
@@ -397,7 +399,12 @@ def load_urdf(path_or_text: str | os.PathLike, *, base: str | None = None,
     name = _model_name(tree.robot_name, path)
     title = f"{tree.robot_name or name} (URDF {path.name if not text_given else src}, " \
             f"chain {base} -> {tip})"
-    model = model_from_poses(name=name, title=title, bodies=poses, gravity=g, source=src)
+    tf = red.frames[red.getFrameId(tip, pin.FrameType.BODY)]
+    tip_pose = compose(frames[tf.parentJoint],
+                       (rotation_entries(tf.placement.rotation),
+                        tuple(from_float(x) for x in tf.placement.translation)))
+    model = model_from_poses(name=name, title=title, bodies=poses, gravity=g, source=src,
+                             tip=tip_pose)
     if any(any(x != 0 for x in d) for d in drives):
         import dataclasses
 

@@ -1,16 +1,17 @@
 # KUKA LBR iiwa 14 R820.  Source: Drake's model (RobotLocomotion/drake,
 # manipulation/models/iiwa_description/urdf/iiwa14_no_collision.urdf; masses, mass
 # centres and inertias from the iiwa_stack / KUKA CAD estimates as tuned there).
-# Chain: iiwa_link_0 -> iiwa_link_7 (iiwa_link_ee is a massless flange frame);
-# gravity -9.81 along z.
+# Chain: iiwa_link_0 -> iiwa_link_ee (a massless flange frame fixed to iiwa_link_7, the
+# tip frame); gravity -9.81 along z.
 #
-# Converted by anadyn from robots/sources/iiwa14.urdf (URDF import, then YAML
+# Converted by anadyn from robots/sources/iiwa14.urdf (URDF import --tip iiwa_link_ee, then YAML
 # export): every body frame parallel to the base frame at q = 0, inertia about the
 # mass centre.  Do not edit by hand: edit the source and run
 # python -m anadyn.model.arms.
 name: iiwa14
 title: 'KUKA LBR iiwa 14 R820 (Drake model)'
 gravity: {axis: -z, value: 9.81}
+tool: {offset: [0, 0, 0.045], rpy: [0, 0, 0]}
 bodies:
   - name: iiwa_link_1
     joint: {type: revolute, axis: z, name: iiwa_joint_1, limits: {q: [-2.96705972839, 2.96705972839], dq: 1.48}}

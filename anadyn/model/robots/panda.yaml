@@ -3,9 +3,9 @@
 # C. Gaz, M. Cognetti, A. Oliva, P. Robuffo Giordano, A. De Luca, "Dynamic
 # identification of the Franka Emika Panda robot with retrieval of feasible
 # parameters using penalty-based optimization", IEEE RA-L 4(4):4147-4154, 2019.
-# Chain: panda_link0 -> panda_hand; link8 and the hand are fixed to link 7, the two
-# fingers are held closed (finger joints at 0) and merged into it; gravity -9.81
-# along z.
+# Chain: panda_link0 -> panda_hand (the tip frame); link8 and the hand are fixed to
+# link 7, the two fingers are held closed (finger joints at 0) and merged into it; gravity
+# -9.81 along z.
 #
 # Converted by anadyn from robots/sources/panda.urdf (URDF import --tip panda_hand, then YAML
 # export): every body frame parallel to the base frame at q = 0, inertia about the
@@ -14,6 +14,7 @@
 name: panda
 title: 'Franka Emika Panda with hand (Gaz et al. 2019 identified inertial parameters)'
 gravity: {axis: -z, value: 9.81}
+tool: {offset: [0, 0, -0.107], rpy: [pi, 0, pi/4]}
 bodies:
   - name: panda_link1
     joint: {type: revolute, axis: z, name: panda_joint1, limits: {q: [-2.8973, 2.8973], dq: 2.175}}

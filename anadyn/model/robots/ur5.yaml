@@ -1,16 +1,18 @@
 # Universal Robots UR5.  Source: ROS-Industrial ur_description (ur5.urdf.xacro), as
 # shipped in example-robot-data 6.0.0: the DH lengths and link masses published by
 # Universal Robots ("Parameters for calculations of kinematics and dynamics"), link
-# inertias of uniform cylinders.  Chain: world -> wrist_3_link (ee_link and tool0 are
-# massless frames fixed to it); gravity -9.81 along z (ROS).
+# inertias of uniform cylinders.  Chain: world -> tool0 (ee_link and the flange frame
+# tool0 are massless frames fixed to wrist_3_link; tool0 is the tip frame); gravity
+# -9.81 along z (ROS).
 #
-# Converted by anadyn from robots/sources/ur5.urdf (URDF import, then YAML
+# Converted by anadyn from robots/sources/ur5.urdf (URDF import --tip tool0, then YAML
 # export): every body frame parallel to the base frame at q = 0, inertia about the
 # mass centre.  Do not edit by hand: edit the source and run
 # python -m anadyn.model.arms.
 name: ur5
 title: 'Universal Robots UR5 (ROS-Industrial ur_description)'
 gravity: {axis: -z, value: 9.81}
+tool: {offset: [0, 0.0823, 0], rpy: [pi/2, 0, pi]}
 bodies:
   - name: shoulder_link
     joint: {type: revolute, axis: z, name: shoulder_pan_joint, limits: {q: [-6.28318530718, 6.28318530718], dq: 3.15}}

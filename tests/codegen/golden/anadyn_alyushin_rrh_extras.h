@@ -32,18 +32,23 @@
  *
  * Operations per call (counted on this straight-line code: negation and *(+-1) free,
  * x*x one multiplication, sin and cos two calls):
- *   function   mul    add    div   trig   call
- *   tau         84     56      0      4      0
- *   H           35     25      0      4      0
- *   h           73     43      0      4      0
- *   G            9      5      0      2      0
- *   fd         129     78      3      4      0
- *   Ek          42     21      0      4      0
- *   Ep           7      8      0      1      0
- *   power       90     62      0      4      0
- *   power_nogyro    87     64      0      4      0
- *   joint_F     97     56      0      6      0
- *   joint_M    133     87      0      6      0
+ *   function          mul    add    div   trig   call
+ *   tau                84     56      0      4      0
+ *   H                  35     25      0      4      0
+ *   h                  73     43      0      4      0
+ *   G                   9      5      0      2      0
+ *   fd                129     78      3      4      0
+ *   fk                 22      8      0      6      0
+ *   jacobian           16      4      0      4      0
+ *   Jdot_dq            47     22      0      4      0
+ *   tau_derivatives   317    197      0      4      0
+ *   fd_derivatives    484    298      4      4      0
+ *   Ek                 42     21      0      4      0
+ *   Ep                  7      8      0      1      0
+ *   power              90     62      0      4      0
+ *   power_nogyro       87     64      0      4      0
+ *   joint_F            97     56      0      6      0
+ *   joint_M           133     87      0      6      0
  *
  * C99, libm only; no allocation, no global state.  H is row-major N x N.
  */
@@ -69,6 +74,16 @@ void alyushin_rrh_h(const double q[], const double dq[], double h[], const doubl
 void alyushin_rrh_G(const double q[], double G[], const double p[]);
 /* Forward dynamics: ddq = H^-1 (Q - h - G) (unrolled LDL^T). */
 void alyushin_rrh_fd(const double q[], const double dq[], const double Q[], double ddq[], const double p[]);
+/* Pose of the tip frame T(q), base frame (rotation, origin; last row 0 0 0 1). */
+void alyushin_rrh_fk(const double q[], double T[], const double p[]);
+/* Geometric Jacobian of the tip frame J(q): rows 0-2 the velocity of its origin, rows 3-5 the angular velocity, base frame (LOCAL_WORLD_ALIGNED). */
+void alyushin_rrh_jacobian(const double q[], double J[], const double p[]);
+/* Jdot dq: the tip's acceleration (linear, angular; base frame) at ddq = 0, d/dt (J dq) with ddq = 0. */
+void alyushin_rrh_Jdot_dq(const double q[], const double dq[], double Jdq[], const double p[]);
+/* Derivatives of inverse dynamics: dtau_dq[i,k] = d tau_i / d q_k, dtau_ddq[i,k] = d tau_i / d dq_k (d tau / d ddq = H; Coulomb friction's derivative taken as zero). */
+void alyushin_rrh_tau_derivatives(const double q[], const double dq[], const double ddq[], double dtau_dq[], double dtau_ddq[], const double p[]);
+/* Derivatives of forward dynamics: dddq_dq[i,k] = d ddq_i / d q_k, dddq_ddq[i,k] = d ddq_i / d dq_k, Hinv = d ddq / d Q = H^-1 (Coulomb friction's derivative taken as zero). */
+void alyushin_rrh_fd_derivatives(const double q[], const double dq[], const double Q[], double dddq_dq[], double dddq_ddq[], double Hinv[], const double p[]);
 /* Kinetic energy E_k = sum_j E_kj (König's theorem about the poles, with the cross term). */
 void alyushin_rrh_Ek(const double q[], const double dq[], double out[], const double p[]);
 /* Potential energy E_p = -m_1 g.R_1 - g.mb_1 (zero at the base origin). */

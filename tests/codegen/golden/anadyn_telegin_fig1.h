@@ -44,12 +44,17 @@
  *
  * Operations per call (counted on this straight-line code: negation and *(+-1) free,
  * x*x one multiplication, sin and cos two calls):
- *   function   mul    add    div   trig   call
- *   tau         58     43      0      6      0
- *   H            9     13      0      4      0
- *   h           39     20      0      6      0
- *   G            3      3      0      1      0
- *   fd         101     64      6      6      0
+ *   function          mul    add    div   trig   call
+ *   tau                58     43      0      6      0
+ *   H                   9     13      0      4      0
+ *   h                  39     20      0      6      0
+ *   G                   3      3      0      1      0
+ *   fd                101     64      6      6      0
+ *   fk                 14      4      0      6      0
+ *   jacobian            2      0      0      4      0
+ *   Jdot_dq            13      4      0      4      0
+ *   tau_derivatives   180     92      0      6      0
+ *   fd_derivatives    480    299      7      6      0
  *
  * C99, libm only; no allocation, no global state.  H is row-major N x N.
  */
@@ -75,6 +80,16 @@ void telegin_fig1_h(const double q[], const double dq[], double h[], const doubl
 void telegin_fig1_G(const double q[], double G[], const double p[]);
 /* Forward dynamics: ddq = H^-1 (Q - h - G) (unrolled LDL^T). */
 void telegin_fig1_fd(const double q[], const double dq[], const double Q[], double ddq[], const double p[]);
+/* Pose of the tip frame T(q), base frame (rotation, origin; last row 0 0 0 1). */
+void telegin_fig1_fk(const double q[], double T[], const double p[]);
+/* Geometric Jacobian of the tip frame J(q): rows 0-2 the velocity of its origin, rows 3-5 the angular velocity, base frame (LOCAL_WORLD_ALIGNED). */
+void telegin_fig1_jacobian(const double q[], double J[], const double p[]);
+/* Jdot dq: the tip's acceleration (linear, angular; base frame) at ddq = 0, d/dt (J dq) with ddq = 0. */
+void telegin_fig1_Jdot_dq(const double q[], const double dq[], double Jdq[], const double p[]);
+/* Derivatives of inverse dynamics: dtau_dq[i,k] = d tau_i / d q_k, dtau_ddq[i,k] = d tau_i / d dq_k (d tau / d ddq = H; Coulomb friction's derivative taken as zero). */
+void telegin_fig1_tau_derivatives(const double q[], const double dq[], const double ddq[], double dtau_dq[], double dtau_ddq[], const double p[]);
+/* Derivatives of forward dynamics: dddq_dq[i,k] = d ddq_i / d q_k, dddq_ddq[i,k] = d ddq_i / d dq_k, Hinv = d ddq / d Q = H^-1 (Coulomb friction's derivative taken as zero). */
+void telegin_fig1_fd_derivatives(const double q[], const double dq[], const double Q[], double dddq_dq[], double dddq_ddq[], double Hinv[], const double p[]);
 
 #ifdef __cplusplus
 }
