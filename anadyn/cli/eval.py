@@ -2,14 +2,16 @@
 one state, from the derived equations (not from the reference Newton–Euler).
 
     anadyn eval ROBOT --q v1,… [--dq …] [--ddq …] [--param NAME=VALUE …] [--energy]
-                      [--reactions] [--json] [--cache-dir DIR | --no-cache]
+                      [--reactions] [--kinematics] [--json] [--cache-dir DIR | --no-cache]
 
 The equations run as the generated C (:func:`anadyn.compile`, kept in the cache: the second
 ``eval`` of a robot neither derives nor compiles); with ``--no-cache`` a fresh derivation runs
 in NumPy.  Missing ``--dq``/``--ddq`` mean zeros.  ``--json`` prints one strict JSON object
 (``robot``, ``q``, ``dq``, ``ddq``, ``H`` as a list of rows, ``h``, ``G``, ``F`` only for a
 model with friction, ``tau``; ``Ek``, ``Ep``, ``power`` (and ``dissipated``, Σ F_j q̇_j, with
-friction) and ``reactions`` when asked).  With drives H holds the armature on its diagonal.
+friction), ``reactions``, and with ``--kinematics`` the tip frame's pose ``T`` (4×4), Jacobian
+``J`` (6×N: velocity of the tip's origin, angular velocity; base frame) and ``Jdot_dq``, when
+asked).  With drives H holds the armature on its diagonal.
 A result that is not finite (inputs too large for floating point) is an error, exit status 2,
 naming the outputs; with ``--json`` the object still goes to stdout, with ``null`` for those
 numbers and the message under ``error``.
@@ -38,6 +40,9 @@ def command(robot: str = args.ROBOT,
             energy: bool = typer.Option(False, "--energy", help="add Ek, Ep and the drive power"),
             reactions: bool = typer.Option(False, "--reactions",
                                            help="add the joint forces and moments"),
+            kinematics: bool = typer.Option(False, "--kinematics",
+                                            help="add the tip frame's pose T, Jacobian J and "
+                                                 "Jdot dq"),
             base: Optional[str] = args.BASE, tip: Optional[str] = args.TIP,
             gravity: Optional[str] = args.GRAVITY,
             cache_dir: Optional[Path] = args.CACHE_DIR, no_cache: bool = args.NO_CACHE,
@@ -76,6 +81,10 @@ def command(robot: str = args.ROBOT,
                     H, h, G = ev.H(x), ev.h(x, dx), ev.G(x)
                     extra = eval_extras(dyn, values, x, dx, ddx, energy=energy,
                                         reactions=reactions)
+                if kinematics:
+                    f = arm if arm is not None else ev
+                    extra.update(T=f.fk(x).tolist(), J=f.jacobian(x).tolist(),
+                                 Jdot_dq=f.Jdot_dq(x, dx).tolist())
                 tau = H @ ddx + h + G
                 out.update(H=H.tolist(), h=h.tolist(), G=G.tolist())
                 if model.has_friction:            # τ = H q̈ + h + G + F(q̇)
@@ -137,12 +146,22 @@ def text(out: dict) -> str:
     import numpy as np
 
     lines = ["H =", _indent(np.array2string(np.asarray(out["H"]), precision=6), 2)]
-    for k in ("h", "G", "F", "tau", "Ek", "Ep", "power", "dissipated"):
+
+    def values(keys):
+        for k in keys:
+            if k in out:
+                v = out[k]
+                shown = (np.array2string(np.asarray(v), precision=6) if isinstance(v, list)
+                         else f"{v:.6g} {UNITS[k]}")
+                lines.append(f"{k:5s} = {shown}")
+
+    values(("h", "G", "F", "tau"))
+    for k, what in (("T", "pose of the tip frame, base frame"),
+                    ("J", "its Jacobian: velocity of its origin; angular velocity")):
         if k in out:
-            v = out[k]
-            shown = (np.array2string(np.asarray(v), precision=6) if isinstance(v, list)
-                     else f"{v:.6g} {UNITS[k]}")
-            lines.append(f"{k:5s} = {shown}")
+            lines += [f"{k} ({what}) =",
+                      _indent(np.array2string(np.asarray(out[k]), precision=6), 2)]
+    values(("Jdot_dq", "Ek", "Ep", "power", "dissipated"))
     if "reactions" in out:
         lines.append("joint reactions: the force on body j from body j-1 and its moment about "
                      "the pole O_j (base frame)")

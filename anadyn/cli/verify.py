@@ -32,6 +32,7 @@ def command(robot: str = args.ROBOT,
     from anadyn.dynamics.extras import extras
     from anadyn.numeric.evaluate import Evaluator
     from anadyn.verify.checks import numeric_checks
+    from anadyn.verify.derivative_checks import derivative_checks, kinematic_checks
     from anadyn.verify.energy_checks import energy_proofs, extra_checks
     from anadyn.verify.proofs import Prover
 
@@ -50,6 +51,8 @@ def command(robot: str = args.ROBOT,
                 ev = Evaluator(dyn, values)     # one NumPy module for every check
                 checks = numeric_checks(dyn, values, n_states=states, seed=seed, ev=ev)
                 checks += extra_checks(dyn, values, states, seed, extras=ex, ev=ev)
+                checks += kinematic_checks(dyn, values, max(1, states // 2), seed, ev=ev)
+                checks += derivative_checks(dyn, values, max(1, states // 5), seed, ev=ev)
     rep = report(model.name, states, seed, proofs, checks)
     if as_json:
         typer.echo(args.json_text(rep))

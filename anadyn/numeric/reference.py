@@ -123,6 +123,36 @@ def forward_kinematics(nm: NumericModel, q) -> tuple[np.ndarray, np.ndarray]:
     return k.A, k.r
 
 
+def tip_pose(nm: NumericModel, q) -> np.ndarray:
+    """The 4×4 pose of the tip frame: [[A_N R_t, r_N + A_N t], [0 0 0 1]] (t, R_t the model's
+    tool; zero and the identity without one)."""
+    k = kinematics(nm, q)
+    t, Rt = _tool(nm)
+    T = np.eye(4)
+    T[:3, :3] = k.A[-1] @ Rt
+    T[:3, 3] = k.r[-1] + k.A[-1] @ t
+    return T
+
+
+def tip_motion(nm: NumericModel, q, dq, ddq=None) -> tuple[np.ndarray, np.ndarray]:
+    """(twist, acceleration) of the tip frame by the outward recursion, base frame, each
+    (v, ω) stacked: v = v_N + ω_N × ρ, the acceleration a = ẍ_N + ε_N × ρ + ω_N × (ω_N × ρ)
+    and ε_N, with ρ = A_N t the tip's offset from O_N."""
+    k = kinematics(nm, q, dq, ddq)
+    t, _ = _tool(nm)
+    rho = k.A[-1] @ t
+    w, e = k.omega[-1], k.eps[-1]
+    v = k.v[-1] + np.cross(w, rho)
+    a = k.acc[-1] + np.cross(e, rho) + np.cross(w, np.cross(w, rho))
+    return np.r_[v, w], np.r_[a, e]
+
+
+def _tool(nm: NumericModel):
+    t = np.zeros(3) if nm.tool_offset is None else np.asarray(nm.tool_offset, float)
+    R = np.eye(3) if nm.tool_rotation is None else np.asarray(nm.tool_rotation, float)
+    return t, R
+
+
 def _wrenches(nm: NumericModel, k: Kinematics, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Inward recursion (F_{N+1} = M_{N+1} = 0), for j = N..1, base frame::
 

@@ -132,3 +132,46 @@ def pin_forward_kinematics(pm, pd, q) -> tuple[np.ndarray, np.ndarray]:
     A = np.array([pd.oMi[j + 1].rotation for j in range(n)]).reshape(n, 3, 3)
     r = np.array([pd.oMi[j + 1].translation for j in range(n)]).reshape(n, 3)
     return A, r
+
+
+def add_tip_frame(pm, nm) -> int:
+    """Add the tip frame (the model's tool on the last joint) to ``pm``; its frame id (make a
+    new Data afterwards)."""
+    pin = _pin()
+    t = np.zeros(3) if nm.tool_offset is None else np.asarray(nm.tool_offset, float)
+    R = np.eye(3) if nm.tool_rotation is None else np.asarray(nm.tool_rotation, float)
+    return pm.addFrame(pin.Frame("anadyn_tip", pm.njoints - 1, 0, pin.SE3(R, t),
+                                 pin.FrameType.OP_FRAME))
+
+
+def pin_tip(pm, pd, fid, q, dq) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(T 4×4, J 6×N, J̇ q̇) of frame ``fid``, LOCAL_WORLD_ALIGNED: forwardKinematics,
+    computeJointJacobians, getFrameJacobian and getFrameJacobianTimeVariation."""
+    pin = _pin()
+    q, dq = _q(q, pm), _q(dq, pm)
+    pin.forwardKinematics(pm, pd, q, dq)
+    pin.updateFramePlacements(pm, pd)
+    pin.computeJointJacobians(pm, pd, q)
+    J = np.array(pin.getFrameJacobian(pm, pd, fid, pin.LOCAL_WORLD_ALIGNED)).reshape(6, -1)
+    pin.computeJointJacobiansTimeVariation(pm, pd, q, dq)
+    dJ = np.array(pin.getFrameJacobianTimeVariation(pm, pd, fid, pin.LOCAL_WORLD_ALIGNED)
+                  ).reshape(6, -1)
+    return np.array(pd.oMf[fid].homogeneous), J, dJ @ dq
+
+
+def pin_rnea_derivatives(pm, pd, q, dq, ddq) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(∂τ/∂q, ∂τ/∂q̇, ∂τ/∂q̈) by computeRNEADerivatives."""
+    pin = _pin()
+    n = pm.nv
+    a, b, c = pin.computeRNEADerivatives(pm, pd, _q(q, pm), _q(dq, pm), _q(ddq, pm))
+    return tuple(np.array(x).reshape(n, n) for x in (a, b, c))
+
+
+def pin_aba_derivatives(pm, pd, q, dq, tau) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ = H⁻¹) by computeABADerivatives."""
+    pin = _pin()
+    pin.computeABADerivatives(pm, pd, _q(q, pm), _q(dq, pm), _q(tau, pm))
+    n = pm.nv
+    M = np.array(pd.Minv).reshape(n, n)
+    M = np.triu(M) + np.triu(M, 1).T       # Pinocchio fills the upper triangle
+    return np.array(pd.ddq_dq).reshape(n, n), np.array(pd.ddq_dv).reshape(n, n), M
