@@ -98,7 +98,8 @@ class Dynamics(Stages):
     :data:`~anadyn.dynamics.functions.STANDARD`, the cheapest of the plain and the regrouped
     model; then those of :data:`~anadyn.dynamics.functions.KINEMATICS` and
     :data:`~anadyn.dynamics.functions.DERIVATIVES`), ``tip`` (the tip frame's pose and
-    Jacobian, :mod:`anadyn.kinematics.tip`).  The definitions are sealed: extras build on ``defs.child()``.
+    Jacobian, :mod:`anadyn.kinematics.tip`).  The definitions are sealed: extras build on
+    ``defs.child()``.
     """
 
     form1_written: tuple = ()

@@ -40,8 +40,8 @@ ARMS = {
                "KUKA LBR iiwa 14 R820.  Source: Drake's model (RobotLocomotion/drake,\n"
                "manipulation/models/iiwa_description/urdf/iiwa14_no_collision.urdf; masses, mass\n"
                "centres and inertias from the iiwa_stack / KUKA CAD estimates as tuned there).\n"
-               "Chain: iiwa_link_0 -> iiwa_link_ee (a massless flange frame fixed to iiwa_link_7, the\n"
-               "tip frame); gravity -9.81 along z."),
+               "Chain: iiwa_link_0 -> iiwa_link_ee (a massless flange frame fixed to\n"
+               "iiwa_link_7, the tip frame); gravity -9.81 along z."),
 }
 
 

@@ -6,7 +6,7 @@ import warnings
 import numpy as np
 import pytest
 
-from anadyn import derive, load
+from anadyn import derive
 from anadyn.errors import InputError
 from anadyn.model.io.export import model_to_yaml
 from anadyn.model.library import load_yaml

@@ -1,8 +1,8 @@
 # KUKA LBR iiwa 14 R820.  Source: Drake's model (RobotLocomotion/drake,
 # manipulation/models/iiwa_description/urdf/iiwa14_no_collision.urdf; masses, mass
 # centres and inertias from the iiwa_stack / KUKA CAD estimates as tuned there).
-# Chain: iiwa_link_0 -> iiwa_link_ee (a massless flange frame fixed to iiwa_link_7, the
-# tip frame); gravity -9.81 along z.
+# Chain: iiwa_link_0 -> iiwa_link_ee (a massless flange frame fixed to
+# iiwa_link_7, the tip frame); gravity -9.81 along z.
 #
 # Converted by anadyn from robots/sources/iiwa14.urdf (URDF import --tip iiwa_link_ee, then YAML
 # export): every body frame parallel to the base frame at q = 0, inertia about the
