@@ -1,10 +1,12 @@
 """``anadyn derive ROBOT``: write out the equations of motion in the paper's three forms.
 
     anadyn derive ROBOT [--form 1|2|3|all] [--python FILE] [--latex FILE] [--c DIR [--c-extras]]
+                        [--casadi FILE] [--jax FILE]
                         [--cache | --cache-dir DIR | --no-cache] [--base L --tip L --gravity g]
 
-The equations go to stdout; ``--python``, ``--latex`` and ``--c`` also write the NumPy module,
-the LaTeX document and ``anadyn_<name>.h/.c`` from the same derivation.
+The equations go to stdout; ``--python``, ``--latex``, ``--c``, ``--casadi`` and ``--jax`` also
+write the NumPy module, the LaTeX document, ``anadyn_<name>.h/.c``, the module of
+``casadi.Function`` objects and the module of JAX functions from the same derivation.
 """
 from __future__ import annotations
 
@@ -26,6 +28,11 @@ def command(robot: str = args.ROBOT,
             c_extras: bool = typer.Option(False, "--c-extras",
                                           help="with --c: also energies, drive power and joint "
                                                "forces"),
+            casadi: Optional[Path] = typer.Option(None, "--casadi",
+                                                  help="write a module of casadi.Function "
+                                                       "objects"),
+            jax: Optional[Path] = typer.Option(None, "--jax",
+                                               help="write a module of JAX functions (64-bit)"),
             base: Optional[str] = args.BASE, tip: Optional[str] = args.TIP,
             gravity: Optional[str] = args.GRAVITY,
             cache: bool = typer.Option(False, "--cache",
@@ -50,6 +57,9 @@ def command(robot: str = args.ROBOT,
     python = args.output_file(python, "--python")
     latex = args.output_file(latex, "--latex")
     c = args.output_folder(c, "--c")
+    modules = {flag: f for flag, f in (("--casadi", args.output_file(casadi, "--casadi")),
+                                       ("--jax", args.output_file(jax, "--jax")))
+               if f is not None}
     model = args.load(robot, base, tip, gravity)
     with Progress.of(progress, quiet) as pr:
         with args.derived(model, cache_dir, cache=args.use_cache(cache_dir, no_cache),
@@ -73,6 +83,16 @@ def command(robot: str = args.ROBOT,
                     from anadyn.codegen.c_backend import write as write_c
 
                     write_c(dyn, c, extras=c_extras)
+            for flag, path in modules.items():
+                what = "CasADi" if flag == "--casadi" else "JAX"
+                with pr.stage(f"writing the {what} module {path}"):
+                    if flag == "--casadi":
+                        from anadyn.codegen.casadi_backend import render as render_fw
+                    else:
+                        from anadyn.codegen.jax_backend import render as render_fw
+
+                    args.write(path, render_fw(dyn, title=model.title,
+                                               p_default=_defaults(model, dyn)), flag)
     typer.echo(text, nl=False)
 
 
