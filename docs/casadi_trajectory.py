@@ -1,14 +1,16 @@
 """A minimum-effort point-to-point motion of the Franka Panda in CasADi, from generated code.
 
-    anadyn derive panda --casadi panda_casadi.py --no-cache > /dev/null
-    python docs/casadi_trajectory.py panda_casadi.py [--intervals 20]
+    anadyn derive panda --casadi panda_casadi.py > /dev/null
+    python docs/casadi_trajectory.py [panda_casadi.py] [--intervals 20]
 
-(without a file argument the script derives the Panda itself and renders the module in memory).
+(the CasADi module from the file, or rendered in memory without one; the joint limits and the
+NumPy module of the check from anadyn's own derivation of the Panda).
 The problem (direct multiple shooting, CasADi ``Opti`` + Ipopt): move from rest at q0 to rest
 at q1 in T = 1 s,
 
     minimise   Σ_k |τ_k|² Δt               (piecewise-constant joint torques τ_k, k < M)
-    subject to x_{k+1} = RK4(x_k, τ_k, Δt)  (4 steps of Δt/4), x = (q, q̇),  q̈ = fd(q, q̇, τ)  (the generated ``fd``)
+    subject to x_{k+1} = RK4(x_k, τ_k, Δt)  (4 steps of Δt/4),  x = (q, q̇),
+               q̈ = fd(q, q̇, τ)  (the generated ``fd``),
                x_0 = (q0, 0), x_M = (q1, 0),  q_lo ≤ q_k ≤ q_hi,  |q̇_k| ≤ q̇_max
 
 with the joint limits (q_lo, q_hi, q̇_max) of the model's description.  The check is independent

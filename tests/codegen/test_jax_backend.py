@@ -1,0 +1,122 @@
+"""The JAX backend: its functions against Pinocchio and the NumPy module; jit and vmap equal
+plain calls; jax.jacobian of τ against finite differences of the NumPy closed form and against
+the closed form ∂τ/∂q̈ = H; jax.grad of the kinetic energy equals H q̇; the golden file."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from anadyn.codegen import framework, jax_backend
+from anadyn.codegen.numpy_backend import load_module
+from tests.codegen.framework_cases import (CASES, case, close, numpy_module, p_vector, pinocchio,
+                                           states, tau_jacobians)
+from tests.conftest import check_golden, derived
+
+jax = pytest.importorskip("jax")
+GOLDEN = Path(__file__).parent / "golden"
+
+
+def module(dyn, p_default=None):
+    return load_module(jax_backend.render(dyn, title="t", p_default=p_default),
+                       "anadyn_jax_test")
+
+
+def test_golden():
+    dyn = derived("alyushin-rrh")
+    vals = dyn.model.parameter_values()
+    pd = [vals[str(s)] for s in dyn.params]
+    src = jax_backend.render(dyn, title=dyn.model.title, p_default=pd)
+    assert src == jax_backend.render(dyn, title=dyn.model.title, p_default=pd)
+    check_golden(GOLDEN / "anadyn_alyushin_rrh_jax.py.txt", src)
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_against_pinocchio(name):
+    pytest.importorskip("pinocchio")
+    dyn, vals = case(name)
+    mod = module(dyn)
+    p = [np.array(p_vector(dyn, vals))] if dyn.params else []
+    for q, dq, ddq in states(dyn.N, 3, seed=1):
+        ref = pinocchio(dyn, vals, q, dq, ddq)
+        tau = mod.tau(q, dq, ddq, *p)
+        assert tau.dtype == np.float64 and close(tau, ref["tau"])
+        assert close(mod.H(q, *p), ref["H"])
+        assert close(mod.h(q, dq, *p), ref["h"])
+        assert close(mod.G(q, *p), ref["G"])
+        assert close(mod.fd(q, dq, ddq, *p), ref["fd"])
+
+
+@pytest.mark.parametrize("name", ["puma560", "alyushin-rrh"])
+def test_jit_and_vmap_equal_the_numpy_module(name):
+    """Every emitted program (fk and jacobian too where the derivation has them), jitted, equals
+    the NumPy module to 1e-12 (the PUMA's friction with one joint at rest: sign 0); vmap over a
+    batch equals the loop; p defaults to P_DEFAULT."""
+    dyn = derived(name)
+    pd = p_vector(dyn, dyn.model.parameter_values()) if dyn.params else None
+    mod, num = module(dyn, pd), numpy_module(dyn, pd)
+    batch = states(dyn.N, 5, seed=2)
+    for s in batch:
+        s[1][1] = 0.0
+    for prog in framework.select(dyn):
+        f = getattr(mod, prog.name)
+        cols = [np.array([dict(q=q, dq=dq, ddq=ddq, Q=ddq)[a] for q, dq, ddq in batch])
+                for a in prog.inputs]
+        jf = jax.jit(f)
+        loop = np.array([jf(*args) for args in zip(*cols)])
+        assert close(loop, num.__dict__[prog.name](*cols), 1e-12), prog.name
+        assert close(f(*[c[0] for c in cols]), loop[0], 1e-13)          # not jitted
+        assert close(jax.jit(jax.vmap(f))(*cols), loop, 1e-13), prog.name
+
+
+def test_parameters_are_an_argument():
+    dyn, vals = case("telegin-fig3")
+    defaults = p_vector(dyn, dyn.model.parameter_values())
+    mod = module(dyn, defaults)
+    assert mod.PARAMS == tuple(str(s) for s in dyn.params) and mod.P_DEFAULT == tuple(defaults)
+    q, dq, ddq = states(dyn.N, 1, seed=5)[0]
+    assert close(mod.tau(q, dq, ddq), mod.tau(q, dq, ddq, np.array(defaults)), 1e-15)
+    other = mod.tau(q, dq, ddq, np.array(p_vector(dyn, vals)))
+    assert not close(other, mod.tau(q, dq, ddq), 1e-6)
+    # vmap over parameter vectors (identification, ensembles)
+    P = np.array([p_vector(dyn, vals), defaults])
+    assert close(jax.vmap(mod.tau, in_axes=(None, None, None, 0))(q, dq, ddq, P),
+                 np.array([other, mod.tau(q, dq, ddq)]), 1e-13)
+    without = module(dyn, None)           # no defaults: p is required
+    with pytest.raises(TypeError):
+        without.tau(q, dq, ddq)
+    rigid = module(case("puma560-rigid")[0])
+    assert not hasattr(rigid, "P_DEFAULT") and rigid.PARAMS == ()
+
+
+@pytest.mark.parametrize("name", ["puma560", "telegin-fig3", "random-hph"])
+def test_jax_jacobian(name):
+    """jax.jacobian(tau, argnums=0/1) equals central differences of the NumPy closed form
+    (~1e-7 relative); argnums=2 equals the generated H (∂τ/∂q̈ = H, 1e-12); jax.grad of
+    T = ½ q̇ᵀ H(q) q̇ with respect to q̇ equals H q̇."""
+    dyn, vals = (derived(name), None) if name == "puma560" else case(name)
+    vals = dyn.model.parameter_values() if vals is None and dyn.params else vals
+    p = [np.array(p_vector(dyn, vals))] if dyn.params else []
+    mod, num = module(dyn), numpy_module(dyn)
+    jac = jax.jit(jax.jacobian(mod.tau, argnums=(0, 1, 2)))
+    T = jax.grad(lambda q, dq: 0.5 * dq @ mod.H(q, *p) @ dq, argnums=1)
+    for x in states(dyn.N, 2, seed=4):
+        Jq, Jdq, Jddq = jac(*x, *p)
+        Fq, Fdq = tau_jacobians(dyn, num, *x, *(p or [[]]))
+        assert close(Jq, Fq, 1e-7) and close(Jdq, Fdq, 1e-7)
+        H = mod.H(x[0], *p)
+        assert close(Jddq, H, 1e-12)
+        assert close(T(x[0], x[1]), H @ x[1], 1e-12)
+
+
+def test_the_module_needs_only_jax_and_enables_64_bit(monkeypatch):
+    import sys
+
+    dyn = derived("telegin-fig3")
+    src = jax_backend.render(dyn, title="t",
+                             p_default=p_vector(dyn, dyn.model.parameter_values()))
+    assert 'jax.config.update("jax_enable_x64", True)' in src
+    monkeypatch.setitem(sys.modules, "anadyn", None)
+    mod = load_module(src, "standalone")
+    assert [ln for ln in src.splitlines() if ln.startswith(("import", "from"))] == \
+        ["import jax", "import jax.numpy as jnp"]
+    assert jax.config.jax_enable_x64 and mod.G(np.zeros(4)).dtype == np.float64
