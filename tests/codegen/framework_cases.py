@@ -87,3 +87,20 @@ def tau_jacobians(dyn, num, q, dq, ddq, p, eps=1e-5):
         return J
 
     return diff(0), diff(1)
+
+
+def wide_program(dyn):
+    """A 2×N program of q alone, element (i, j) = (i + 1) sin q_{j+1} + j (what a (6, N)
+    'jacobian' looks like to a backend): row-major in, (i, j) out, whatever the storage order."""
+    import symengine as se
+
+    from anadyn.dynamics.functions import Function
+    from anadyn.symbolic.program import build
+
+    N = dyn.N
+    outs = tuple((i + 1) * se.sin(dyn.q[j]) + j for i in range(2) for j in range(N))
+    return build(dyn, Function("wide", ("q",), outs, (2, N), "A 2xN test matrix."))
+
+
+def wide_expected(q):
+    return np.array([[(i + 1) * np.sin(x) + j for j, x in enumerate(q)] for i in range(2)])

@@ -10,7 +10,8 @@ import pytest
 from anadyn.codegen import casadi_backend, framework
 from anadyn.codegen.numpy_backend import load_module
 from tests.codegen.framework_cases import (CASES, case, close, has_joint_types, numpy_module,
-                                           p_vector, pinocchio, states, tau_jacobians)
+                                           p_vector, pinocchio, states, tau_jacobians,
+                                           wide_expected, wide_program)
 from tests.conftest import check_golden, derived
 
 ca = pytest.importorskip("casadi")
@@ -89,6 +90,16 @@ def test_parameters_are_the_last_input_and_p_default_is_exported():
     assert mod.H.size_out(0) == (dyn.N, dyn.N) and mod.tau.size_out(0) == (dyn.N, 1)
     rigid = module(case("puma560-rigid")[0], None)
     assert rigid.tau.name_in() == ["q", "dq", "ddq"] and not hasattr(rigid, "P_DEFAULT")
+
+
+def test_a_non_square_matrix_keeps_its_rows_and_columns():
+    dyn = derived("telegin-fig3")
+    src = casadi_backend.render(dyn, [wide_program(dyn), "G"], title="t")
+    mod = load_module(src, "wide")
+    q = np.array([0.3, -0.7, 1.1, 0.2])
+    assert mod.wide.size_out(0) == (2, 4) and mod.wide.name_in() == ["q", "p"]
+    assert close(call(mod.wide, q, [0.0] * len(dyn.params)), wide_expected(q), 1e-15)
+    assert not hasattr(mod, "tau")
 
 
 @pytest.mark.parametrize("name", ["puma560", "telegin-fig3", "random-hph"])

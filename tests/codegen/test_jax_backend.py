@@ -9,7 +9,7 @@ import pytest
 from anadyn.codegen import framework, jax_backend
 from anadyn.codegen.numpy_backend import load_module
 from tests.codegen.framework_cases import (CASES, case, close, numpy_module, p_vector, pinocchio,
-                                           states, tau_jacobians)
+                                           states, tau_jacobians, wide_expected, wide_program)
 from tests.conftest import check_golden, derived
 
 jax = pytest.importorskip("jax")
@@ -86,6 +86,17 @@ def test_parameters_are_an_argument():
         without.tau(q, dq, ddq)
     rigid = module(case("puma560-rigid")[0])
     assert not hasattr(rigid, "P_DEFAULT") and rigid.PARAMS == ()
+
+
+def test_a_non_square_matrix_keeps_its_rows_and_columns():
+    dyn = derived("telegin-fig3")
+    mod = load_module(jax_backend.render(dyn, [wide_program(dyn), "G"], title="t"), "wide")
+    q = np.array([0.3, -0.7, 1.1, 0.2])
+    assert close(mod.wide(q, np.zeros(len(dyn.params))), wide_expected(q), 1e-15)
+    assert close(jax.vmap(mod.wide, in_axes=(0, None))(np.array([q, 2 * q]),
+                                                       np.zeros(len(dyn.params))),
+                 np.array([wide_expected(q), wide_expected(2 * q)]), 1e-15)
+    assert not hasattr(mod, "tau")
 
 
 @pytest.mark.parametrize("name", ["puma560", "telegin-fig3", "random-hph"])
