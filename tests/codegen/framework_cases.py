@@ -69,24 +69,12 @@ def states(N, n, seed):
     return [tuple(rng.uniform(-1.5, 1.5, size=(3, N))) for _ in range(n)]
 
 
-def tau_jacobians(dyn, num, q, dq, ddq, p, eps=1e-5):
-    """The reference ∂τ/∂q and ∂τ/∂q̇ (N×N each): central differences (step ``eps``, error
-    O(eps²)) of the NumPy module ``num``'s closed-form τ.  The one place to switch to closed-form
-    derivative programs ('tau_derivatives') once the derivation has them."""
-    N = dyn.N
-
-    def diff(k):
-        J = np.empty((N, N))
-        for j in range(N):
-            e = np.zeros(N)
-            e[j] = eps
-            plus = [q, dq, ddq]
-            minus = [q, dq, ddq]
-            plus[k], minus[k] = plus[k] + e, minus[k] - e
-            J[:, j] = (num.tau(*plus, p) - num.tau(*minus, p)) / (2 * eps)
-        return J
-
-    return diff(0), diff(1)
+def tau_jacobians(dyn, num, q, dq, ddq, p):
+    """The reference ∂τ/∂q and ∂τ/∂q̇ (N×N each): the closed-form derivative program
+    ``tau_derivatives`` of the NumPy module ``num`` (itself checked against central differences
+    and Pinocchio in tests/dynamics/test_derivatives.py)."""
+    A, B = num.tau_derivatives(q, dq, ddq, p)
+    return np.asarray(A), np.asarray(B)
 
 
 def wide_program(dyn):

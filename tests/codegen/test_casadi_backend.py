@@ -104,8 +104,8 @@ def test_a_non_square_matrix_keeps_its_rows_and_columns():
 
 @pytest.mark.parametrize("name", ["puma560", "telegin-fig3", "random-hph"])
 def test_casadi_derivatives(name):
-    """CasADi's jacobian of the generated τ: ∂τ/∂q, ∂τ/∂q̇ equal central differences of the
-    NumPy closed form (~1e-7 relative), ∂τ/∂q̈ equals the generated H (closed form, 1e-12)."""
+    """CasADi's jacobian of the generated τ: ∂τ/∂q, ∂τ/∂q̇ equal anadyn's closed-form
+    derivatives (1e-11 relative), ∂τ/∂q̈ equals the generated H (closed form, 1e-12)."""
     dyn, vals = (derived(name), None) if name == "puma560" else case(name)
     vals = dyn.model.parameter_values() if vals is None and dyn.params else vals
     p = p_vector(dyn, vals) if dyn.params else []
@@ -119,7 +119,7 @@ def test_casadi_derivatives(name):
     for x in states(N, 2, seed=4):
         Jq, Jdq, Jddq = (np.array(m) for m in J(*x, *([p] if p else [])))
         Fq, Fdq = tau_jacobians(dyn, num, *x, p)
-        assert close(Jq, Fq, 1e-7) and close(Jdq, Fdq, 1e-7)
+        assert close(Jq, Fq, 1e-11) and close(Jdq, Fdq, 1e-11)
         assert close(Jddq, call(mod.H, x[0], *([p] if p else [])), 1e-12)
 
 

@@ -101,8 +101,8 @@ def test_a_non_square_matrix_keeps_its_rows_and_columns():
 
 @pytest.mark.parametrize("name", ["puma560", "telegin-fig3", "random-hph"])
 def test_jax_jacobian(name):
-    """jax.jacobian(tau, argnums=0/1) equals central differences of the NumPy closed form
-    (~1e-7 relative); argnums=2 equals the generated H (∂τ/∂q̈ = H, 1e-12); jax.grad of
+    """jax.jacobian(tau, argnums=0/1) equals anadyn's closed-form derivatives (1e-11
+    relative); argnums=2 equals the generated H (∂τ/∂q̈ = H, 1e-12); jax.grad of
     T = ½ q̇ᵀ H(q) q̇ with respect to q̇ equals H q̇."""
     dyn, vals = (derived(name), None) if name == "puma560" else case(name)
     vals = dyn.model.parameter_values() if vals is None and dyn.params else vals
@@ -113,7 +113,7 @@ def test_jax_jacobian(name):
     for x in states(dyn.N, 2, seed=4):
         Jq, Jdq, Jddq = jac(*x, *p)
         Fq, Fdq = tau_jacobians(dyn, num, *x, *(p or [[]]))
-        assert close(Jq, Fq, 1e-7) and close(Jdq, Fdq, 1e-7)
+        assert close(Jq, Fq, 1e-11) and close(Jdq, Fdq, 1e-11)
         H = mod.H(x[0], *p)
         assert close(Jddq, H, 1e-12)
         assert close(T(x[0], x[1]), H @ x[1], 1e-12)
