@@ -8,6 +8,7 @@
     anadyn excite ROBOT --harmonics K --period T --out FILE [--samples S] [--seed S] [--json]
     anadyn verify ROBOT [--states N] [--seed S] [--param NAME=VALUE …] [--json]
     anadyn identify ROBOT DATA.csv [--method ols|wls|physical] [--out FILE] [--validate CSV]
+    anadyn sweep [control] ROBOT --out DIR (--samples N | --runs N --perturb P) [--scheduler A]
     anadyn convert | audit | simulate …          anadyn --version        anadyn COMMAND -h
 
 One module per command (:mod:`anadyn.cli.derive`, …), each defining ``command``; they share
@@ -31,7 +32,7 @@ from anadyn.errors import AnadynError
 
 #: The commands in the order ``anadyn --help`` lists them; module ``anadyn.cli.<name>`` each.
 COMMANDS = ("list", "derive", "eval", "ops", "regressor", "excite", "verify", "convert",
-            "audit", "simulate", "identify")
+            "audit", "simulate", "identify", "sweep")
 
 app = typer.Typer(add_completion=False, rich_markup_mode=None, pretty_exceptions_enable=False,
                   context_settings={"help_option_names": ["-h", "--help"]},
