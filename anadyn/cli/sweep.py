@@ -10,7 +10,8 @@ States: columns ``q1..qN, dq1..dqN, ddq1..ddqN, tau1..tauN`` (``--with H``: ``H1
 e_max, e_rms, e_final, ok, error``).  ``DIR/part-00000.parquet …`` and ``DIR/_sweep.json``.
 Without ``--scheduler`` a local cluster of ``--workers`` processes (default: one per CPU) runs
 the sweep.  stdout: one line, or with ``--json`` ``{"kind", "robot", "out", "rows",
-"partitions", "columns", "workers", "workers_used", "retried", "wall_s", "rows_per_s"}``.
+"partitions", "columns", "workers", "workers_used", "retried", "load_s", "wall_s",
+"rows_per_s"}``.
 """
 from __future__ import annotations
 

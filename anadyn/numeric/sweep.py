@@ -138,6 +138,16 @@ def _derived(key: str, data: bytes, cache):
     return d
 
 
+def load_on_worker(what: str, key: str, data: bytes, values: tuple, cache) -> str:
+    """Load (or build, the first time) the compiled library (``what="compiled"``) or the sealed
+    derivation (``"derived"``) in this worker process; its address."""
+    if what == "compiled":
+        _compiled(key, data, values, cache)
+    else:
+        _derived(key, data, cache)
+    return _worker_address()
+
+
 def _worker_address() -> str:
     try:
         from distributed import get_worker
@@ -388,8 +398,9 @@ class SweepResult:
     """What a sweep did: ``rows`` written in ``partitions`` files under ``out``; ``workers``
     in the cluster at the start, ``workers_used`` (addresses that computed a partition),
     ``retried`` (partitions computed again because their worker was lost while it ran them;
-    None when the scheduler could not say), ``wall_s`` (submitting to the last file written)
-    and ``rows_per_s`` = rows / wall_s."""
+    None when the scheduler could not say), ``load_s`` (the workers loading — or building —
+    the compiled library or derivation), ``wall_s`` (then submitting the partitions to the
+    last file written) and ``rows_per_s`` = rows / wall_s."""
 
     kind: str
     robot: str
@@ -401,6 +412,7 @@ class SweepResult:
     workers_used: list
     retried: int | None
     wall_s: float
+    load_s: float = 0.0
     files: list = field(default_factory=list)
 
     @property
@@ -412,7 +424,8 @@ class SweepResult:
         return {"kind": self.kind, "robot": self.robot, "out": str(self.out),
                 "rows": self.rows, "partitions": self.partitions, "columns": self.columns,
                 "workers": self.workers, "workers_used": len(self.workers_used),
-                "retried": self.retried, "wall_s": self.wall_s, "rows_per_s": self.rows_per_s}
+                "retried": self.retried, "load_s": self.load_s, "wall_s": self.wall_s,
+                "rows_per_s": self.rows_per_s}
 
     def summary(self) -> str:
         """One line for the terminal."""
@@ -434,11 +447,13 @@ def _suspicious(dask_scheduler=None, keys=()):
     return out
 
 
-def _drive(client, fn, tasks: list, out: Path, kind: str, robot: str, names: list,
-           manifest: dict, progress: Callable | None, timeout: float | None) -> SweepResult:
-    """Submit one task per partition (``tasks``: argument tuples, partition i first being i),
-    write each result as it comes, then the manifest; remove partitions of an earlier, larger
-    sweep in ``out`` and temporary files left behind."""
+def _drive(client, fn, tasks: list, load: tuple, out: Path, kind: str, robot: str,
+           names: list, manifest: dict, progress: Callable | None,
+           timeout: float | None) -> SweepResult:
+    """Have every worker load its artefact (``load``: what, (key, bytes, values), cache), then
+    submit one task per partition (``tasks``: argument tuples), write each result as it comes,
+    then the manifest; remove partitions of an earlier, larger sweep in ``out`` and
+    temporary files left behind."""
     from distributed import as_completed
 
     from anadyn.files import atomic_write
@@ -450,7 +465,20 @@ def _drive(client, fn, tasks: list, out: Path, kind: str, robot: str, names: lis
     # the model's key stands for its bytes (argument 1)
     token = hashlib.blake2b(repr((fn.__name__, [a[:1] + a[2:] for a in tasks])).encode(),
                             digest_size=8).hexdigest()
-    workers = len(client.scheduler_info().get("workers", {}))
+    addresses = list(client.scheduler_info().get("workers", {}))
+    workers = len(addresses)
+    start = time.perf_counter()
+    # every worker loads its artefact (or builds it, once) before the partitions are timed
+    what, (key, data, values), cache = load
+    loads = [client.submit(load_on_worker, what, key, data, values, cache, workers=[w],
+                           allow_other_workers=True, pure=False,
+                           key=f"anadyn-load-{token}-{i}") for i, w in enumerate(addresses)]
+    try:
+        client.gather(loads)
+    finally:
+        for f in loads:
+            f.release()
+    load_s = time.perf_counter() - start
     start = time.perf_counter()
     futures = [client.submit(fn, *a, key=f"anadyn-{kind}-{token}-{i:05d}", pure=False)
                for i, a in enumerate(tasks)]
@@ -490,7 +518,7 @@ def _drive(client, fn, tasks: list, out: Path, kind: str, robot: str, names: lis
                 "partitions": [_part(i) for i in range(len(tasks))]}
     atomic_write(stale, json.dumps(manifest, indent=1) + "\n")
     return SweepResult(kind, robot, out, rows, len(tasks), names, workers, sorted(used),
-                       retried, wall, sorted(files))
+                       retried, wall, load_s, sorted(files))
 
 
 def _model(robot):
@@ -552,7 +580,8 @@ def sweep(robot, samples: int, out, *, seed: int = 0, ranges=None,
 
         compile(model, vals, cache=cache)
     with ctx as c:
-        return _drive(c, state_partition, tasks, Path(out), "states", model.name,
+        return _drive(c, state_partition, tasks, ("compiled", (key, data, frozen), cache),
+                      Path(out), "states", model.name,
                       columns(model.N, outputs),
                       {"seed": int(seed), "samples": int(samples),
                        "partition_rows": int(partition_rows), "ranges": box,
@@ -617,7 +646,8 @@ def sweep_control(robot, runs: int, perturb: float, out, *, seed: int = 0,
 
         derive(plant, cache=cache)
     with ctx as c:
-        return _drive(c, control_partition, tasks, Path(out), "control", model.name,
+        return _drive(c, control_partition, tasks, ("derived", (key, data, frozen), cache),
+                      Path(out), "control", model.name,
                       control_columns(N),
                       {"seed": int(seed), "runs": int(runs), "perturb": float(perturb),
                        "partition_rows": int(partition_rows), "settings": settings,
