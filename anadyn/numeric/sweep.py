@@ -158,7 +158,9 @@ def _worker_address() -> str:
 
 
 def _parquet(names: Sequence[str], cols: Sequence) -> bytes:
-    """A Parquet file of the columns, as bytes (the same bytes for the same columns)."""
+    """A Parquet file of the columns, as bytes (the same bytes for the same columns; no
+    dictionary encoding: random doubles have no repeats, and trying costs five times the
+    writing)."""
     import io
 
     import pyarrow as pa
@@ -166,7 +168,7 @@ def _parquet(names: Sequence[str], cols: Sequence) -> bytes:
 
     table = pa.Table.from_arrays([pa.array(c) for c in cols], names=list(names))
     buf = io.BytesIO()
-    pq.write_table(table, buf)
+    pq.write_table(table, buf, use_dictionary=False)
     return buf.getvalue()
 
 
@@ -429,8 +431,10 @@ class SweepResult:
 
     def summary(self) -> str:
         """One line for the terminal."""
-        return (f"{self.robot}: {self.rows} rows in {self.partitions} partitions, "
-                f"{len(self.workers_used)} of {self.workers} workers, {self.wall_s:.3g} s "
+        plural = (lambda n, word: f"{n} {word}" + ("" if n == 1 else "s"))
+        return (f"{self.robot}: {plural(self.rows, 'row')} in "
+                f"{plural(self.partitions, 'partition')}, {len(self.workers_used)} of "
+                f"{plural(self.workers, 'worker')}, {self.wall_s:.3g} s "
                 f"({self.rows_per_s:.4g} rows/s); wrote {self.out}")
 
 
