@@ -352,6 +352,14 @@ def control_partition(key: str, data: bytes, values: tuple, index: int, first: i
 # ----------------------------------------------------------------------------------------------
 # the cluster and the driver
 # ----------------------------------------------------------------------------------------------
+def _cpus() -> int:
+    """The CPUs this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0)) or 1
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
 @contextmanager
 def cluster(scheduler: str | None = None, workers: int | None = None,
             timeout: float = CONNECT_TIMEOUT) -> Iterator:
@@ -380,7 +388,7 @@ def cluster(scheduler: str | None = None, workers: int | None = None,
         finally:
             client.close()
         return
-    n = workers if workers is not None else (os.cpu_count() or 1)
+    n = workers if workers is not None else _cpus()
     if n < 1:
         raise InputError(f"--workers must be at least 1, got {n}")
     local = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
@@ -458,19 +466,21 @@ def _drive(client, fn, tasks: list, load: tuple, out: Path, kind: str, robot: st
     submit one task per partition (``tasks``: argument tuples), write each result as it comes,
     then the manifest; remove partitions of an earlier, larger sweep in ``out`` and
     temporary files left behind."""
-    from distributed import as_completed
+    from distributed import KilledWorker, as_completed
 
     from anadyn.files import atomic_write
 
-    out.mkdir(parents=True, exist_ok=True)
-    stale = out / "_sweep.json"
-    if stale.exists():
-        stale.unlink()
     # the model's key stands for its bytes (argument 1)
     token = hashlib.blake2b(repr((fn.__name__, [a[:1] + a[2:] for a in tasks])).encode(),
                             digest_size=8).hexdigest()
     addresses = list(client.scheduler_info().get("workers", {}))
     workers = len(addresses)
+    if not workers:
+        raise InputError("the cluster has no workers")
+    out.mkdir(parents=True, exist_ok=True)
+    stale = out / "_sweep.json"
+    if stale.exists():
+        stale.unlink()
     start = time.perf_counter()
     # every worker loads its artefact (or builds it, once) before the partitions are timed
     what, (key, data, values), cache = load
@@ -479,6 +489,11 @@ def _drive(client, fn, tasks: list, load: tuple, out: Path, kind: str, robot: st
                            key=f"anadyn-load-{token}-{i}") for i, w in enumerate(addresses)]
     try:
         client.gather(loads)
+    except (InputError, KilledWorker):
+        raise
+    except Exception as e:  # noqa: BLE001 - e.g. a worker without anadyn: say so on one line
+        raise InputError(f"the workers could not load {robot}: {type(e).__name__}: "
+                         f"{' '.join(str(e).split())}") from None
     finally:
         for f in loads:
             f.release()
@@ -509,6 +524,9 @@ def _drive(client, fn, tasks: list, load: tuple, out: Path, kind: str, robot: st
                     progress(done, len(tasks))
     except TimeoutError:
         raise InputError(f"the sweep did not finish within {timeout:g} s") from None
+    except KilledWorker as e:
+        raise InputError(f"the cluster lost the workers of a partition too often "
+                         f"({' '.join(str(e).split())})") from None
     finally:
         for f in futures:
             f.release()
