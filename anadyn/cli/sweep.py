@@ -25,10 +25,9 @@ from anadyn.errors import InputError
 
 
 def command(
-    first: str = typer.Argument(..., metavar="[control] ROBOT", show_default=False,
-                                help="a built-in robot or a .yaml/.urdf path; 'control ROBOT' "
-                                     "sweeps closed loops of Timofeev's law"),
-    second: Optional[str] = typer.Argument(None, hidden=True),
+    words: List[str] = typer.Argument(..., metavar="[control] ROBOT", show_default=False,
+                                      help="a built-in robot or a .yaml/.urdf path; 'control "
+                                           "ROBOT' sweeps closed loops of Timofeev's law"),
     out: Optional[Path] = typer.Option(None, "--out", help="the output folder (required)"),
     samples: Optional[int] = typer.Option(None, "--samples",
                                           help="states: the number of rows N"),
@@ -72,11 +71,11 @@ def command(
     progress: Optional[bool] = args.PROGRESS, quiet: bool = args.QUIET,
 ) -> None:
     """Sweep states (q, dq, ddq -> tau) or perturbed closed loops on Dask; write Parquet."""
-    control = first == "control" and second is not None
-    if second is not None and not control:
-        raise InputError(f"unexpected argument '{second}' (the modes are 'sweep ROBOT' and "
+    control = len(words) == 2 and words[0] == "control"
+    if len(words) > 1 and not control:
+        raise InputError(f"unexpected argument '{words[1]}' (the modes are 'sweep ROBOT' and "
                          f"'sweep control ROBOT')")
-    robot = second if control else first
+    robot = words[-1]
     if out is None:
         raise InputError("--out DIR is required (the folder of the Parquet partitions)")
     out = args.output_folder(out, "--out")
