@@ -103,19 +103,6 @@ def model_from_bytes(data: bytes):
 _LOADED: dict = {}
 
 
-def _quiet_checks():
-    """Warnings of the physical checks (a file's allowed unrealisable body) are said once by
-    the driver, not once per task."""
-    import warnings
-
-    from anadyn.model.checks import UnrealisableInertiaWarning
-
-    ctx = warnings.catch_warnings()
-    ctx.__enter__()
-    warnings.simplefilter("ignore", UnrealisableInertiaWarning)
-    return ctx
-
-
 def _compiled(key: str, data: bytes, values: tuple, cache):
     """This process's :func:`anadyn.compile` of the model (loaded once per process)."""
     k = ("compiled", key, values, cache)
@@ -303,6 +290,9 @@ def control_partition(key: str, data: bytes, values: tuple, index: int, first: i
                       seed: int, perturb: float, settings: dict, cache=True) -> dict:
     """Runs ``first .. first + n − 1`` of a closed-loop sweep (module docstring) on the scaled
     model (:func:`scaled`, sent as bytes): one row per run; a pure function of its arguments."""
+    import warnings
+
+    from anadyn.model.checks import UnrealisableInertiaWarning
     from anadyn.numeric.control import Sinusoid, Timofeev
     from anadyn.numeric.simulate import simulate
 
@@ -313,8 +303,9 @@ def control_partition(key: str, data: bytes, values: tuple, index: int, first: i
     traj = Sinusoid(s["q0"], s["amplitude"], 2 * math.pi / s["period"], 0.0, N=N)
     law = Timofeev(traj, omega=s["omega"], zeta=s["zeta"], params=nominal)
     rows: dict[str, list] = {c: [] for c in control_columns(N)}
-    ctx = _quiet_checks()
-    try:
+    with warnings.catch_warnings():
+        # a file's allowed unrealisable body: the driver said so once, not each run
+        warnings.simplefilter("ignore", UnrealisableInertiaWarning)
         for run in range(first, first + n):
             k = factors(seed, run, N, perturb)
             plant = dict(values)
@@ -342,8 +333,6 @@ def control_partition(key: str, data: bytes, values: tuple, index: int, first: i
                 rows[name].append(v)
             rows["ok"].append(not err)
             rows["error"].append(err)
-    finally:
-        ctx.__exit__(None, None, None)
     names = control_columns(N)
     return {"index": index, "rows": n, "worker": _worker_address(),
             "parquet": _parquet(names, [rows[c] for c in names])}

@@ -142,6 +142,11 @@ def test_control_partition(cache):
     k = block(four, "k", 6)
     assert np.allclose(k, [sw.factors(5, r, 6, 0.3) for r in range(4)])
     assert ((k > 0.7) & (k < 1.3)).all() and np.allclose(four["k_dev"], np.abs(k - 1).max(1))
+    wild = list(control_args(model, 0, 0, 1, 0.3, cache))
+    wild[8] = dict(wild[8], amplitude=[1e200] * 6)          # a motion that overflows
+    bad = table(sw.control_partition(*wild)["parquet"])
+    assert not bad["ok"][0] and np.isnan(bad["e_max"][0]) and bad["error"][0]
+    assert bad["k1"][0] == four["k1"][0]
 
 
 # -- on a local cluster of two worker processes ---------------------------------------------
