@@ -100,10 +100,14 @@ def derivative_checks(dyn, values: Mapping[str, float] | None = None, n_states: 
                    for k in range(N)], axis=-1)
     H = ev.H(q)
     eye = np.broadcast_to(np.eye(N), H.shape)
-    out = [Check("dtau/dq = finite differences", rel_error(A, nA), tol=FD_TOL),
-           Check("dtau/ddq = finite differences", rel_error(B, nB), tol=FD_TOL),
-           Check("dddq/dq = finite differences", rel_error(X, nX), tol=FD_TOL),
-           Check("dddq/ddq = finite differences", rel_error(Y, nY), tol=FD_TOL),
+    # natural scales, for derivatives that vanish identically (∂τ/∂q̇ of one joint)
+    sH, sHi = np.abs(H).max(), np.abs(Hi).max()
+    fA = sH * (np.abs(ddq).max() + np.abs(dq).max() ** 2) + np.abs(ev.G(q)).max()
+    fB = sH * np.abs(dq).max()
+    out = [Check("dtau/dq = finite differences", rel_error(A, nA, fA), tol=FD_TOL),
+           Check("dtau/ddq = finite differences", rel_error(B, nB, fB), tol=FD_TOL),
+           Check("dddq/dq = finite differences", rel_error(X, nX, sHi * fA), tol=FD_TOL),
+           Check("dddq/ddq = finite differences", rel_error(Y, nY, sHi * fB), tol=FD_TOL),
            Check("Hinv H = E", rel_error(np.einsum("bij,bjk->bik", Hi, H), eye))]
     if pinocchio and not dyn.model.has_friction:
         try:
@@ -115,10 +119,11 @@ def derivative_checks(dyn, values: Mapping[str, float] | None = None, n_states: 
                                 detail="skipped: pin is not installed")]
         r = [pin_rnea_derivatives(pm, pd, *s) for s in zip(q, dq, ddq)]
         a = [pin_aba_derivatives(pm, pd, *s) for s in zip(q, dq, Q)]
-        out += [Check("dtau/dq = Pinocchio", rel_error(A, np.array([x[0] for x in r]))),
-                Check("dtau/ddq = Pinocchio", rel_error(B, np.array([x[1] for x in r]))),
-                Check("dddq/dq = Pinocchio", rel_error(X, np.array([x[0] for x in a]))),
-                Check("dddq/ddq = Pinocchio", rel_error(Y, np.array([x[1] for x in a]))),
+        out += [Check("dtau/dq = Pinocchio", rel_error(A, np.array([x[0] for x in r]), fA)),
+                Check("dtau/ddq = Pinocchio", rel_error(B, np.array([x[1] for x in r]), fB)),
+                Check("dddq/dq = Pinocchio", rel_error(X, np.array([x[0] for x in a]), sHi * fA)),
+                Check("dddq/ddq = Pinocchio",
+                      rel_error(Y, np.array([x[1] for x in a]), sHi * fB)),
                 Check("Hinv = Pinocchio Minv", rel_error(Hi, np.array([x[2] for x in a])))]
     return out
 

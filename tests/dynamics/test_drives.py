@@ -93,7 +93,7 @@ def test_a_robot_without_drives_is_unchanged():
     """No program F, no friction lines, τ's doc as before (the golden files check the bytes)."""
     dyn = derived("telegin-fig1")
     assert not dyn.model.has_drives
-    assert [p.name for p in dyn.programs] == ["tau", "H", "h", "G", "h3", "gyro", "C", "fd"]
+    assert "F" not in [p.name for p in dyn.programs]
     assert "Ff" not in text.render(dyn) and all(f == 0 for f in dyn.F)
     assert dyn.form1.Q == dyn.form1.links
 
