@@ -18,10 +18,15 @@ compiled at once; form 3's long functions (h3, gyro, C) and the extras are libra
 own, compiled on first use, and so is the friction F of a model with friction.  With drives
 τ includes the armature and the friction and H the armature.
 
-The library is built with the system C compiler (``$CC`` or ``cc``; C99, ``-O2``) from the
-programs of the sealed derivation, loaded with :mod:`ctypes`, and kept in the derivation's
-entry of the store (:mod:`anadyn.store`) with a manifest (joint count, parameter order,
-functions and shapes): a later ``compile`` of the same robot loads it without deriving or
+The library is built with the system C compiler (``$CC`` or ``cc``) from the programs of the
+sealed derivation: the scalar functions of the C backend and, as batch entry points, their
+vectorised versions (:mod:`anadyn.codegen.c_simd`: blocks of 8 states through one ``omp simd``
+loop, libmvec's vector sin/cos; ``-std=gnu99 -O3 -march=native -fopenmp-simd``, ``-lmvec
+-lm``), or — where the compiler or the C library cannot build those, or with ``simd=False`` —
+a plain loop over the scalar functions (C99, ``-O2``).  It is loaded with :mod:`ctypes` and
+kept in the derivation's entry of the store (:mod:`anadyn.store`; the folder's name hashes the
+compiler, the flags and the CPU) with a manifest (joint count, parameter order, functions and
+shapes, ``batch``): a later ``compile`` of the same robot loads it without deriving or
 compiling again — it does not even read the derivation.  Without a compiler the NumPy backend
 is used instead, with a warning.  Bad shapes, unknown or missing parameter names raise
 ``ValueError`` (:class:`~anadyn.errors.InputError`).
@@ -52,6 +57,9 @@ DRIVES = ("F",)          # the friction vector, for a model with friction (on fi
 GROUPS = {"": MAIN, "-form3": FORM3, "-extras": EXTRA, "-drives": DRIVES}
 GROUP_OF = {f: tag for tag, names in GROUPS.items() for f in names}
 FLAGS = ("-std=c99", "-O2", "-fPIC", "-shared")
+# the vectorised batch entry points (anadyn.codegen.c_simd) and the scalar functions they call
+# for the last states of a batch; GNU C for its contraction of a*b + c into fused multiply-adds
+SIMD_FLAGS = ("-std=gnu99", "-O3", "-march=native", "-fopenmp-simd", "-fPIC", "-shared")
 
 
 def _compiler(cc=None) -> str | None:
@@ -99,9 +107,17 @@ def _read_manifest(folder: Path, key: str):
     return m
 
 
-def _build_library(dyn, progs, folder: Path, cc: str, key: str, tag: str) -> Path:
+def _build_library(dyn, progs, folder: Path, cc: str, key: str, tag: str,
+                   simd: bool = True) -> Path:
     """Write, compile and keep the library of ``progs`` in ``folder`` (atomically: built in a
-    temporary folder beside it and renamed; if another process got there first, its is kept)."""
+    temporary folder beside it and renamed; if another process got there first, its is kept).
+
+    With ``simd`` the batch entry points are the vectorised ones of :mod:`anadyn.codegen.c_simd`
+    (compiled with its flags, :data:`SIMD_FLAGS`, and libmvec); where that build fails (a
+    compiler without ``-fopenmp-simd`` or ``-march=native``, no libmvec) the plain loop of
+    :func:`~anadyn.codegen.c_backend.render_batch` with :data:`FLAGS`.  The manifest's
+    ``batch`` says which: ``"simd"`` or ``"loop"``."""
+    from anadyn.codegen import c_simd
     from anadyn.codegen.c_backend import c_name, render, render_batch
 
     folder.parent.mkdir(parents=True, exist_ok=True)
@@ -110,15 +126,25 @@ def _build_library(dyn, progs, folder: Path, cc: str, key: str, tag: str) -> Pat
         stem, h, c = render(dyn, progs)
         (tmp / f"{stem}.h").write_text(h)
         (tmp / f"{stem}.c").write_text(c)
-        (tmp / f"{stem}_batch.c").write_text(render_batch(dyn, progs, stem))
         lib = f"{stem}{tag}.so"
-        cmd = [cc, *FLAGS, str(tmp / f"{stem}.c"), str(tmp / f"{stem}_batch.c"),
-               "-o", str(tmp / lib), "-lm"]
-        res = subprocess.run(cmd, capture_output=True, text=True)
-        if res.returncode != 0:
+        builds = []
+        if simd:
+            (tmp / f"{stem}_simd.c").write_text(c_simd.render(dyn, progs, stem))
+            builds.append(("simd", [cc, *SIMD_FLAGS, str(tmp / f"{stem}.c"),
+                                    str(tmp / f"{stem}_simd.c"), "-o", str(tmp / lib),
+                                    *c_simd.LIBS]))
+        (tmp / f"{stem}_batch.c").write_text(render_batch(dyn, progs, stem))
+        builds.append(("loop", [cc, *FLAGS, str(tmp / f"{stem}.c"), str(tmp / f"{stem}_batch.c"),
+                                "-o", str(tmp / lib), "-lm"]))
+        for batch, cmd in builds:
+            res = subprocess.run(cmd, capture_output=True, text=True)
+            if res.returncode == 0:
+                break
+        else:
             raise RuntimeError(f"the C compiler failed: {' '.join(cmd)}\n{res.stderr}")
         manifest = {"format": MANIFEST, "key": key, "prefix": c_name(dyn.model.name),
-                    "lib": lib, "N": dyn.N, "params": [str(s) for s in dyn.params],
+                    "lib": lib, "batch": batch, "N": dyn.N,
+                    "params": [str(s) for s in dyn.params],
                     "functions": {p.name: {"inputs": list(p.inputs), "shape": list(p.shape)}
                                   for p in progs}}
         (tmp / "manifest.json").write_text(json.dumps(manifest, indent=1))
@@ -134,11 +160,31 @@ def _build_library(dyn, progs, folder: Path, cc: str, key: str, tag: str) -> Pat
     return folder
 
 
+def _cpu() -> str:
+    """What a ``-march=native`` library depends on: the machine and its CPU's model and
+    feature flags (``/proc/cpuinfo`` where there is one), so that a store shared between
+    machines never loads a library built for another CPU."""
+    import platform
+
+    text = platform.machine() + platform.processor()
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith(("model name", "flags", "Features", "CPU part")):
+                    text += line
+                elif not line.strip():
+                    break                  # the first processor's block is enough
+    except OSError:
+        pass
+    return text
+
+
 class Compiled:
     """The compiled functions of one robot with its parameter values bound (module docstring).
 
     ``backend`` is ``"c"`` or ``"numpy"``; ``params`` the parameter names in the order of
-    ``p``; ``values`` their values.  :meth:`with_values` rebinds the parameters.
+    ``p``; ``values`` their values; ``batch`` ``"simd"`` or ``"loop"`` (module docstring).
+    :meth:`with_values` rebinds the parameters.
     """
 
     def __init__(self, model, values, *, main, loader, fallback=None):
@@ -155,6 +201,9 @@ class Compiled:
         self.params = tuple(names)
         self.p = np.array([self.values[k] for k in names] or [0.0], dtype=float)
         self.backend = "c" if main is not None else "numpy"
+        # the batch entry points of the main library: "simd" (vectorised across states,
+        # anadyn.codegen.c_simd), "loop" (the scalar function per state) or None (NumPy)
+        self.batch = main.manifest.get("batch", "loop") if main is not None else None
 
     def with_values(self, values: Mapping[str, float] | None = None) -> "Compiled":
         """The same library with other parameter values (the model's defaults, then ``values``)."""
@@ -282,13 +331,15 @@ class Compiled:
 
 
 def compile(robot, values: Mapping[str, float] | None = None, *, cache=True, cc=None,
-            progress=None) -> Compiled:
+            progress=None, simd: bool = True) -> Compiled:
     """Compile the equations of ``robot`` (a built-in name, a description's path, a
     :class:`~anadyn.model.model.Model` or a derived :class:`~anadyn.derivation.Dynamics`) and bind
     the parameter ``values`` (the model's defaults fill the rest).
 
     ``cache``: True (the default folder, :mod:`anadyn.store`), a folder, or False (build in a
     temporary folder, keep nothing).  ``cc``: the C compiler (default ``$CC`` or ``cc``).
+    ``simd``: vectorised batch entry points where the compiler builds them (the default), else
+    the plain loop (``Compiled.batch`` says which the libraries use).
     """
     from anadyn.derivation import Dynamics, derive
     from anadyn.model.model import Model
@@ -331,7 +382,8 @@ def compile(robot, values: Mapping[str, float] | None = None, *, cache=True, cc=
         atexit.register(shutil.rmtree, root, True)
     else:
         root = Store(None if cache is True else cache).entry(model)
-    flags = hashlib.blake2b(" ".join([compiler, *FLAGS]).encode(), digest_size=6).hexdigest()
+    build = [compiler, *FLAGS] + ([*SIMD_FLAGS, _cpu()] if simd else [])
+    flags = hashlib.blake2b(" ".join(build).encode(), digest_size=6).hexdigest()
     key = model_key(model)
 
     def library(tag: str, names):
@@ -349,7 +401,7 @@ def compile(robot, values: Mapping[str, float] | None = None, *, cache=True, cc=
             progs = [p for p in programs(d, extras=True, names=()) if p.name in names]
         else:
             progs = [d.program(n) for n in names]
-        _build_library(d, progs, folder, compiler, key, tag)
+        _build_library(d, progs, folder, compiler, key, tag, simd)
         return _Library(folder, _read_manifest(folder, key))
 
     return Compiled(model, values, main=library("", MAIN),
