@@ -1,0 +1,174 @@
+"""The vectorised batch entry points (anadyn.codegen.c_simd): equal to the scalar functions to
+1e-12 on the built-in arms, a random robot and a model with symbolic parameters, for every
+batch size (the remainder states too); really vectorised (GCC's report); libmvec's sin/cos
+within their documented 4 ulp of libm's; the plain loop where the build fails."""
+import ctypes
+import ctypes.util
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import anadyn
+from anadyn.codegen import c_backend, c_simd
+from anadyn.numeric import compiled
+from anadyn.verify.checks import random_states
+from tests.conftest import check_golden, derived
+
+pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
+GOLDEN = Path(__file__).parent / "golden"
+TOL = 1e-12
+MAIN = (("tau", 3), ("H", 1), ("h", 2), ("G", 1), ("fd", 3))
+
+
+def _simd_builds(tmp: Path) -> bool:
+    """Whether this compiler and C library build a vectorised kernel (the flags, libmvec)."""
+    src = tmp / "probe.c"
+    src.write_text("#pragma omp declare simd notinbranch\n"
+                   "extern double anadyn_vsin(double) __asm__(\"sin\");\n"
+                   "void f(long n, const double *x, double *y)\n{\n    long i;\n"
+                   "#pragma omp simd\n    for (i = 0; i < n; ++i) y[i] = anadyn_vsin(x[i]);\n}\n")
+    cmd = ["cc", *compiled.SIMD_FLAGS, str(src), "-o", str(tmp / "probe.so"), *c_simd.LIBS]
+    return subprocess.run(cmd, capture_output=True).returncode == 0
+
+
+@pytest.fixture(scope="module")
+def simd_ok(tmp_path_factory):
+    return _simd_builds(tmp_path_factory.mktemp("probe"))
+
+
+def _random_robot():
+    from anadyn.verify.random_robots import random_model
+
+    return random_model(np.random.default_rng(13), 6, exact=False, name="random6")
+
+
+def _pair(dyn, cache):
+    """The same derivation compiled with the vectorised and with the plain batch loop."""
+    return (anadyn.compile(dyn, cache=cache), anadyn.compile(dyn, cache=cache, simd=False))
+
+
+def _rel(x, y):
+    return np.abs(x - y).max() / max(np.abs(y).max(), 1e-300)
+
+
+@pytest.mark.parametrize("name", ["puma560", "ur5", "panda", "telegin-fig1", "random"])
+def test_equal_to_the_scalar_functions(name, tmp_path, simd_ok):
+    from anadyn.derivation import derive
+
+    dyn = derive(_random_robot()) if name == "random" else derived(name)
+    v, s = _pair(dyn, tmp_path)
+    assert s.batch == "loop"
+    assert v.batch == ("simd" if simd_ok else "loop")
+    q, dq, ddq = random_states(dyn.N, 8 * 12 + 5, seed=7)      # 12 blocks and 5 left
+    args = {1: (q,), 2: (q, dq), 3: (q, dq, ddq)}
+    for f, k in MAIN:
+        x, y = getattr(v, f)(*args[k]), getattr(s, f)(*args[k])
+        assert _rel(x, y) < TOL, f
+    if dyn.params:                              # other parameter values reach the kernel
+        vals = {str(p): 1.0 + 0.1 * i for i, p in enumerate(dyn.params)}
+        assert _rel(v.with_values(vals).tau(q, dq, ddq), s.with_values(vals).tau(q, dq, ddq)) \
+            < TOL
+        assert _rel(v.with_values(vals).tau(q, dq, ddq), v.tau(q, dq, ddq)) > 1e-6
+
+
+@pytest.mark.parametrize("n", [1, 7, 8, 9, 16, 23])
+def test_every_batch_size(n, tmp_path_factory):
+    cache = tmp_path_factory.getbasetemp() / "simd-sizes"
+    v, s = _pair(derived("telegin-fig1"), cache)
+    q, dq, ddq = random_states(v.N, n, seed=n)
+    for f, k in MAIN:
+        a = (q, dq, ddq)[:k]
+        x = getattr(v, f)(*a)
+        assert _rel(x, getattr(s, f)(*a)) < TOL
+        one = np.array([getattr(s, f)(*(z[i] for z in a)) for i in range(n)])
+        assert _rel(x, one) < TOL
+
+
+def test_form3_and_extras(tmp_path):
+    v, s = _pair(derived("telegin-fig1"), tmp_path)
+    q, dq, ddq = random_states(v.N, 21, seed=5)
+    for f, a in [("h3", (q, dq)), ("gyro", (q, dq)), ("C", (q, dq)), ("Ek", (q, dq)),
+                 ("Ep", (q,)), ("power", (q, dq, ddq)), ("joint_F", (q, dq, ddq)),
+                 ("joint_M", (q, dq, ddq))]:
+        assert _rel(getattr(v, f)(*a), getattr(s, f)(*a)) < TOL, f
+
+
+def test_fallback_to_the_plain_loop(tmp_path, monkeypatch):
+    """A compiler that refuses the flags: the plain loop, with the same numbers."""
+    monkeypatch.setattr(compiled, "SIMD_FLAGS", compiled.SIMD_FLAGS + ("-fno-such-flag",))
+    v = anadyn.compile(derived("telegin-fig1"), cache=tmp_path)
+    assert v.batch == "loop"
+    monkeypatch.undo()
+    s = anadyn.compile(derived("telegin-fig1"), cache=tmp_path, simd=False)
+    q, dq, ddq = random_states(v.N, 11, seed=2)
+    assert np.array_equal(v.tau(q, dq, ddq), s.tau(q, dq, ddq))
+
+
+@pytest.mark.parametrize("name", ["puma560", "telegin-fig1"])
+def test_the_loops_are_vectorised(name, tmp_path, simd_ok):
+    """GCC reports every `omp simd` loop vectorised (PUMA 560: Coulomb friction's sign;
+    fig1: symbolic parameters, constant entries of H)."""
+    version = subprocess.run(["cc", "--version"], capture_output=True, text=True).stdout
+    if not simd_ok or "Free Software Foundation" not in version:
+        pytest.skip("not GCC (the report read here is GCC's -fopt-info)")
+    dyn = derived(name)
+    progs = c_backend.programs(dyn)
+    stem, h, c = c_backend.render(dyn, progs)
+    (tmp_path / f"{stem}.h").write_text(h)
+    src = tmp_path / "simd.c"
+    text = c_simd.render(dyn, progs, stem)
+    src.write_text(text)
+    res = subprocess.run(["cc", *compiled.SIMD_FLAGS, "-c", str(src), "-o", str(tmp_path / "o"),
+                          "-fopt-info-vec-optimized"], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    lines = text.split("\n")
+    loops = [i + 3 for i, x in enumerate(lines) if x.startswith("#pragma omp simd")]  # 1-based
+    done = {int(m) for m in re.findall(r"simd\.c:(\d+):\d+: optimized: loop vectorized",
+                                      res.stderr)}
+    assert len(loops) == len(progs)
+    assert set(loops) <= done, sorted(set(loops) - done)
+
+
+def test_vector_sin_cos_within_4_ulp(tmp_path, simd_ok):
+    """libmvec's sin and cos, as the kernels call them, against libm's, at 4·10⁵ points of
+    [−π, π] and [−10⁵, 10⁵]: within glibc's documented bound of 4 ulp."""
+    if not simd_ok:
+        pytest.skip("no libmvec")
+    src = tmp_path / "v.c"
+    src.write_text("#pragma omp declare simd notinbranch\n"
+                   "extern double anadyn_vsin(double) __asm__(\"sin\");\n"
+                   "#pragma omp declare simd notinbranch\n"
+                   "extern double anadyn_vcos(double) __asm__(\"cos\");\n"
+                   "void f(long n, const double *x, double *s, double *c)\n{\n    long i;\n"
+                   "#pragma omp simd simdlen(8)\n    for (i = 0; i < n; ++i) {\n"
+                   "        s[i] = anadyn_vsin(x[i]);\n        c[i] = anadyn_vcos(x[i]);\n"
+                   "    }\n}\n")
+    so = tmp_path / "v.so"
+    subprocess.run(["cc", *compiled.SIMD_FLAGS, str(src), "-o", str(so), *c_simd.LIBS],
+                   check=True)
+    assert "ZGV" in subprocess.run(["nm", "-D", str(so)], capture_output=True,
+                                   text=True).stdout            # the vector variants
+    lib = ctypes.CDLL(str(so))
+    libm = ctypes.CDLL(ctypes.util.find_library("m"))
+    libm.sin.restype = libm.cos.restype = ctypes.c_double
+    libm.sin.argtypes = libm.cos.argtypes = [ctypes.c_double]
+    rng = np.random.default_rng(0)
+    x = np.concatenate([rng.uniform(-np.pi, np.pi, 200_000), rng.uniform(-1e5, 1e5, 200_000)])
+    s, c = np.empty_like(x), np.empty_like(x)
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.f(ctypes.c_long(len(x)), *(a.ctypes.data_as(dp) for a in (x, s, c)))
+    sin_ref = np.array([libm.sin(t) for t in x])
+    cos_ref = np.array([libm.cos(t) for t in x])
+    for v, r in ((s, sin_ref), (c, cos_ref)):
+        ulp = np.abs(v - r) / np.spacing(np.abs(r))
+        assert ulp.max() <= 4.0
+
+
+def test_golden():
+    dyn = derived("telegin-fig1")
+    stem = "anadyn_telegin_fig1"
+    check_golden(GOLDEN / f"{stem}_simd.c", c_simd.render(dyn, c_backend.programs(dyn), stem))
