@@ -86,8 +86,10 @@ def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
     lane = {s for s, a, _ in prog.reads if a != "p"}      # what differs from state to state
     pre, body, fixed = [], [], []
     for s, a, i in prog.reads:
-        (pre if a == "p" else body).append(
-            f"const double {pr(s)} = {'p' if a == 'p' else a + '_'}[{i}]{'' if a == 'p' else '[l]'};")
+        if a == "p":
+            pre.append(f"const double {pr(s)} = p[{i}];")
+        else:
+            body.append(f"const double {pr(s)} = {a}_[{i}][l];")
     for s, e in prog.assignments:
         if e.free_symbols & lane:
             lane.add(s)
