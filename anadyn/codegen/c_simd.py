@@ -8,18 +8,27 @@ loop of :func:`anadyn.codegen.c_backend.render_batch`:
 (row-major (n, N) inputs, (n, size) outputs, ``p`` the parameter vector, ignored without
 parameters), written for the compiler to vectorise *across states*: the states are taken in
 blocks of :data:`W`; a block's inputs are transposed into lane arrays ``q_[k][l]`` (structure of
-arrays), one ``#pragma omp simd`` loop over the W lanes runs the function's straight-line
-program with lane-local scalars, and the outputs are transposed back.  The last, partial block
-is padded by repeating its last state.  ``sin``, ``cos``, ``exp``, ``log`` and ``pow`` are
-declared ``#pragma omp declare simd notinbranch``, so that GCC calls glibc's vector math
-library libmvec (``_ZGVdN4v_sin`` …; documented error ≤ 4 ulp) inside the vectorised loop.
+arrays), one ``#pragma omp simd simdlen(W)`` loop over the lanes runs the function's
+straight-line program with lane-local scalars into lane arrays of the outputs ``o_[k][l]``,
+which are transposed back.  What reads no state (parameters, numbers, and the outputs made of
+them) is computed once per call, before the loop.  The n mod W states after the last full
+block go through the scalar function ``<name>_<f>`` (the library holds both).
 
-Written for (the file's header states it): ``cc -std=c99 -O3 -march=native -fopenmp-simd`` and
-``-lmvec -lm`` (GCC ≥ 6 on x86-64 with glibc ≥ 2.22).  Where the compiler lacks these flags or
-libmvec, :mod:`anadyn.numeric.compiled` compiles the plain loop instead (:data:`FLAGS`,
-:data:`LIBS`).  The results are those of the scalar functions up to rounding (the vector
-``sin``/``cos`` differ from libm's in the last bits, the compiler contracts ``a*b + c`` into
-fused multiply–adds); the tests hold them to 1e-12 relative.
+libm's ``sin``, ``cos``, ``tan``, ``exp``, ``log`` and ``pow`` are declared ``#pragma omp
+declare simd notinbranch`` under names of their own bound to libm's symbols (``anadyn_vsin``
+… ``__asm__("sin")``): GCC then calls glibc's vector math library libmvec inside the loop
+(``_ZGVeN8v_sin`` with AVX-512, ``_ZGVdN4v_sin`` twice with AVX2, …; glibc documents ≤ 4 ulp
+for them, and the tests measure it), without treating them as its built-ins (it would fuse
+sin x and cos x into one ``sincos``, which it does not vectorise).  √x is x^0.5 through the
+vector pow (libm's ``sqrt`` may set errno, which keeps the loop scalar), and sign x is printed
+``(double)((x > 0.0) - (x < 0.0))``, which GCC if-converts.
+
+Written for (the file's header states it): ``cc -std=gnu99 -O3 -march=native -fopenmp-simd``
+and ``-lmvec -lm`` (GCC ≥ 6 on x86-64 with glibc ≥ 2.22; tan ≥ 2.35) — GNU C rather than C99
+for the contraction of ``a*b + c`` into fused multiply–adds.  Where the compiler lacks these
+flags or libmvec, :mod:`anadyn.numeric.compiled` compiles the plain loop instead.  The results
+are those of the scalar functions up to rounding (the vector sin/cos differ from libm's in
+the last bits; fused multiply–adds); the tests hold them to 1e-12 relative.
 """
 from __future__ import annotations
 

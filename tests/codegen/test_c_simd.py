@@ -168,6 +168,12 @@ def test_vector_sin_cos_within_4_ulp(tmp_path, simd_ok):
         assert ulp.max() <= 4.0
 
 
+def test_the_library_is_built_with_the_flags_the_file_states():
+    assert compiled.SIMD_FLAGS[:len(c_simd.FLAGS)] == c_simd.FLAGS
+    text = c_simd.render(derived("telegin-fig1"), [], "x")
+    assert f"cc {' '.join(c_simd.FLAGS)} ... {' '.join(c_simd.LIBS)}" in text
+
+
 def test_golden():
     dyn = derived("telegin-fig1")
     stem = "anadyn_telegin_fig1"
