@@ -75,6 +75,18 @@ def test_equal_to_the_scalar_functions(name, tmp_path, simd_ok):
         assert _rel(v.with_values(vals).tau(q, dq, ddq), v.tau(q, dq, ddq)) > 1e-6
 
 
+def test_functions_that_read_no_state(tmp_path):
+    """A prismatic chain: H and G are constants (the kernel has no vector loop for them)."""
+    from anadyn.verify.random_robots import random_model
+
+    m = random_model(np.random.default_rng(3), 3, joint_types=("prismatic",), name="prism3")
+    v, s = _pair(m, tmp_path)
+    q, dq, ddq = random_states(3, 19, seed=1)
+    assert np.ptp(s.H(q), axis=0).max() == 0 and np.abs(s.G(q)).max() > 0
+    for f, k in MAIN:
+        assert _rel(getattr(v, f)(*(q, dq, ddq)[:k]), getattr(s, f)(*(q, dq, ddq)[:k])) < TOL
+
+
 @pytest.mark.parametrize("n", [1, 7, 8, 9, 16, 23])
 def test_every_batch_size(n, tmp_path_factory):
     cache = tmp_path_factory.getbasetemp() / "simd-sizes"
