@@ -10,6 +10,7 @@ from anadyn import load
 from anadyn.derivation import derive
 from anadyn.numeric.evaluate import Evaluator
 from anadyn.verify.checks import random_states, rel_error
+from tests.conftest import derived
 
 pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
 TOL = 1e-9
@@ -149,3 +150,26 @@ def test_a_derived_result_is_compiled_without_deriving(tmp_path, monkeypatch):
         warnings.simplefilter("error")
         arm = anadyn.compile(dyn, cache=False)
     assert arm.tau(*random_states(arm.N, 2, seed=0)).shape == (2, arm.N)
+
+
+@pytest.mark.parametrize("simd", [True, False])
+def test_kinematics_and_derivatives_compiled_equal_the_numpy_module(tmp_path, simd):
+    """fk, jacobian, Jdot_dq and both derivative functions of the compiled library (vectorised
+    batches and the plain loop, a batch that is not a multiple of the block) equal the NumPy
+    module's, one state and batches."""
+    dyn = derived("puma560")
+    arm = anadyn.compile(dyn, cache=tmp_path, simd=simd)
+    ev = Evaluator(dyn)
+    rng = np.random.default_rng(9)
+    q, dq, ddq = rng.normal(size=(3, 11, 6))
+    assert np.allclose(arm.fk(q), ev.fk(q), rtol=1e-12, atol=1e-13)
+    assert arm.jacobian(q).shape == (11, 6, 6) and arm.fk(q[0]).shape == (4, 4)
+    assert np.allclose(arm.jacobian(q), ev.jacobian(q), rtol=1e-12, atol=1e-13)
+    assert np.allclose(arm.Jdot_dq(q, dq), ev.Jdot_dq(q, dq), rtol=1e-12, atol=1e-12)
+    for a, b in zip(arm.tau_derivatives(q, dq, ddq), ev.tau_derivatives(q, dq, ddq)):
+        assert a.shape == (11, 6, 6)
+        assert np.allclose(a, b, rtol=1e-12, atol=1e-12 * np.abs(b).max())
+    Q = ev.tau(q, dq, ddq)
+    for a, b in zip(arm.fd_derivatives(q[3], dq[3], Q[3]), ev.fd_derivatives(q[3], dq[3], Q[3])):
+        assert a.shape == (6, 6)
+        assert np.allclose(a, b, rtol=1e-11, atol=1e-11 * np.abs(b).max())

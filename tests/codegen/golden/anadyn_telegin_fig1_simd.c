@@ -502,3 +502,830 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
         telegin_fig1_fd(q + i * 6, dq + i * 6, Q + i * 6, out + i * 6, p);
     }
 }
+
+void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p)
+{
+    long i, j, l;
+    double q_[6][W];
+    double o_[16][W];
+    for (i = 0; i + W <= n; i += W) {
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 6; ++j) {
+                q_[j][l] = q[(i + l) * 6 + j];
+            }
+        }
+#pragma omp simd simdlen(W)
+        for (l = 0; l < W; ++l) {
+            const double q1 = q_[0][l];
+            const double q2 = q_[1][l];
+            const double q3 = q_[2][l];
+            const double q4 = q_[3][l];
+            const double q5 = q_[4][l];
+            const double q6 = q_[5][l];
+            const double s3 = anadyn_vsin(q3);
+            const double c3 = anadyn_vcos(q3);
+            const double s5 = anadyn_vsin(q5);
+            const double c5 = anadyn_vcos(q5);
+            const double s6 = anadyn_vsin(q6);
+            const double c6 = anadyn_vcos(q6);
+            const double x5x = c5*c3;
+            const double y5x = -s5*c3;
+            const double x5z = -s3*c5;
+            const double y5z = s5*s3;
+            const double x6x = c6*x5x - s6*s3;
+            const double z6x = s6*x5x + s3*c6;
+            const double x6y = s5*c6;
+            const double z6y = s5*s6;
+            const double x6z = c6*x5z - s6*c3;
+            const double z6z = s6*x5z + c6*c3;
+            o_[0][l] = x6x;
+            o_[1][l] = y5x;
+            o_[2][l] = z6x;
+            o_[3][l] = q2;
+            o_[4][l] = x6y;
+            o_[5][l] = c5;
+            o_[6][l] = z6y;
+            o_[7][l] = -q4;
+            o_[8][l] = x6z;
+            o_[9][l] = y5z;
+            o_[10][l] = z6z;
+            o_[11][l] = q1;
+        }
+        for (l = 0; l < W; ++l) {
+            o_[12][l] = 0.0;
+            o_[13][l] = 0.0;
+            o_[14][l] = 0.0;
+            o_[15][l] = 1.0;
+        }
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 16; ++j) {
+                out[(i + l) * 16 + j] = o_[j][l];
+            }
+        }
+    }
+    for (; i < n; ++i) {
+        telegin_fig1_fk(q + i * 6, out + i * 16, p);
+    }
+}
+
+void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const double *p)
+{
+    long i, j, l;
+    double q_[6][W];
+    double o_[36][W];
+    for (i = 0; i + W <= n; i += W) {
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 6; ++j) {
+                q_[j][l] = q[(i + l) * 6 + j];
+            }
+        }
+#pragma omp simd simdlen(W)
+        for (l = 0; l < W; ++l) {
+            const double q3 = q_[2][l];
+            const double q5 = q_[4][l];
+            const double s3 = anadyn_vsin(q3);
+            const double c3 = anadyn_vcos(q3);
+            const double s5 = anadyn_vsin(q5);
+            const double c5 = anadyn_vcos(q5);
+            const double y5x = -s5*c3;
+            const double y5z = s5*s3;
+            o_[22][l] = s3;
+            o_[23][l] = y5x;
+            o_[29][l] = c5;
+            o_[34][l] = c3;
+            o_[35][l] = y5z;
+        }
+        for (l = 0; l < W; ++l) {
+            o_[0][l] = 0.0;
+            o_[1][l] = 1.0;
+            o_[2][l] = 0.0;
+            o_[3][l] = 0.0;
+            o_[4][l] = 0.0;
+            o_[5][l] = 0.0;
+            o_[6][l] = 0.0;
+            o_[7][l] = 0.0;
+            o_[8][l] = 0.0;
+            o_[9][l] = -1.0;
+            o_[10][l] = 0.0;
+            o_[11][l] = 0.0;
+            o_[12][l] = 1.0;
+            o_[13][l] = 0.0;
+            o_[14][l] = 0.0;
+            o_[15][l] = 0.0;
+            o_[16][l] = 0.0;
+            o_[17][l] = 0.0;
+            o_[18][l] = 0.0;
+            o_[19][l] = 0.0;
+            o_[20][l] = 0.0;
+            o_[21][l] = 0.0;
+            o_[24][l] = 0.0;
+            o_[25][l] = 0.0;
+            o_[26][l] = 1.0;
+            o_[27][l] = 0.0;
+            o_[28][l] = 0.0;
+            o_[30][l] = 0.0;
+            o_[31][l] = 0.0;
+            o_[32][l] = 0.0;
+            o_[33][l] = 0.0;
+        }
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 36; ++j) {
+                out[(i + l) * 36 + j] = o_[j][l];
+            }
+        }
+    }
+    for (; i < n; ++i) {
+        telegin_fig1_jacobian(q + i * 6, out + i * 36, p);
+    }
+}
+
+void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, double *out, const double *p)
+{
+    long i, j, l;
+    double q_[6][W];
+    double dq_[6][W];
+    double o_[6][W];
+    for (i = 0; i + W <= n; i += W) {
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 6; ++j) {
+                q_[j][l] = q[(i + l) * 6 + j];
+                dq_[j][l] = dq[(i + l) * 6 + j];
+            }
+        }
+#pragma omp simd simdlen(W)
+        for (l = 0; l < W; ++l) {
+            const double q3 = q_[2][l];
+            const double q5 = q_[4][l];
+            const double dq3 = dq_[2][l];
+            const double dq5 = dq_[4][l];
+            const double dq6 = dq_[5][l];
+            const double s3 = anadyn_vsin(q3);
+            const double c3 = anadyn_vcos(q3);
+            const double s5 = anadyn_vsin(q5);
+            const double c5 = anadyn_vcos(q5);
+            const double ds3_dt = c3*dq3;
+            const double dc3_dt = -s3*dq3;
+            const double ds5_dt = c5*dq5;
+            const double dc5_dt = -s5*dq5;
+            const double dy5x_dt = -s5*dc3_dt - c3*ds5_dt;
+            const double dy5z_dt = s5*ds3_dt + s3*ds5_dt;
+            o_[3][l] = dq5*ds3_dt + dq6*dy5x_dt;
+            o_[4][l] = dq6*dc5_dt;
+            o_[5][l] = dq5*dc3_dt + dq6*dy5z_dt;
+        }
+        for (l = 0; l < W; ++l) {
+            o_[0][l] = 0.0;
+            o_[1][l] = 0.0;
+            o_[2][l] = 0.0;
+        }
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 6; ++j) {
+                out[(i + l) * 6 + j] = o_[j][l];
+            }
+        }
+    }
+    for (; i < n; ++i) {
+        telegin_fig1_Jdot_dq(q + i * 6, dq + i * 6, out + i * 6, p);
+    }
+}
+
+void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *dq, const double *ddq, double *dtau_dq, double *dtau_ddq, const double *p)
+{
+    long i, j, l;
+    double q_[6][W];
+    double dq_[6][W];
+    double ddq_[6][W];
+    double o_[72][W];
+    const double I5y = p[12];
+    const double I5z = p[13];
+    const double I6y = p[14];
+    const double I6z = p[15];
+    const double g = p[16];
+    const double mc5 = p[21];
+    const double mc6 = p[22];
+    const double mo4 = p[26];
+    const double mo5 = p[27];
+    const double mo6 = p[28];
+    const double x3 = -mc5 - mc6;
+    const double x5 = I5z + I6z;
+    const double x6 = x5 - I5y;
+    const double x7 = mo6 + mo5 + mo4;
+    const double t0 = 2.0*x3;
+    const double M5y_dx1 = -x5 + x6;
+    for (i = 0; i + W <= n; i += W) {
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 6; ++j) {
+                q_[j][l] = q[(i + l) * 6 + j];
+                dq_[j][l] = dq[(i + l) * 6 + j];
+                ddq_[j][l] = ddq[(i + l) * 6 + j];
+            }
+        }
+#pragma omp simd simdlen(W)
+        for (l = 0; l < W; ++l) {
+            const double q3 = q_[2][l];
+            const double q5 = q_[4][l];
+            const double q6 = q_[5][l];
+            const double dq3 = dq_[2][l];
+            const double dq5 = dq_[4][l];
+            const double dq6 = dq_[5][l];
+            const double ddq1 = ddq_[0][l];
+            const double ddq2 = ddq_[1][l];
+            const double ddq3 = ddq_[2][l];
+            const double ddq4 = ddq_[3][l];
+            const double ddq5 = ddq_[4][l];
+            const double ddq6 = ddq_[5][l];
+            const double s3 = anadyn_vsin(q3);
+            const double c3 = anadyn_vcos(q3);
+            const double s5 = anadyn_vsin(q5);
+            const double c5 = anadyn_vcos(q5);
+            const double s6 = anadyn_vsin(q6);
+            const double c6 = anadyn_vcos(q6);
+            const double ddr3x = -s3*ddq1 + c3*ddq2;
+            const double ddr3z = c3*ddq1 + s3*ddq2;
+            const double ddr4y = -ddq4 + g;
+            const double w5x = s5*dq3;
+            const double w5y = c5*dq3;
+            const double x0 = w5y*dq5;
+            const double dw5x = x0 + s5*ddq3;
+            const double x1 = w5x*dq5;
+            const double dw5y = -x1 + c5*ddq3;
+            const double w6x = c6*w5x - s6*dq5;
+            const double w6y = dq6 + w5y;
+            const double w6z = s6*w5x + c6*dq5;
+            const double dw6y = ddq6 + dw5y;
+            const double x2 = w6y*I6y;
+            const double M6x = -x2*w6z;
+            const double M6y = I6y*dw6y;
+            const double M6z = x2*w6x;
+            const double x4 = w5x*w5y;
+            const double F5x = x4*x3 - x3*ddq5;
+            const double F5y = -x3*(dq5*dq5) - x3*(w5x*w5x);
+            const double F5z = x0*x3 + x3*dw5x;
+            const double M5x = c6*M6x + x3*ddr3z + x6*dw5x + s6*M6z + x0*x5;
+            const double M5y = M6y - x1*x5 + x1*x6;
+            const double F4x = -s5*F5y + c5*F5x + x7*ddr3x;
+            const double F4z = F5z + x7*ddr3z;
+            const double dddr3x_q3 = -c3*ddq1 - s3*ddq2;
+            const double dddr3z_q3 = c3*ddq2 - s3*ddq1;
+            const double dddr5x_q3 = c5*dddr3x_q3;
+            const double dddr5x_q5 = c5*ddr4y - s5*ddr3x;
+            const double dw5x_q5 = c5*dq3;
+            const double dw5y_q5 = -s5*dq3;
+            const double dx0_q5 = dq5*dw5y_q5;
+            const double dx0_dq3 = c5*dq5;
+            const double ddw5x_q5 = dx0_q5 + c5*ddq3;
+            const double dx1_q5 = dq5*dw5x_q5;
+            const double dx1_dq3 = s5*dq5;
+            const double ddw5y_q5 = -dx1_q5 - s5*ddq3;
+            const double dw6x_q5 = c6*dw5x_q5;
+            const double dw6x_q6 = -c6*dq5 - s6*w5x;
+            const double dw6x_dq3 = s5*c6;
+            const double dw6z_q5 = s6*dw5x_q5;
+            const double dw6z_q6 = c6*w5x - s6*dq5;
+            const double dw6z_dq3 = s5*s6;
+            const double dx2_q5 = I6y*dw5y_q5;
+            const double dx2_dq3 = c5*I6y;
+            const double dM6x_q5 = -w6z*dx2_q5 - x2*dw6z_q5;
+            const double dM6x_q6 = -x2*dw6z_q6;
+            const double dM6x_dq3 = -w6z*dx2_dq3 - x2*dw6z_dq3;
+            const double dM6x_dq5 = -x2*c6;
+            const double dM6x_dq6 = -w6z*I6y;
+            const double dM6y_q5 = I6y*ddw5y_q5;
+            const double dM6y_dq3 = -I6y*dx1_dq3;
+            const double dM6y_dq5 = -w5x*I6y;
+            const double dM6z_q5 = w6x*dx2_q5 + x2*dw6x_q5;
+            const double dM6z_q6 = x2*dw6x_q6;
+            const double dM6z_dq3 = w6x*dx2_dq3 + x2*dw6x_dq3;
+            const double dM6z_dq5 = -s6*x2;
+            const double dM6z_dq6 = w6x*I6y;
+            const double dx4_q5 = w5x*dw5y_q5 + w5y*dw5x_q5;
+            const double dx4_dq3 = c5*w5x + s5*w5y;
+            const double dF5x_q5 = x3*dx4_q5;
+            const double dF5x_dq3 = x3*dx4_dq3;
+            const double F5y_dw5x = -t0*w5x;
+            const double dF5y_q5 = dw5x_q5*F5y_dw5x;
+            const double dF5y_dq3 = s5*F5y_dw5x;
+            const double dF5y_dq5 = -t0*dq5;
+            const double dF5z_q5 = x3*dx0_q5 + x3*ddw5x_q5;
+            const double dF5z_dq3 = t0*dx0_dq3;
+            const double dF5z_dq5 = t0*w5y;
+            const double dM5x_q3 = x3*dddr3z_q3;
+            const double dM5x_q5 = x6*ddw5x_q5 + s6*dM6z_q5 + x5*dx0_q5 + c6*dM6x_q5;
+            const double dM5x_q6 = c6*M6z + s6*dM6z_q6 - s6*M6x + c6*dM6x_q6;
+            const double dM5x_dq3 = x6*dx0_dq3 + s6*dM6z_dq3 + x5*dx0_dq3 + c6*dM6x_dq3;
+            const double dM5x_dq5 = x5*w5y + x6*w5y + s6*dM6z_dq5 + c6*dM6x_dq5;
+            const double dM5x_dq6 = s6*dM6z_dq6 + c6*dM6x_dq6;
+            const double dM5y_q5 = dx1_q5*M5y_dx1 + dM6y_q5;
+            const double dM5y_dq3 = dx1_dq3*M5y_dx1 + dM6y_dq3;
+            const double dM5y_dq5 = w5x*M5y_dx1 + dM6y_dq5;
+            const double dM5z_q3 = -x3*dddr5x_q3;
+            const double dM5z_q5 = -x6*dx4_q5 - x3*dddr5x_q5 + c6*dM6z_q5 - s6*dM6x_q5;
+            const double dM5z_q6 = -s6*M6z + c6*dM6z_q6 - c6*M6x - s6*dM6x_q6;
+            const double dM5z_dq3 = -x6*dx4_dq3 + c6*dM6z_dq3 - s6*dM6x_dq3;
+            const double dM5z_dq5 = c6*dM6z_dq5 - s6*dM6x_dq5;
+            const double dM5z_dq6 = c6*dM6z_dq6 - s6*dM6x_dq6;
+            const double dF4x_q3 = x7*dddr3x_q3;
+            const double dF4x_q5 = -c5*F5y - s5*F5x - s5*dF5y_q5 + c5*dF5x_q5;
+            const double dF4x_dq3 = -s5*dF5y_dq3 + c5*dF5x_dq3;
+            const double dF4x_dq5 = -s5*dF5y_dq5;
+            const double dF4y_q5 = -s5*F5y + c5*F5x + c5*dF5y_q5 + s5*dF5x_q5;
+            const double dF4y_dq3 = c5*dF5y_dq3 + s5*dF5x_dq3;
+            const double dF4y_dq5 = c5*dF5y_dq5;
+            const double dF4z_q3 = x7*dddr3z_q3;
+            const double dM4y_q3 = s5*dM5x_q3;
+            const double dM4y_q5 = c5*M5x - s5*M5y + c5*dM5y_q5 + s5*dM5x_q5;
+            const double dM4y_q6 = s5*dM5x_q6;
+            const double dM4y_dq3 = c5*dM5y_dq3 + s5*dM5x_dq3;
+            const double dM4y_dq5 = c5*dM5y_dq5 + s5*dM5x_dq5;
+            const double dM4y_dq6 = s5*dM5x_dq6;
+            const double dF2x_q3 = c3*F4z - s3*F4x + s3*dF4z_q3 + c3*dF4x_q3;
+            const double dF2x_q5 = s3*dF5z_q5 + c3*dF4x_q5;
+            const double dF2x_dq3 = s3*dF5z_dq3 + c3*dF4x_dq3;
+            const double dF2x_dq5 = s3*dF5z_dq5 + c3*dF4x_dq5;
+            const double dF2z_q3 = -c3*F4x - s3*F4z + c3*dF4z_q3 - s3*dF4x_q3;
+            const double dF2z_q5 = c3*dF5z_q5 - s3*dF4x_q5;
+            const double dF2z_dq3 = c3*dF5z_dq3 - s3*dF4x_dq3;
+            const double dF2z_dq5 = c3*dF5z_dq5 - s3*dF4x_dq5;
+            o_[2][l] = dF2z_q3;
+            o_[4][l] = dF2z_q5;
+            o_[8][l] = dF2x_q3;
+            o_[10][l] = dF2x_q5;
+            o_[14][l] = dM4y_q3;
+            o_[16][l] = dM4y_q5;
+            o_[17][l] = dM4y_q6;
+            o_[22][l] = -dF4y_q5;
+            o_[26][l] = dM5z_q3;
+            o_[28][l] = dM5z_q5;
+            o_[29][l] = dM5z_q6;
+            o_[34][l] = dM6y_q5;
+            o_[38][l] = dF2z_dq3;
+            o_[40][l] = dF2z_dq5;
+            o_[44][l] = dF2x_dq3;
+            o_[46][l] = dF2x_dq5;
+            o_[50][l] = dM4y_dq3;
+            o_[52][l] = dM4y_dq5;
+            o_[53][l] = dM4y_dq6;
+            o_[56][l] = -dF4y_dq3;
+            o_[58][l] = -dF4y_dq5;
+            o_[62][l] = dM5z_dq3;
+            o_[64][l] = dM5z_dq5;
+            o_[65][l] = dM5z_dq6;
+            o_[68][l] = dM6y_dq3;
+            o_[70][l] = dM6y_dq5;
+        }
+        for (l = 0; l < W; ++l) {
+            o_[0][l] = 0.0;
+            o_[1][l] = 0.0;
+            o_[3][l] = 0.0;
+            o_[5][l] = 0.0;
+            o_[6][l] = 0.0;
+            o_[7][l] = 0.0;
+            o_[9][l] = 0.0;
+            o_[11][l] = 0.0;
+            o_[12][l] = 0.0;
+            o_[13][l] = 0.0;
+            o_[15][l] = 0.0;
+            o_[18][l] = 0.0;
+            o_[19][l] = 0.0;
+            o_[20][l] = 0.0;
+            o_[21][l] = 0.0;
+            o_[23][l] = 0.0;
+            o_[24][l] = 0.0;
+            o_[25][l] = 0.0;
+            o_[27][l] = 0.0;
+            o_[30][l] = 0.0;
+            o_[31][l] = 0.0;
+            o_[32][l] = 0.0;
+            o_[33][l] = 0.0;
+            o_[35][l] = 0.0;
+            o_[36][l] = 0.0;
+            o_[37][l] = 0.0;
+            o_[39][l] = 0.0;
+            o_[41][l] = 0.0;
+            o_[42][l] = 0.0;
+            o_[43][l] = 0.0;
+            o_[45][l] = 0.0;
+            o_[47][l] = 0.0;
+            o_[48][l] = 0.0;
+            o_[49][l] = 0.0;
+            o_[51][l] = 0.0;
+            o_[54][l] = 0.0;
+            o_[55][l] = 0.0;
+            o_[57][l] = 0.0;
+            o_[59][l] = 0.0;
+            o_[60][l] = 0.0;
+            o_[61][l] = 0.0;
+            o_[63][l] = 0.0;
+            o_[66][l] = 0.0;
+            o_[67][l] = 0.0;
+            o_[69][l] = 0.0;
+            o_[71][l] = 0.0;
+        }
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 36; ++j) {
+                dtau_dq[(i + l) * 36 + j] = o_[j][l];
+            }
+        }
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 36; ++j) {
+                dtau_ddq[(i + l) * 36 + j] = o_[36 + j][l];
+            }
+        }
+    }
+    for (; i < n; ++i) {
+        telegin_fig1_tau_derivatives(q + i * 6, dq + i * 6, ddq + i * 6, dtau_dq + i * 36, dtau_ddq + i * 36, p);
+    }
+}
+
+void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq, const double *Q, double *dddq_dq, double *dddq_ddq, double *Hinv, const double *p)
+{
+    long i, j, l;
+    double q_[6][W];
+    double dq_[6][W];
+    double Q_[6][W];
+    double o_[108][W];
+    const double I3y = p[7];
+    const double I4y = p[10];
+    const double I5y = p[12];
+    const double I5z = p[13];
+    const double I6y = p[14];
+    const double I6z = p[15];
+    const double g = p[16];
+    const double mc5 = p[21];
+    const double mc6 = p[22];
+    const double mo1 = p[23];
+    const double mo2 = p[24];
+    const double mo3 = p[25];
+    const double mo4 = p[26];
+    const double mo5 = p[27];
+    const double mo6 = p[28];
+    const double mc56 = mc6 + mc5;
+    const double x0 = mo4 + mo5 + mo6;
+    const double m4 = x0;
+    const double x2 = x0 + mo3 + mo2;
+    const double m2 = x2;
+    const double m1 = x2 + mo1;
+    const double x4 = -mc5 - mc6;
+    const double x8 = I5z + I6z;
+    const double x9 = x8 - I5y;
+    const double I56z = x8;
+    const double I56a = x9 - I6y;
+    const double x10 = 1.0/m1;
+    const double x11 = 1.0/m2;
+    const double x13 = 1.0/m4;
+    const double t0_2 = 2.0*x4;
+    const double M5y_dx1 = x9 - x8;
+    for (i = 0; i + W <= n; i += W) {
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 6; ++j) {
+                q_[j][l] = q[(i + l) * 6 + j];
+                dq_[j][l] = dq[(i + l) * 6 + j];
+                Q_[j][l] = Q[(i + l) * 6 + j];
+            }
+        }
+#pragma omp simd simdlen(W)
+        for (l = 0; l < W; ++l) {
+            const double q3 = q_[2][l];
+            const double q5 = q_[4][l];
+            const double q6 = q_[5][l];
+            const double dq3 = dq_[2][l];
+            const double dq5 = dq_[4][l];
+            const double dq6 = dq_[5][l];
+            const double fd_Q1 = Q_[0][l];
+            const double fd_Q2 = Q_[1][l];
+            const double fd_Q3 = Q_[2][l];
+            const double fd_Q4 = Q_[3][l];
+            const double fd_Q5 = Q_[4][l];
+            const double fd_Q6 = Q_[5][l];
+            const double s3 = anadyn_vsin(q3);
+            const double c3 = anadyn_vcos(q3);
+            const double s5 = anadyn_vsin(q5);
+            const double c5 = anadyn_vcos(q5);
+            const double s6 = anadyn_vsin(q6);
+            const double c6 = anadyn_vcos(q6);
+            const double x1 = s5*mc56;
+            const double mb4x = x1;
+            const double mb2z = -s3*mb4x;
+            const double w5x = s5*dq3;
+            const double w5y = c5*dq3;
+            const double w6x = c6*w5x - s6*dq5;
+            const double w6y = dq6 + w5y;
+            const double w6z = s6*w5x + c6*dq5;
+            const double x3 = w6y*I6y;
+            const double M6x = -x3*w6z;
+            const double M6z = x3*w6x;
+            const double F5y = -x4*(dq5*dq5) - x4*(w5x*w5x);
+            const double x5 = w5y*dq5;
+            const double dw5xh = x5;
+            const double x6 = w5x*dq5;
+            const double dw5yh = -x6;
+            const double M6yh = I6y*dw5yh;
+            const double x7 = w5x*w5y;
+            const double F5xh = x4*x7;
+            const double F5zh = x4*x5 + x4*dw5xh;
+            const double M5xh = c6*M6x + x9*dw5xh + s6*M6z + x5*x8;
+            const double M5yh = M6yh - x6*x8 + x6*x9;
+            const double M5zh = -s6*M6x + c6*M6z - x7*x9;
+            const double F4xh = c5*F5xh - s5*F5y;
+            const double F4yh = s5*F5xh + c5*F5y;
+            const double M4yh = s5*M5xh + c5*M5yh;
+            const double F2xh = c3*F4xh + s3*F5zh;
+            const double F2zh = -s3*F4xh + c3*F5zh;
+            const double M6y_a3 = c5*I6y;
+            const double F4x_a5 = c5*mc56;
+            const double F2x_a5 = c3*F4x_a5;
+            const double F2z_a5 = -s3*F4x_a5;
+            const double F2x_d5d5 = -c3*mb4x;
+            const double Ic4yy = I6y + (s5*s5)*I56a;
+            const double Ic3yy = Ic4yy + I4y + I3y + I5y;
+            const double fd_L3_1 = x10*F2x_d5d5;
+            const double fd_L5_1 = x10*F2z_a5;
+            const double fd_L3_2 = x11*mb2z;
+            const double fd_L5_2 = x11*F2x_a5;
+            const double fd_D3 = -(m2*(fd_L3_2*fd_L3_2) + m1*(fd_L3_1*fd_L3_1)) + Ic3yy;
+            const double x12 = 1.0/fd_D3;
+            const double fd_L5_3 = -(m2*fd_L5_2*fd_L3_2 + m1*fd_L5_1*fd_L3_1)*x12;
+            const double fd_L6_3 = x12*M6y_a3;
+            const double fd_L5_4 = -x13*mb4x;
+            const double fd_D5 = -(fd_D3*(fd_L5_3*fd_L5_3) + m2*(fd_L5_2*fd_L5_2) + m4*(fd_L5_4*fd_L5_4) + m1*(fd_L5_1*fd_L5_1)) + I56z;
+            const double x14 = 1.0/fd_D5;
+            const double fd_L6_5 = -x14*fd_D3*fd_L5_3*fd_L6_3;
+            const double fd_D6 = -(fd_D5*(fd_L6_5*fd_L6_5) + fd_D3*(fd_L6_3*fd_L6_3)) + I6y;
+            const double fd_y1 = -F2zh + fd_Q1;
+            const double fd_y2 = -F2xh + fd_Q2;
+            const double fd_y3 = -M4yh - (fd_y2*fd_L3_2 + fd_y1*fd_L3_1) + fd_Q3;
+            const double fd_y4 = g*m4 + F4yh + fd_Q4;
+            const double fd_y5 = -g*x1 - (fd_y4*fd_L5_4 + fd_y3*fd_L5_3 + fd_y2*fd_L5_2 + fd_y1*fd_L5_1) - M5zh + fd_Q5;
+            const double fd_y6 = -(fd_y5*fd_L6_5 + fd_y3*fd_L6_3) - M6yh + fd_Q6;
+            const double fd_x6 = fd_y6/fd_D6;
+            const double fd_x5 = -fd_x6*fd_L6_5 + x14*fd_y5;
+            const double fd_x4 = -fd_x5*fd_L5_4 + x13*fd_y4;
+            const double fd_x3 = -(fd_x6*fd_L6_3 + fd_x5*fd_L5_3) + x12*fd_y3;
+            const double fd_x2 = -(fd_x5*fd_L5_2 + fd_x3*fd_L3_2) + x11*fd_y2;
+            const double fd_x1 = -(fd_x5*fd_L5_1 + fd_x3*fd_L3_1) + x10*fd_y1;
+            const double dfd_y5_Q1 = fd_L5_3*fd_L3_1 - fd_L5_1;
+            const double dfd_y5_Q2 = fd_L5_3*fd_L3_2 - fd_L5_2;
+            const double dfd_y6_Q1 = -fd_L6_5*dfd_y5_Q1 + fd_L3_1*fd_L6_3;
+            const double dfd_y6_Q2 = -fd_L6_5*dfd_y5_Q2 + fd_L3_2*fd_L6_3;
+            const double dfd_y6_Q3 = fd_L5_3*fd_L6_5 - fd_L6_3;
+            const double dfd_y6_Q4 = fd_L5_4*fd_L6_5;
+            const double fd_x6_dfd_y6 = 1.0/fd_D6;
+            const double dfd_x6_Q1 = fd_x6_dfd_y6*dfd_y6_Q1;
+            const double dfd_x6_Q2 = fd_x6_dfd_y6*dfd_y6_Q2;
+            const double dfd_x6_Q3 = fd_x6_dfd_y6*dfd_y6_Q3;
+            const double dfd_x6_Q4 = fd_x6_dfd_y6*dfd_y6_Q4;
+            const double t0 = -fd_L6_5*fd_x6_dfd_y6;
+            const double dfd_x6_Q5 = t0;
+            const double dfd_x5_Q1 = x14*dfd_y5_Q1 - fd_L6_5*dfd_x6_Q1;
+            const double dfd_x5_Q2 = x14*dfd_y5_Q2 - fd_L6_5*dfd_x6_Q2;
+            const double dfd_x5_Q3 = -x14*fd_L5_3 - fd_L6_5*dfd_x6_Q3;
+            const double dfd_x5_Q4 = -x14*fd_L5_4 - fd_L6_5*dfd_x6_Q4;
+            const double dfd_x5_Q5 = x14 - fd_L6_5*dfd_x6_Q5;
+            const double dfd_x5_Q6 = t0;
+            const double dfd_x4_Q1 = -fd_L5_4*dfd_x5_Q1;
+            const double dfd_x4_Q2 = -fd_L5_4*dfd_x5_Q2;
+            const double dfd_x4_Q3 = -fd_L5_4*dfd_x5_Q3;
+            const double dfd_x4_Q4 = x13 - fd_L5_4*dfd_x5_Q4;
+            const double dfd_x4_Q5 = -fd_L5_4*dfd_x5_Q5;
+            const double dfd_x4_Q6 = -fd_L5_4*dfd_x5_Q6;
+            const double dfd_x3_Q1 = -x12*fd_L3_1 - fd_L6_3*dfd_x6_Q1 - fd_L5_3*dfd_x5_Q1;
+            const double dfd_x3_Q2 = -x12*fd_L3_2 - fd_L6_3*dfd_x6_Q2 - fd_L5_3*dfd_x5_Q2;
+            const double dfd_x3_Q3 = -fd_L6_3*dfd_x6_Q3 + x12 - fd_L5_3*dfd_x5_Q3;
+            const double dfd_x3_Q4 = -fd_L6_3*dfd_x6_Q4 - fd_L5_3*dfd_x5_Q4;
+            const double dfd_x3_Q5 = -fd_L6_3*dfd_x6_Q5 - fd_L5_3*dfd_x5_Q5;
+            const double dfd_x3_Q6 = -fd_L6_3*fd_x6_dfd_y6 - fd_L5_3*dfd_x5_Q6;
+            const double dfd_x2_Q1 = -fd_L5_2*dfd_x5_Q1 - fd_L3_2*dfd_x3_Q1;
+            const double dfd_x2_Q2 = x11 - fd_L5_2*dfd_x5_Q2 - fd_L3_2*dfd_x3_Q2;
+            const double dfd_x2_Q3 = -fd_L5_2*dfd_x5_Q3 - fd_L3_2*dfd_x3_Q3;
+            const double dfd_x2_Q4 = -fd_L5_2*dfd_x5_Q4 - fd_L3_2*dfd_x3_Q4;
+            const double dfd_x2_Q5 = -fd_L5_2*dfd_x5_Q5 - fd_L3_2*dfd_x3_Q5;
+            const double dfd_x2_Q6 = -fd_L5_2*dfd_x5_Q6 - fd_L3_2*dfd_x3_Q6;
+            const double dfd_x1_Q1 = x10 - fd_L5_1*dfd_x5_Q1 - fd_L3_1*dfd_x3_Q1;
+            const double dfd_x1_Q2 = -fd_L5_1*dfd_x5_Q2 - fd_L3_1*dfd_x3_Q2;
+            const double dfd_x1_Q3 = -fd_L5_1*dfd_x5_Q3 - fd_L3_1*dfd_x3_Q3;
+            const double dfd_x1_Q4 = -fd_L5_1*dfd_x5_Q4 - fd_L3_1*dfd_x3_Q4;
+            const double dfd_x1_Q5 = -fd_L5_1*dfd_x5_Q5 - fd_L3_1*dfd_x3_Q5;
+            const double dfd_x1_Q6 = -fd_L5_1*dfd_x5_Q6 - fd_L3_1*dfd_x3_Q6;
+            const double ddr3x = c3*fd_x2 - s3*fd_x1;
+            const double ddr3z = s3*fd_x2 + c3*fd_x1;
+            const double ddr4y = g - fd_x4;
+            const double dw5x = s5*fd_x3 + x5;
+            const double dw5y = c5*fd_x3 - x6;
+            const double dw6y = dw5y + fd_x6;
+            const double M6y = I6y*dw6y;
+            const double F5x = -x4*fd_x5 + x4*x7;
+            const double F5z = x4*dw5x + x4*x5;
+            const double M5x = x5*x8 + s6*M6z + x9*dw5x + x4*ddr3z + c6*M6x;
+            const double M5y = x6*x9 - x6*x8 + M6y;
+            const double F4x = x0*ddr3x + c5*F5x - s5*F5y;
+            const double F4z = x0*ddr3z + F5z;
+            const double dddr3x_q3 = -s3*fd_x2 - c3*fd_x1;
+            const double dddr5x_q3 = c5*dddr3x_q3;
+            const double dddr5x_q5 = -s5*ddr3x + c5*ddr4y;
+            const double dw5y_q5 = -s5*dq3;
+            const double dx0_q5 = dq5*dw5y_q5;
+            const double dx0_dq3 = c5*dq5;
+            const double ddw5x_q5 = c5*fd_x3 + dx0_q5;
+            const double dx1_dq3 = s5*dq5;
+            const double ddw5y_q5 = -s5*fd_x3 - x5;
+            const double dw6x_q5 = c6*w5y;
+            const double dw6x_q6 = -s6*w5x - c6*dq5;
+            const double dw6x_dq3 = s5*c6;
+            const double dw6z_q5 = s6*w5y;
+            const double dw6z_dq3 = s5*s6;
+            const double dx2_q5 = I6y*dw5y_q5;
+            const double dM6x_q5 = -x3*dw6z_q5 - w6z*dx2_q5;
+            const double dM6x_q6 = -x3*w6x;
+            const double dM6x_dq3 = -x3*dw6z_dq3 - w6z*M6y_a3;
+            const double dM6x_dq5 = -x3*c6;
+            const double dM6x_dq6 = -w6z*I6y;
+            const double dM6y_q5 = I6y*ddw5y_q5;
+            const double dM6y_dq3 = -I6y*dx1_dq3;
+            const double dM6y_dq5 = -w5x*I6y;
+            const double dM6z_q5 = x3*dw6x_q5 + w6x*dx2_q5;
+            const double dM6z_q6 = x3*dw6x_q6;
+            const double dM6z_dq3 = x3*dw6x_dq3 + w6x*M6y_a3;
+            const double dM6z_dq5 = -s6*x3;
+            const double dM6z_dq6 = w6x*I6y;
+            const double dx4_q5 = w5y*w5y + w5x*dw5y_q5;
+            const double dx4_dq3 = s5*w5y + c5*w5x;
+            const double dF5x_q5 = x4*dx4_q5;
+            const double dF5x_dq3 = x4*dx4_dq3;
+            const double F5y_dw5x = -w5x*t0_2;
+            const double dF5y_q5 = w5y*F5y_dw5x;
+            const double dF5y_dq3 = s5*F5y_dw5x;
+            const double dF5y_dq5 = -dq5*t0_2;
+            const double dF5z_q5 = x4*ddw5x_q5 + x4*dx0_q5;
+            const double dF5z_dq3 = t0_2*dx0_dq3;
+            const double dF5z_dq5 = w5y*t0_2;
+            const double dM5x_q3 = x4*ddr3x;
+            const double dM5x_q5 = c6*dM6x_q5 + x8*dx0_q5 + s6*dM6z_q5 + x9*ddw5x_q5;
+            const double dM5x_q6 = c6*dM6x_q6 - s6*M6x + s6*dM6z_q6 + c6*M6z;
+            const double dM5x_dq3 = c6*dM6x_dq3 + x8*dx0_dq3 + s6*dM6z_dq3 + x9*dx0_dq3;
+            const double dM5x_dq5 = c6*dM6x_dq5 + s6*dM6z_dq5 + x9*w5y + x8*w5y;
+            const double dM5x_dq6 = c6*dM6x_dq6 + s6*dM6z_dq6;
+            const double dM5y_q5 = dM6y_q5 + x5*M5y_dx1;
+            const double dM5y_dq3 = dM6y_dq3 + dx1_dq3*M5y_dx1;
+            const double dM5y_dq5 = dM6y_dq5 + w5x*M5y_dx1;
+            const double dM5z_q3 = -x4*dddr5x_q3;
+            const double dM5z_q5 = -s6*dM6x_q5 + c6*dM6z_q5 - x4*dddr5x_q5 - x9*dx4_q5;
+            const double dM5z_q6 = -s6*dM6x_q6 - c6*M6x + c6*dM6z_q6 - s6*M6z;
+            const double dM5z_dq3 = -s6*dM6x_dq3 + c6*dM6z_dq3 - x9*dx4_dq3;
+            const double dM5z_dq5 = -s6*dM6x_dq5 + c6*dM6z_dq5;
+            const double dM5z_dq6 = -s6*dM6x_dq6 + c6*dM6z_dq6;
+            const double dF4x_q3 = x0*dddr3x_q3;
+            const double dF4x_q5 = c5*dF5x_q5 - s5*dF5y_q5 - s5*F5x - c5*F5y;
+            const double dF4x_dq3 = c5*dF5x_dq3 - s5*dF5y_dq3;
+            const double dF4x_dq5 = -s5*dF5y_dq5;
+            const double dF4y_q5 = s5*dF5x_q5 + c5*dF5y_q5 + c5*F5x - s5*F5y;
+            const double dF4y_dq3 = s5*dF5x_dq3 + c5*dF5y_dq3;
+            const double dF4y_dq5 = c5*dF5y_dq5;
+            const double dF4z_q3 = x0*ddr3x;
+            const double dM4y_q3 = s5*dM5x_q3;
+            const double dM4y_q5 = s5*dM5x_q5 + c5*dM5y_q5 - s5*M5y + c5*M5x;
+            const double dM4y_q6 = s5*dM5x_q6;
+            const double dM4y_dq3 = s5*dM5x_dq3 + c5*dM5y_dq3;
+            const double dM4y_dq5 = s5*dM5x_dq5 + c5*dM5y_dq5;
+            const double dM4y_dq6 = s5*dM5x_dq6;
+            const double dF2x_q3 = c3*dF4x_q3 + s3*dF4z_q3 - s3*F4x + c3*F4z;
+            const double dF2x_q5 = c3*dF4x_q5 + s3*dF5z_q5;
+            const double dF2x_dq3 = c3*dF4x_dq3 + s3*dF5z_dq3;
+            const double dF2x_dq5 = c3*dF4x_dq5 + s3*dF5z_dq5;
+            const double dF2z_q3 = -s3*dF4x_q3 + c3*dF4z_q3 - s3*F4z - c3*F4x;
+            const double dF2z_q5 = -s3*dF4x_q5 + c3*dF5z_q5;
+            const double dF2z_dq3 = -s3*dF4x_dq3 + c3*dF5z_dq3;
+            const double dF2z_dq5 = -s3*dF4x_dq5 + c3*dF5z_dq5;
+            const double dtau_dq4_5 = -dF4y_q5;
+            const double dtau_ddq4_3 = -dF4y_dq3;
+            const double dtau_ddq4_5 = -dF4y_dq5;
+            o_[2][l] = -(dM5z_q3*dfd_x1_Q5 + dM4y_q3*dfd_x1_Q3 + dF2x_q3*dfd_x1_Q2 + dF2z_q3*dfd_x1_Q1);
+            o_[4][l] = -(dM5z_q5*dfd_x1_Q5 + dtau_dq4_5*dfd_x1_Q4 + dM4y_q5*dfd_x1_Q3 + dM6y_q5*dfd_x1_Q6 + dF2x_q5*dfd_x1_Q2 + dF2z_q5*dfd_x1_Q1);
+            o_[5][l] = -(dM5z_q6*dfd_x1_Q5 + dM4y_q6*dfd_x1_Q3);
+            o_[8][l] = -(dM5z_q3*dfd_x2_Q5 + dM4y_q3*dfd_x2_Q3 + dF2x_q3*dfd_x2_Q2 + dF2z_q3*dfd_x2_Q1);
+            o_[10][l] = -(dM6y_q5*dfd_x2_Q6 + dM5z_q5*dfd_x2_Q5 + dM4y_q5*dfd_x2_Q3 + dtau_dq4_5*dfd_x2_Q4 + dF2x_q5*dfd_x2_Q2 + dF2z_q5*dfd_x2_Q1);
+            o_[11][l] = -(dM5z_q6*dfd_x2_Q5 + dM4y_q6*dfd_x2_Q3);
+            o_[14][l] = -(dM5z_q3*dfd_x3_Q5 + dM4y_q3*dfd_x3_Q3 + dF2x_q3*dfd_x3_Q2 + dF2z_q3*dfd_x3_Q1);
+            o_[16][l] = -(dM6y_q5*dfd_x3_Q6 + dtau_dq4_5*dfd_x3_Q4 + dM4y_q5*dfd_x3_Q3 + dF2x_q5*dfd_x3_Q2 + dM5z_q5*dfd_x3_Q5 + dF2z_q5*dfd_x3_Q1);
+            o_[17][l] = -(dM5z_q6*dfd_x3_Q5 + dM4y_q6*dfd_x3_Q3);
+            o_[20][l] = -(dM4y_q3*dfd_x4_Q3 + dM5z_q3*dfd_x4_Q5 + dF2x_q3*dfd_x4_Q2 + dF2z_q3*dfd_x4_Q1);
+            o_[22][l] = -(dM6y_q5*dfd_x4_Q6 + dtau_dq4_5*dfd_x4_Q4 + dM4y_q5*dfd_x4_Q3 + dM5z_q5*dfd_x4_Q5 + dF2x_q5*dfd_x4_Q2 + dF2z_q5*dfd_x4_Q1);
+            o_[23][l] = -(dM5z_q6*dfd_x4_Q5 + dM4y_q6*dfd_x4_Q3);
+            o_[26][l] = -(dM5z_q3*dfd_x5_Q5 + dM4y_q3*dfd_x5_Q3 + dF2x_q3*dfd_x5_Q2 + dF2z_q3*dfd_x5_Q1);
+            o_[28][l] = -(dM6y_q5*dfd_x5_Q6 + dM5z_q5*dfd_x5_Q5 + dtau_dq4_5*dfd_x5_Q4 + dM4y_q5*dfd_x5_Q3 + dF2x_q5*dfd_x5_Q2 + dF2z_q5*dfd_x5_Q1);
+            o_[29][l] = -(dM5z_q6*dfd_x5_Q5 + dM4y_q6*dfd_x5_Q3);
+            o_[32][l] = -(dM5z_q3*dfd_x6_Q5 + dM4y_q3*dfd_x6_Q3 + dF2x_q3*dfd_x6_Q2 + dF2z_q3*dfd_x6_Q1);
+            o_[34][l] = -(dM5z_q5*dfd_x6_Q5 + dM4y_q5*dfd_x6_Q3 + dM6y_q5*fd_x6_dfd_y6 + dtau_dq4_5*dfd_x6_Q4 + dF2x_q5*dfd_x6_Q2 + dF2z_q5*dfd_x6_Q1);
+            o_[35][l] = -(dM5z_q6*dfd_x6_Q5 + dM4y_q6*dfd_x6_Q3);
+            o_[38][l] = -(dM6y_dq3*dfd_x1_Q6 + dM5z_dq3*dfd_x1_Q5 + dtau_ddq4_3*dfd_x1_Q4 + dM4y_dq3*dfd_x1_Q3 + dF2x_dq3*dfd_x1_Q2 + dF2z_dq3*dfd_x1_Q1);
+            o_[40][l] = -(dM6y_dq5*dfd_x1_Q6 + dM5z_dq5*dfd_x1_Q5 + dM4y_dq5*dfd_x1_Q3 + dtau_ddq4_5*dfd_x1_Q4 + dF2x_dq5*dfd_x1_Q2 + dF2z_dq5*dfd_x1_Q1);
+            o_[41][l] = -(dM5z_dq6*dfd_x1_Q5 + dM4y_dq6*dfd_x1_Q3);
+            o_[44][l] = -(dM6y_dq3*dfd_x2_Q6 + dM5z_dq3*dfd_x2_Q5 + dtau_ddq4_3*dfd_x2_Q4 + dM4y_dq3*dfd_x2_Q3 + dF2x_dq3*dfd_x2_Q2 + dF2z_dq3*dfd_x2_Q1);
+            o_[46][l] = -(dM6y_dq5*dfd_x2_Q6 + dM5z_dq5*dfd_x2_Q5 + dtau_ddq4_5*dfd_x2_Q4 + dM4y_dq5*dfd_x2_Q3 + dF2x_dq5*dfd_x2_Q2 + dF2z_dq5*dfd_x2_Q1);
+            o_[47][l] = -(dM5z_dq6*dfd_x2_Q5 + dM4y_dq6*dfd_x2_Q3);
+            o_[50][l] = -(dtau_ddq4_3*dfd_x3_Q4 + dM4y_dq3*dfd_x3_Q3 + dM5z_dq3*dfd_x3_Q5 + dF2x_dq3*dfd_x3_Q2 + dM6y_dq3*dfd_x3_Q6 + dF2z_dq3*dfd_x3_Q1);
+            o_[52][l] = -(dM5z_dq5*dfd_x3_Q5 + dM6y_dq5*dfd_x3_Q6 + dtau_ddq4_5*dfd_x3_Q4 + dF2x_dq5*dfd_x3_Q2 + dM4y_dq5*dfd_x3_Q3 + dF2z_dq5*dfd_x3_Q1);
+            o_[53][l] = -(dM5z_dq6*dfd_x3_Q5 + dM4y_dq6*dfd_x3_Q3);
+            o_[56][l] = -(dM6y_dq3*dfd_x4_Q6 + dM5z_dq3*dfd_x4_Q5 + dtau_ddq4_3*dfd_x4_Q4 + dM4y_dq3*dfd_x4_Q3 + dF2x_dq3*dfd_x4_Q2 + dF2z_dq3*dfd_x4_Q1);
+            o_[58][l] = -(dM6y_dq5*dfd_x4_Q6 + dM5z_dq5*dfd_x4_Q5 + dtau_ddq4_5*dfd_x4_Q4 + dM4y_dq5*dfd_x4_Q3 + dF2x_dq5*dfd_x4_Q2 + dF2z_dq5*dfd_x4_Q1);
+            o_[59][l] = -(dM5z_dq6*dfd_x4_Q5 + dM4y_dq6*dfd_x4_Q3);
+            o_[62][l] = -(dM6y_dq3*dfd_x5_Q6 + dtau_ddq4_3*dfd_x5_Q4 + dM5z_dq3*dfd_x5_Q5 + dM4y_dq3*dfd_x5_Q3 + dF2x_dq3*dfd_x5_Q2 + dF2z_dq3*dfd_x5_Q1);
+            o_[64][l] = -(dM6y_dq5*dfd_x5_Q6 + dM5z_dq5*dfd_x5_Q5 + dM4y_dq5*dfd_x5_Q3 + dF2x_dq5*dfd_x5_Q2 + dtau_ddq4_5*dfd_x5_Q4 + dF2z_dq5*dfd_x5_Q1);
+            o_[65][l] = -(dM5z_dq6*dfd_x5_Q5 + dM4y_dq6*dfd_x5_Q3);
+            o_[68][l] = -(dtau_ddq4_3*dfd_x6_Q4 + fd_x6_dfd_y6*dM6y_dq3 + dM5z_dq3*dfd_x6_Q5 + dM4y_dq3*dfd_x6_Q3 + dF2x_dq3*dfd_x6_Q2 + dF2z_dq3*dfd_x6_Q1);
+            o_[70][l] = -(fd_x6_dfd_y6*dM6y_dq5 + dM5z_dq5*dfd_x6_Q5 + dtau_ddq4_5*dfd_x6_Q4 + dM4y_dq5*dfd_x6_Q3 + dF2x_dq5*dfd_x6_Q2 + dF2z_dq5*dfd_x6_Q1);
+            o_[71][l] = -(dM5z_dq6*dfd_x6_Q5 + dM4y_dq6*dfd_x6_Q3);
+            o_[72][l] = dfd_x1_Q1;
+            o_[73][l] = dfd_x1_Q2;
+            o_[74][l] = dfd_x1_Q3;
+            o_[75][l] = dfd_x1_Q4;
+            o_[76][l] = dfd_x1_Q5;
+            o_[77][l] = dfd_x1_Q6;
+            o_[78][l] = dfd_x2_Q1;
+            o_[79][l] = dfd_x2_Q2;
+            o_[80][l] = dfd_x2_Q3;
+            o_[81][l] = dfd_x2_Q4;
+            o_[82][l] = dfd_x2_Q5;
+            o_[83][l] = dfd_x2_Q6;
+            o_[84][l] = dfd_x3_Q1;
+            o_[85][l] = dfd_x3_Q2;
+            o_[86][l] = dfd_x3_Q3;
+            o_[87][l] = dfd_x3_Q4;
+            o_[88][l] = dfd_x3_Q5;
+            o_[89][l] = dfd_x3_Q6;
+            o_[90][l] = dfd_x4_Q1;
+            o_[91][l] = dfd_x4_Q2;
+            o_[92][l] = dfd_x4_Q3;
+            o_[93][l] = dfd_x4_Q4;
+            o_[94][l] = dfd_x4_Q5;
+            o_[95][l] = dfd_x4_Q6;
+            o_[96][l] = dfd_x5_Q1;
+            o_[97][l] = dfd_x5_Q2;
+            o_[98][l] = dfd_x5_Q3;
+            o_[99][l] = dfd_x5_Q4;
+            o_[100][l] = dfd_x5_Q5;
+            o_[101][l] = dfd_x5_Q6;
+            o_[102][l] = dfd_x6_Q1;
+            o_[103][l] = dfd_x6_Q2;
+            o_[104][l] = dfd_x6_Q3;
+            o_[105][l] = dfd_x6_Q4;
+            o_[106][l] = dfd_x6_Q5;
+            o_[107][l] = fd_x6_dfd_y6;
+        }
+        for (l = 0; l < W; ++l) {
+            o_[0][l] = 0.0;
+            o_[1][l] = 0.0;
+            o_[3][l] = 0.0;
+            o_[6][l] = 0.0;
+            o_[7][l] = 0.0;
+            o_[9][l] = 0.0;
+            o_[12][l] = 0.0;
+            o_[13][l] = 0.0;
+            o_[15][l] = 0.0;
+            o_[18][l] = 0.0;
+            o_[19][l] = 0.0;
+            o_[21][l] = 0.0;
+            o_[24][l] = 0.0;
+            o_[25][l] = 0.0;
+            o_[27][l] = 0.0;
+            o_[30][l] = 0.0;
+            o_[31][l] = 0.0;
+            o_[33][l] = 0.0;
+            o_[36][l] = 0.0;
+            o_[37][l] = 0.0;
+            o_[39][l] = 0.0;
+            o_[42][l] = 0.0;
+            o_[43][l] = 0.0;
+            o_[45][l] = 0.0;
+            o_[48][l] = 0.0;
+            o_[49][l] = 0.0;
+            o_[51][l] = 0.0;
+            o_[54][l] = 0.0;
+            o_[55][l] = 0.0;
+            o_[57][l] = 0.0;
+            o_[60][l] = 0.0;
+            o_[61][l] = 0.0;
+            o_[63][l] = 0.0;
+            o_[66][l] = 0.0;
+            o_[67][l] = 0.0;
+            o_[69][l] = 0.0;
+        }
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 36; ++j) {
+                dddq_dq[(i + l) * 36 + j] = o_[j][l];
+            }
+        }
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 36; ++j) {
+                dddq_ddq[(i + l) * 36 + j] = o_[36 + j][l];
+            }
+        }
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 36; ++j) {
+                Hinv[(i + l) * 36 + j] = o_[72 + j][l];
+            }
+        }
+    }
+    for (; i < n; ++i) {
+        telegin_fig1_fd_derivatives(q + i * 6, dq + i * 6, Q + i * 6, dddq_dq + i * 36, dddq_ddq + i * 36, Hinv + i * 36, p);
+    }
+}
