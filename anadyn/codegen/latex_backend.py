@@ -176,8 +176,38 @@ def render(dyn) -> str:
         doc.append("With friction, $Q = H(q)\\ddot q + h + G + F^{\\mathrm{f}}(\\dot q)$, "
                    "$F^{\\mathrm{f}}$ of form 2.")
     doc += _energy_and_reactions(ex, pr)
+    doc += _tip(dyn, pr)
     return render_template("latex_document.j2",
         title=esc(m.title), source=esc(m.source.split("/")[-1]), body=_folded(pr) + doc)
+
+
+def _tip(dyn, pr) -> list[str]:
+    """The tip frame's pose T and geometric Jacobian J (:mod:`anadyn.kinematics.tip`): the
+    direction cosines and the offsets d_j they use, then T's rotation and origin and J column by
+    column (rows: the velocity of the tip's origin, then the angular velocity, base frame)."""
+    pr = LatexPrinter(dyn, defs=pr.defs)          # the direction cosines as themselves
+    tip = dyn.tip
+    N = dyn.N
+
+    def value(x):                  # T_rc named as such is printed as its right-hand side
+        d = pr.defs.get(x) if x.is_Symbol else None
+        return d.expr if d is not None and d.kind == "tip" and d.name.startswith("T") else x
+
+    T = [value(tip.T[r][c]) for r in range(3) for c in range(4)]
+    J = [x for row in tip.J for x in row]
+    doc = [r"\section*{Kinematics of the tip frame}",
+           r"$T = \begin{pmatrix} A_N R_t & d_0 \\ 0 & 1 \end{pmatrix}$ with "
+           r"$d_N = A_N t$, $d_{j-1} = d_j + A_{j-1} R_j$ (the tip's origin from $O_j$); "
+           r"column $j$ of $J$ is $(\sigma_j z_j \times d_j + \rho_j z_j;\ \sigma_j z_j)$, "
+           r"$z_j = A_{j-1} a_j$ (base frame: the velocity of the tip's origin, then the "
+           r"angular velocity)."]
+    doc += _definitions(pr, T + J)
+    doc += _equations([f"T_{{{r + 1}{c + 1}}} &= {pr(T[4 * r + c])}" for r in range(3)
+                       for c in range(4)])
+    rows = ("v^x", "v^y", "v^z", r"\omega^x", r"\omega^y", r"\omega^z")
+    doc += _equations([f"J_{{{rows[r]},{j + 1}}} &= {pr(tip.J[r][j])}" for j in range(N)
+                       for r in range(6) if tip.J[r][j] != 0])
+    return doc
 
 
 def _energy_and_reactions(ex, pr) -> list[str]:
