@@ -1,7 +1,8 @@
 """``anadyn simulate ROBOT``: free motion under gravity, or tracking under Timofeev's law.
 
     anadyn simulate ROBOT --integrator taylor|dop853|rk45 [--order K] --duration T
-                   [--q0 v1,… --dq0 …] [--param NAME=VALUE …] [--control timofeev …] --out DIR
+                   [--backend auto|c|numpy] [--q0 v1,… --dq0 …] [--param NAME=VALUE …]
+                   [--control timofeev …] --out DIR
 
 writes ``DIR/trajectory.csv`` (header ``t,q1..qN,dq1..dqN,E``, E = E_k + E_p) and the plots
 ``joints.png``, ``energy.png``, ``power.png`` and, under control, ``errors.png`` and
@@ -26,6 +27,9 @@ def command(
     integrator: str = typer.Option("taylor", "--integrator",
                                    help="taylor (power series), dop853 or rk45"),
     order: int = typer.Option(20, "--order", help="order K of the Taylor method"),
+    backend: str = typer.Option("auto", "--backend",
+                                help="the Taylor tape: auto (compiled C when a C compiler is "
+                                     "there, else NumPy), c or numpy"),
     step: Optional[float] = typer.Option(None, "--step",
                                          help="fixed Taylor step [s] (default: controlled)"),
     rtol: float = typer.Option(1e-10, "--rtol", help="relative tolerance"),
@@ -87,6 +91,10 @@ def command(
     if integrator not in INTEGRATORS:
         raise InputError(f"--integrator expects one of {', '.join(INTEGRATORS)}, "
                          f"got '{integrator}'")
+    if backend not in ("auto", "c", "numpy"):
+        raise InputError(f"--backend expects auto, c or numpy, got '{backend}'")
+    if backend != "auto" and integrator != "taylor":
+        raise InputError(f"--backend {backend}: for --integrator taylor only")
     args.at_least(order, 2, "--order")
     args.positive(duration, "--duration")
     if step is not None:
@@ -164,6 +172,7 @@ def command(
                 try:
                     res = run(dyn, duration, integrator, order=order, step=step, rtol=rtol,
                               atol=atol, params=values, samples=samples, progress=pr.live,
+                              backend=backend, cache=(cache_dir or True) if cache else False,
                               **kw)
                 except (OverflowError, ZeroDivisionError):
                     res = None
@@ -219,12 +228,16 @@ def _not_finite(res) -> list[str]:
 
 def summary(res, files) -> dict:
     """The JSON object of ``simulate --json``: robot, integrator, order (Taylor, else null),
-    duration [s], samples, steps, evaluations, wall time [s], energy drift (free motion, else
-    null), the final state, the final tracking error (with control, else null) and the files."""
+    backend (Taylor: ``c`` or ``numpy``; SciPy: ``python``), duration [s], samples, steps,
+    evaluations, ``wall_s`` (the integration only), ``setup_s`` (building the tape and loading
+    or compiling its C, or the right-hand side), energy drift (free motion, else null), the
+    final state, the final tracking error (with control, else null) and the files."""
     free = res.control is None and not res.Q.any()
     return {"robot": res.robot, "integrator": res.integrator, "order": res.order,
+            "backend": res.info.get("backend"),
             "duration": float(res.t[-1]), "samples": len(res.t), "steps": int(res.steps),
             "evaluations": int(res.evaluations), "wall_s": float(res.wall),
+            "setup_s": float(res.info.get("setup_s", math.nan)),
             "energy_drift": res.energy_drift() if free else None,
             "q": res.q[-1].tolist(), "dq": res.dq[-1].tolist(),
             "x": None if res.x is None else res.x[-1].tolist(),

@@ -9,7 +9,9 @@ Three lines in a notebook::
 The equations integrated are H(q) q̈ + h(q, q̇) + G(q) + F(q̇) = Q (form 2, the armature in H and
 the joints' friction F), as the first-order system y = (q, q̇), ẏ = (q̇, H⁻¹(Q − h − G − F)), by
 
-* ``"taylor"`` — the power-series method of :mod:`anadyn.numeric.taylor` (``order``, ``step``);
+* ``"taylor"`` — the power-series method of :mod:`anadyn.numeric.taylor` (``order``, ``step``),
+  its tape compiled as C (:mod:`anadyn.numeric.taylor_c`: the whole step loop in one call) when
+  a C compiler is there, else run in NumPy (``backend``);
 * ``"dop853"``, ``"rk45"`` — SciPy's explicit Runge–Kutta pairs, on the forward dynamics of
   :mod:`anadyn.numeric.forward` (the backends' ``fd``: the unrolled LDLᵀ solve of
   H q̈ = Q − h − G, as scalar straight-line code).
@@ -187,8 +189,11 @@ class Simulation:
     # -- how it shows itself --------------------------------------------------------------------
     def _summary_rows(self) -> list[tuple[str, str]]:
         """(label, value) pairs of the summary, shared by ``repr`` and the HTML table."""
+        tape = {"c": ", compiled C tape", "numpy": ", NumPy tape"}.get(self.info.get("backend"),
+                                                                       "")
         rows = [("robot", self.robot),
-                ("integrator", self.integrator + (f", order {self.order}" if self.order else "")),
+                ("integrator", self.integrator + (f", order {self.order}" if self.order else "")
+                 + tape),
                 ("tolerances", f"fixed step {self.step:g} s" if self.step is not None
                  else f"rtol {self.rtol:.1e}, atol {self.atol:.1e}"),
                 ("duration", f"{self.t[-1] - self.t[0]:g} s"),
@@ -346,7 +351,8 @@ def simulate(robot, duration: float = 2.0, integrator: str = "taylor", *, order:
              step: float | None = None, rtol: float = 1e-10, atol: float = 1e-10,
              q0=None, dq0=None, params: Mapping[str, float] | None = None, Q=None,
              control=None, x0=None, dx0=None, samples: int = 401, t_eval=None,
-             max_step: float = math.inf, progress: bool = False) -> Simulation:
+             max_step: float = math.inf, progress: bool = False, backend: str = "auto",
+             cache=True) -> Simulation:
     """Simulate ``robot`` for ``duration`` seconds (see the module docstring).
 
     ``params``: the plant's parameter values over the model's defaults.  ``Q``: constant drive
@@ -355,6 +361,13 @@ def simulate(robot, duration: float = 2.0, integrator: str = "taylor", *, order:
     without control; with control it is (q_p(0) + x0, q̇_p(0) + dx0), where a law without a
     trajectory holds q_p ≡ q0 — unless q0 / dq0 are given together with a trajectory, in which
     case they are the initial state.  Output at ``samples`` equally spaced times (or ``t_eval``).
+
+    ``backend`` (Taylor only): ``"auto"`` — the tape compiled as C when a C compiler is there
+    (:mod:`anadyn.numeric.taylor_c`), else the NumPy tape — or ``"c"``, ``"numpy"``; ``cache``:
+    where the compiled C is kept (True: the store's default folder, a folder, or False).
+    ``info`` of the result has ``backend`` (``c``/``numpy``; ``python`` for SciPy, whose
+    right-hand side is the generated forward dynamics run as Python) and ``setup_s`` (seconds
+    to build the tape and load or compile its C; not in ``wall``).
     """
     from anadyn.numeric.control import Timofeev
     from anadyn.numeric.forward import dynamics_of
@@ -421,22 +434,30 @@ def simulate(robot, duration: float = 2.0, integrator: str = "taylor", *, order:
         if integrator == "taylor":
             from anadyn.numeric.taylor import TaylorIntegrator, TaylorSystem
 
+            start = time.perf_counter()
             system = TaylorSystem(dyn, values, law if law is not None else Qc)
             ti = TaylorIntegrator(system, order=order, rtol=rtol, atol=atol, step=step,
-                                  max_step=max_step)
+                                  max_step=max_step, backend=backend, cache=cache)
+            setup = time.perf_counter() - start
             r = ti.integrate(0.0, float(duration), qs, dqs, t_eval=t_eval, progress=cb)
             t, q, dq, steps, evals, wall = r.t, r.q, r.dq, r.steps, r.passes, r.wall
-            info = {"tape": system.describe(), "step_sizes": np.array(r.step_sizes)}
+            info = {"tape": system.describe(), "step_sizes": np.array(r.step_sizes),
+                    "backend": ti.backend, "setup_s": setup}
         else:
             if step is not None:
                 raise InputError(f"--step is for the Taylor integrator; {integrator} controls "
                                  "its own step (use rtol/atol)")
+            if backend not in ("auto", "python"):
+                raise InputError(f"backend {backend}: for the Taylor integrator only "
+                                 f"({integrator} runs the forward dynamics as Python)")
+            start = time.perf_counter()
             fun = _rhs(dyn, values, law, Qc)
+            setup = time.perf_counter() - start
             t, Y, steps, evals, wall = _scipy_integrate(integrator, fun, float(duration),
                                                         np.concatenate([qs, dqs]), t_eval,
                                                         rtol, atol, max_step, cb)
             q, dq = Y[:, :N], Y[:, N:]
-            info = {}
+            info = {"backend": "python", "setup_s": setup}
     if law is not None:
         Qs = law.Q(t, q, dq)
         qp, dqp, _ = law.trajectory.eval(t)

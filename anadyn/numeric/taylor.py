@@ -506,6 +506,13 @@ class TaylorSystem:
     """H(q) q̈ = r, r = Q − h(q, q̇) − G(q) − F(q̇), compiled into one tape (H with the armature;
     F viscous only: Coulomb friction is not smooth and is refused).
 
+    The plant's tape is the straight-line program of H (from the composite subsystems, the
+    armature on its diagonal), h (form 2, through the quasi-velocities), G and F — the
+    quantities the forward dynamics ``fd`` solves with — built by
+    :func:`anadyn.symbolic.program.build` (common subexpressions eliminated over all of them
+    at once), each assignment lifted to truncated power series: the tape is as small as the
+    program.
+
     ``Q``: None (free motion), a constant vector, or a control law with
     ``law.tape_expressions(dyn)`` → (expressions of Q_j, {symbol: name} of its exogenous inputs,
     controller parameter values) and ``law.exogenous(t0, K)`` → {name: (K+1,) coefficients}
@@ -514,25 +521,38 @@ class TaylorSystem:
     """
 
     def __init__(self, dyn, values: Mapping[str, float] | None = None, Q=None):
+        from anadyn.dynamics.functions import Function
+        from anadyn.symbolic.program import build
+
         self.dyn = dyn
         self.N = N = dyn.N
         self.values = dyn.model.parameter_values(values)
-        b = TapeBuilder()
-        self.q_in = [b.input(str(s)) for s in dyn.q]
-        self.dq_in = [b.input(str(s)) for s in dyn.dq]
-        plant = Compiler(b, dyn.defs, {**dict(zip(dyn.q, self.q_in)),
-                                       **dict(zip(dyn.dq, self.dq_in))}, self.values)
-        H = [[None] * N for _ in range(N)]
-        for i in range(N):
-            for j in range(i, N):
-                H[i][j] = H[j][i] = b.node(plant(dyn.H[i][j]))
-        h = [plant(x) for x in dyn.h]
-        G = [plant(x) for x in dyn.G]
         if any(se.sympify(c) != 0 for b_ in dyn.model.bodies for c in b_.joint.coulomb):
             raise InputError("the Taylor method needs smooth equations and Coulomb friction "
                              "(sign dq) is not: use the integrator dop853 or rk45")
+        b = TapeBuilder()
+        self.q_in = [b.input(str(s)) for s in dyn.q]
+        self.dq_in = [b.input(str(s)) for s in dyn.dq]
+        upper = [(i, j) for i in range(N) for j in range(i, N)]
         # viscous friction F_j = F_v,j q̇_j is smooth: r = Q − h − G − F
-        F = [plant(x) if x != 0 else None for x in dyn.F]
+        fric = [j for j in range(N) if dyn.F[j] != 0]
+        outs = ([dyn.H_composite[i][j] for i, j in upper] + list(dyn.h_quasi)
+                + list(dyn.moments.G[1:]) + [dyn.F[j] for j in fric])
+        prog = build(dyn, Function("taylor", ("q", "dq"), tuple(outs), (len(outs),),
+                                   "H (upper triangle), h, G and F, for the Taylor tape."))
+        plant = Compiler(b, None, {**dict(zip(dyn.q, self.q_in)),
+                                   **dict(zip(dyn.dq, self.dq_in))}, self.values)
+        for sym, e in prog.assignments:
+            plant.symbols[sym] = plant(e)
+        o = [plant(e) for e in prog.outputs]
+        H = [[None] * N for _ in range(N)]
+        for (i, j), x in zip(upper, o):
+            H[i][j] = H[j][i] = b.node(x)
+        m = len(upper)
+        h, G = o[m:m + N], o[m + N:m + 2 * N]
+        F = [None] * N
+        for j, x in zip(fric, o[m + 2 * N:]):
+            F[j] = x
         self.law = None
         self.exo: dict[str, int] = {}
         if Q is None or not hasattr(Q, "tape_expressions"):
@@ -585,10 +605,18 @@ class TaylorIntegrator:
 
     ``step``: a fixed step (None: the step-size control from the last two coefficients, with
     ``rtol``, ``atol``); ``max_step`` caps the controlled step.
+
+    ``backend``: ``"c"`` — the tape printed as C and compiled (:mod:`anadyn.numeric.taylor_c`):
+    :meth:`integrate` runs the whole step loop in one C call (with a control law, whose
+    programmed motion enters by Taylor coefficients computed in Python, one C call per step);
+    ``"numpy"`` — the NumPy tape of this module; ``"auto"`` (default): C when a C compiler
+    (``$CC`` or ``cc``) is there, else NumPy.  :attr:`backend` says which one runs; ``cache``
+    is where the compiled C is kept (as for :func:`anadyn.compile`).
     """
 
     def __init__(self, system: TaylorSystem, order: int = 20, rtol: float = 1e-12,
-                 atol: float = 1e-12, step: float | None = None, max_step: float = math.inf):
+                 atol: float = 1e-12, step: float | None = None, max_step: float = math.inf,
+                 backend: str = "auto", cache=True):
         if not isinstance(order, (int, np.integer)) or order < 2:
             raise InputError(f"Taylor integrator: the order must be an integer ≥ 2, got {order}")
         if step is not None and not step > 0:
@@ -600,6 +628,26 @@ class TaylorIntegrator:
         self.rtol, self.atol = float(rtol), float(atol)
         self.step = step
         self.max_step = max_step
+        if backend not in ("auto", "c", "numpy"):
+            raise InputError(f"Taylor integrator: backend must be auto, c or numpy, not "
+                             f"'{backend}'")
+        self._c = None
+        if backend != "numpy":
+            from anadyn.numeric.taylor_c import compiled_tape
+
+            try:
+                self._c = compiled_tape(system, cache=cache)
+            except RuntimeError as e:          # a compiler that fails: NumPy, unless asked for C
+                if backend == "c":
+                    raise
+                import warnings
+
+                warnings.warn(f"Taylor integrator: {e}; using the NumPy tape", RuntimeWarning,
+                              stacklevel=2)
+            if self._c is None and backend == "c":
+                raise InputError("Taylor integrator: the backend c needs a C compiler ($CC or "
+                                 "cc)")
+        self.backend = "numpy" if self._c is None else "c"
         self.T = system.tape.new_table(self.K)
         self._safety = math.exp(-0.7 / (self.K - 1))
 
@@ -610,12 +658,16 @@ class TaylorIntegrator:
             q̈_k = H_0⁻¹ (r_k − Σ_{j=1}^{k} H_j q̈_{k−j}),   r = Q − h − G,
 
         with H_0 factored numerically here, once per step (Cholesky, H_0⁻¹ = L⁻ᵀ L⁻¹); a
-        failed factorisation (H_0 not positive definite) raises InputError.
+        failed factorisation (H_0 not positive definite) raises InputError.  Afterwards
+        :attr:`T` holds the node coefficients (orders 0..K−1) of either backend.
         """
         s, T, K, N = self.sys, self.T, self.K, self.sys.N
-        if s.law is not None:
-            for name, coeffs in s.law.exogenous(t, K).items():
-                T[s.exo[name]] = coeffs
+        exo = s.law.exogenous(t, K) if s.law is not None else {}
+        if self._c is not None:
+            Y, self.T = self._c.coefficients(q, dq, K, exo, t)
+            return Y
+        for name, coeffs in exo.items():
+            T[s.exo[name]] = coeffs
         Y = np.empty((K + 1, 2 * N))
         Y[0, :N], Y[0, N:] = q, dq
         dd = np.empty((K, N))
@@ -671,8 +723,18 @@ class TaylorIntegrator:
     def integrate(self, t0: float, t1: float, q0, dq0, t_eval=None,
                   progress: Callable[[float], None] | None = None,
                   max_steps: int = 10_000_000) -> TaylorResult:
-        """Integrate from t0 to t1 > t0; states at ``t_eval`` (default: the step ends)."""
+        """Integrate from t0 to t1 > t0; states at ``t_eval`` (default: the step ends).
+
+        ``wall`` of the result: the seconds spent in the step loop (with the C backend and no
+        control law: the C calls), not building or compiling the tape."""
         N = self.sys.N
+        if self._c is not None and not self.sys.exo:
+            start = time.perf_counter()
+            ts, Ya, sizes = self._c.integrate(
+                t0, t1, np.r_[np.asarray(q0, float), np.asarray(dq0, float)], self.K,
+                self.rtol, self.atol, self.step, self.max_step, t_eval, progress, max_steps)
+            return TaylorResult(ts, Ya[:, :N], Ya[:, N:], len(sizes), sizes,
+                                time.perf_counter() - start, self.K)
         y = np.concatenate([np.asarray(q0, float), np.asarray(dq0, float)])
         t = float(t0)
         te = None if t_eval is None else np.asarray(t_eval, dtype=float)
