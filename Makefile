@@ -27,6 +27,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/numpy_bench.py
 	$(BIN)/python bench/compile_bench.py
 	$(BIN)/python bench/regressor_bench.py
+	$(BIN)/python bench/taylor_bench.py --json build/bench/taylor_bench.json
 
 clean:
 	rm -rf $(VENV) build *.egg-info

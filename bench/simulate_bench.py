@@ -9,8 +9,10 @@ integrated over T seconds by
 * taylor — orders 10, 20, 30 at tolerances 1e-6 … 1e-14 (the step from the last coefficients);
 * dop853 — rtol = atol = 1e-5 … 1e-13;   rk45 — 1e-4 … 1e-10,
 
-each on anadyn's generated equations (the Taylor tape; the generated scalar forward dynamics for
-SciPy).  Reported: steps, evaluations (RHS calls; tape passes for Taylor), wall time (best of
+each on anadyn's generated equations (the Taylor tape — compiled as C when there is a compiler,
+``--backend numpy`` for the NumPy tape; the generated scalar forward dynamics for SciPy).
+``bench/taylor_bench.py`` compares the compiled tape with DOP853 and heyoka at one tolerance.
+Reported: steps, evaluations (RHS calls; tape passes for Taylor), wall time (best of
 several runs), steps per second, the relative error of y(T) against a reference (Taylor order 30
 at 1e-16, checked against DOP853 at 1e-14), and the energy error |E(T) − E(0)| relative to the
 kinetic energy scale.  ``--plots`` writes the work–precision diagram and an energy-drift plot.
@@ -66,9 +68,12 @@ def best_of(fn, repeat):
     return best, out
 
 
+BACKEND = "auto"          # the Taylor tape: compiled C when there is a compiler (--backend)
+
+
 def run_taylor(dyn, q0, dq0, T, order, tol, repeat=3):
     system = TaylorSystem(dyn)
-    ti = TaylorIntegrator(system, order=order, rtol=tol, atol=tol)
+    ti = TaylorIntegrator(system, order=order, rtol=tol, atol=tol, backend=BACKEND)
     ti.integrate(0.0, min(T, 0.05), q0, dq0)      # warm up (imports, factor set-up)
     wall, r = best_of(lambda: ti.integrate(0.0, T, q0, dq0), repeat)
     return wall, r.steps, r.passes, np.r_[r.q[-1], r.dq[-1]]
@@ -206,7 +211,10 @@ def main(argv=None):
     ap.add_argument("--duration", type=float, default=2.0)
     ap.add_argument("--plots", default=None, help="folder for the PNG plots")
     ap.add_argument("--json", default=None, help="write the raw figures as JSON")
+    ap.add_argument("--backend", default="auto", help="the Taylor tape: auto, c or numpy")
     a = ap.parse_args(argv)
+    global BACKEND
+    BACKEND = a.backend
     results = []
     for label, dyn in robots():
         t = time.perf_counter()

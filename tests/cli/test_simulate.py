@@ -1,5 +1,6 @@
 """`anadyn simulate`: the CSV contract, the plots, and one-line errors (exit 2) for bad input."""
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -62,6 +63,8 @@ def test_controlled_run_in_process(tmp_path, capsys):
     (["--control", "timofeev", "--omega", "0"], "--omega"),
     (["--control", "timofeev", "--model-param", "foo=1"], "no parameter 'foo'"),
     (["--integrator", "rk45", "--step", "0.1"], "--step"),
+    (["--backend", "gpu"], "--backend"),
+    (["--integrator", "dop853", "--backend", "c"], "for --integrator taylor only"),
     (["--bogus"], "no such option"),
 ])
 def test_bad_input_exits_2(tmp_path, capsys, args, needle):
@@ -97,6 +100,9 @@ def test_json_summary(tmp_path, capsys):
     assert res["q"] == pytest.approx(data[-1, 1:5], rel=1e-15)
     assert res["dq"] == pytest.approx(data[-1, 5:9], rel=1e-15)
     assert 0 <= res["energy_drift"] < 1e-8 and res["x"] is None
+    # the compiled tape when there is a compiler; the integration's time apart from the set-up
+    assert res["backend"] == ("c" if shutil.which("cc") else "numpy")
+    assert res["steps"] > 0 and 0 < res["wall_s"] and res["setup_s"] >= 0
     assert res["files"] == [str(out / "trajectory.csv")]
 
 

@@ -78,7 +78,7 @@ def test_series_arithmetic_against_mpmath():
 def test_linear_solve_equals_recurrences(fig3):
     """Orders ≥ 1 by the factored Jacobian give the same numbers as the wave-by-wave recurrences."""
     s = TaylorSystem(fig3)
-    ti = TaylorIntegrator(s, order=14)
+    ti = TaylorIntegrator(s, order=14, backend="numpy")
     q, dq = np.array([0.3, -0.2, 0.5, 0.1]), np.array([1.0, -0.5, 0.8, 0.3])
     Y = ti.coefficients(0.0, q, dq)
     T1 = ti.T.copy()
