@@ -37,6 +37,14 @@ y = (q, q̇), ε = atol + rtol·‖y_0‖∞ and the order K,
 
 or a fixed step.  The new state is the Taylor polynomial at τ = h (Horner); output between steps
 is the same polynomial (dense output for free).
+
+The plant's tape is built from the straight-line program of H, h, G and F (one program, common
+subexpressions eliminated across them), so it has as many series products as the program has
+products of varying quantities.  The same tape is printed as C and compiled
+(:mod:`anadyn.numeric.taylor_c`, :mod:`anadyn.codegen.c_taylor`): with a C compiler
+:class:`TaylorIntegrator` runs the whole step loop — the recurrences, the series solve, the
+step size, Horner, the dense output — in one C call; this module's NumPy tape is the fallback
+without a compiler (``backend="numpy"``) and the independent check of the C in the tests.
 """
 from __future__ import annotations
 
