@@ -739,7 +739,7 @@ class TaylorIntegrator:
         if self._c is not None and not self.sys.exo:
             start = time.perf_counter()
             ts, Ya, sizes = self._c.integrate(
-                t0, t1, np.r_[np.asarray(q0, float), np.asarray(dq0, float)], self.K,
+                t0, t1, np.concatenate([np.asarray(q0, float), np.asarray(dq0, float)]), self.K,
                 self.rtol, self.atol, self.step, self.max_step, t_eval, progress, max_steps)
             return TaylorResult(ts, Ya[:, :N], Ya[:, N:], len(sizes), sizes,
                                 time.perf_counter() - start, self.K)

@@ -77,9 +77,10 @@ def _load(path: Path):
     lib.anadyn_taylor_coefficients.restype = ctypes.c_int
     lib.anadyn_taylor_coefficients.argtypes = [_DP, _DP, ctypes.c_int, _DP, _DP]
     lib.anadyn_taylor_integrate.restype = ctypes.c_int
+    vp = ctypes.c_void_p            # arrays passed by address (ndarray.ctypes.data): cheap
     lib.anadyn_taylor_integrate.argtypes = [
-        _DP, ctypes.c_double, ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_double,
-        ctypes.c_double, ctypes.c_long, _LP, _DP, _DP, _DP, ctypes.c_long, _LP, _DP, _DP]
+        vp, ctypes.c_double, ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_double,
+        ctypes.c_double, ctypes.c_long, _LP, vp, vp, vp, ctypes.c_long, _LP, vp, vp]
     return lib
 
 
@@ -111,7 +112,15 @@ def compiled_tape(system, cc=None, cache=True) -> "CompiledTape | None":
         folder = root / digest
         path = folder / "taylor.so"
         if not path.is_file():
-            path = _build(text, folder, compiler)
+            try:
+                path = _build(text, folder, compiler)
+            except OSError:             # the store cannot be written: build for this process
+                import atexit
+
+                tmp = Path(tempfile.mkdtemp(prefix="anadyn-taylor-"))
+                atexit.register(shutil.rmtree, tmp, True)
+                folder = tmp / digest
+                path = _build(text, folder, compiler)
         try:
             lib = _load(path)
         except OSError:                 # a damaged entry: build it again
@@ -170,7 +179,9 @@ class CompiledTape:
 
         C runs at most ``chunk`` steps per call (64 with ``progress``, called after each)."""
         N2 = 2 * self.N
-        ty = np.ascontiguousarray(np.r_[float(t0), np.asarray(y0, float)])
+        ty = np.empty(N2 + 1)
+        ty[0] = t0
+        ty[1:] = y0
         te = None if t_eval is None else np.ascontiguousarray(t_eval, dtype=float)
         ts, ys = [], []
         pos = ctypes.c_long(0)
@@ -199,12 +210,11 @@ class CompiledTape:
             if cap <= 0:
                 raise InputError(f"Taylor integrator: more than {max_steps} steps")
             rc = self.lib.anadyn_taylor_integrate(
-                ty.ctypes.data_as(_DP), float(t1), K, rtol, atol,
-                0.0 if step is None else float(step), max_step, cap, ctypes.byref(taken),
-                sizes_buf.ctypes.data_as(_DP), None if ends is None else ends.ctypes.data_as(_DP),
-                None if te is None else te.ctypes.data_as(_DP), 0 if te is None else len(te),
-                ctypes.byref(pos), None if te is None else y_eval.ctypes.data_as(_DP),
-                W.ctypes.data_as(_DP))
+                ty.ctypes.data, float(t1), K, rtol, atol, 0.0 if step is None else float(step),
+                max_step, cap, ctypes.byref(taken), sizes_buf.ctypes.data,
+                None if ends is None else ends.ctypes.data, None if te is None else te.ctypes.data,
+                0 if te is None else len(te), ctypes.byref(pos),
+                None if te is None else y_eval.ctypes.data, W.ctypes.data)
             n = taken.value
             sizes.extend(sizes_buf[:n].tolist())
             if ends is not None:

@@ -179,3 +179,28 @@ def test_generated_c_is_deterministic_and_clean(tmp_path):
                           "-c", str(path), "-o", str(tmp_path / "taylor.o")],
                          capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
+
+
+def test_store_and_a_store_that_cannot_be_written(tmp_path):
+    """The library is kept in the store and found there by a later process; a store that
+    cannot be written leaves a library built for this process only."""
+    from anadyn.numeric import taylor_c
+    from anadyn.store import Store
+
+    s = TaylorSystem(derived("telegin-fig3"), {"mo4": 3.25})
+    taylor_c._LOADED.clear()
+    a = taylor_c.compiled_tape(s, cache=tmp_path / "store")
+    kept = list((Store(tmp_path / "store").base / "taylor-c").glob("*/taylor.so"))
+    assert len(kept) == 1
+    built = kept[0].stat().st_mtime_ns
+    taylor_c._LOADED.clear()
+    b = taylor_c.compiled_tape(s, cache=tmp_path / "store")        # loaded, not compiled
+    assert list((Store(tmp_path / "store").base / "taylor-c").glob("*/taylor.so")) == kept
+    assert kept[0].stat().st_mtime_ns == built
+    q, dq = _state(4, 5)
+    assert np.array_equal(a.coefficients(q, dq, 12)[0], b.coefficients(q, dq, 12)[0])
+    blocked = tmp_path / "file"
+    blocked.write_text("not a folder")
+    taylor_c._LOADED.clear()
+    c = taylor_c.compiled_tape(s, cache=blocked)
+    assert np.array_equal(c.coefficients(q, dq, 12)[0], a.coefficients(q, dq, 12)[0])
