@@ -27,7 +27,11 @@ bench: $(STAMP)
 	$(BIN)/python bench/numpy_bench.py
 	$(BIN)/python bench/compile_bench.py
 	$(BIN)/python bench/regressor_bench.py
+<<<<<<< HEAD
 	$(BIN)/python bench/sweep_bench.py --json build/bench/sweep_bench.json
+=======
+	$(BIN)/python bench/taylor_bench.py --json build/bench/taylor_bench.json
+>>>>>>> wt-taylorc
 
 clean:
 	rm -rf $(VENV) build *.egg-info
