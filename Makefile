@@ -27,11 +27,9 @@ bench: $(STAMP)
 	$(BIN)/python bench/numpy_bench.py
 	$(BIN)/python bench/compile_bench.py
 	$(BIN)/python bench/regressor_bench.py
-<<<<<<< HEAD
 	$(BIN)/python bench/sweep_bench.py --json build/bench/sweep_bench.json
-=======
 	$(BIN)/python bench/taylor_bench.py --json build/bench/taylor_bench.json
->>>>>>> wt-taylorc
+	$(BIN)/python bench/jax_batch_bench.py --json build/bench/jax_batch_bench.json
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -1,0 +1,94 @@
+"""make bench: the JAX backend vmapped over a large batch, against the vectorised batch C.
+
+For each robot, B random states (default 10⁶; ``--states``): the per-state time of
+``jax.jit(jax.vmap(tau))`` of the module ``anadyn derive --jax`` writes (64-bit, the arrays
+already on the device, ``block_until_ready``) and of ``anadyn.compile(robot).tau`` (the
+vectorised batch C, one call over the batch), best of 5 after a warm-up, both in this process,
+and the largest difference between the two relative to the largest |τ|.
+
+JAX runs on whatever device it finds: a GPU when one is installed (``jax[cuda12]``), else the
+CPU — the header line says which.  The figures of the issue asked for a GPU; without one they
+are the CPU's, reported as such.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+ROBOTS = ["puma560", "ur5", "panda", "telegin-fig1"]
+
+
+def best(f, repeat=5):
+    f()
+    ts = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        f()
+        ts.append(time.perf_counter() - t)
+    return min(ts)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--states", type=int, default=1_000_000)
+    ap.add_argument("--robots", nargs="*", default=ROBOTS)
+    ap.add_argument("--json", default=None)
+    a = ap.parse_args(argv)
+    try:
+        import jax
+    except ImportError:
+        print("jax_batch_bench: JAX is not installed (pip install anadyn[jax]); skipped")
+        return 0
+    import anadyn
+    from anadyn import derive, load
+    from anadyn.codegen import jax_backend
+    from anadyn.codegen.numpy_backend import load_module
+
+    warnings.simplefilter("ignore")
+    jax.config.update("jax_enable_x64", True)
+    device = jax.devices()[0]
+    print(f"jax_batch_bench: B = {a.states} states; JAX {jax.__version__} on "
+          f"{device.platform} ({device.device_kind})")
+    rows = []
+    rng = np.random.default_rng(2026)
+    for name in a.robots:
+        model = load(name).without_drives()
+        dyn = derive(model, cache=True)
+        arm = anadyn.compile(dyn)
+        mod = load_module(jax_backend.render(dyn, title=name), f"jax_{name.replace('-', '_')}")
+        N = dyn.N
+        q, dq, ddq = (rng.uniform(-1, 1, (a.states, N)) for _ in range(3))
+        args = [jax.device_put(x) for x in (q, dq, ddq)]
+        p = list(arm.p) if dyn.params else None
+        f = jax.jit(jax.vmap(mod.tau if p is None else
+                             (lambda x, v, w: mod.tau(x, v, w, np.array(p)))))
+        t_jax = best(lambda: f(*args).block_until_ready())
+        t_c = best(lambda: arm.tau(q, dq, ddq))
+        err = float(np.abs(np.asarray(f(*args)) - arm.tau(q, dq, ddq)).max()
+                    / np.abs(arm.tau(q, dq, ddq)).max())
+        rows.append(dict(robot=name, N=N, jax_ns=1e9 * t_jax / a.states,
+                         c_ns=1e9 * t_c / a.states, batch=arm.batch, err=err,
+                         device=device.platform))
+        r = rows[-1]
+        print(f"  {name}: jax {r['jax_ns']:.1f} ns/state, C ({r['batch']}) {r['c_ns']:.1f} "
+              f"ns/state, jax/C {r['jax_ns'] / r['c_ns']:.2f}, max rel diff {err:.1e}",
+              flush=True)
+    print("\n| robot | JAX jit(vmap) ns/state | batch C ns/state | JAX / C | max diff |")
+    print("|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['robot']} | {r['jax_ns']:.1f} | {r['c_ns']:.1f} | "
+              f"{r['jax_ns'] / r['c_ns']:.2f} | {r['err']:.1e} |")
+    if a.json:
+        Path(a.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(a.json).write_text(json.dumps(rows, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
