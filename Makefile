@@ -24,6 +24,7 @@ bench: $(STAMP)
 	$(BIN)/pip install -q -e '.[test,bench]'
 	$(BIN)/python bench/derive_time.py
 	$(BIN)/python bench/c_bench.py --json build/bench/c_bench.json
+	$(BIN)/python bench/deriv_bench.py --json build/bench/deriv_bench.json
 	$(BIN)/python bench/numpy_bench.py
 	$(BIN)/python bench/compile_bench.py
 	$(BIN)/python bench/regressor_bench.py
