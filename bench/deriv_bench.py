@@ -9,7 +9,8 @@ same random states, it times
 * ``<name>_fd_derivatives`` (∂q̈/∂q, ∂q̈/∂q̇, H⁻¹) against ``pinocchio::computeABADerivatives``;
 * ``<name>_fk`` + ``<name>_jacobian`` (tip pose, tip Jacobian LOCAL_WORLD_ALIGNED) against
   ``pinocchio::forwardKinematics`` + ``computeJointJacobians`` + ``updateFramePlacement`` +
-  ``getFrameJacobian(LOCAL_WORLD_ALIGNED)`` of the tip frame;
+  ``getFrameJacobian(LOCAL_WORLD_ALIGNED)`` of the tip frame (and Pinocchio's one-pass
+  ``computeFrameJacobian``; ``fk`` and ``jacobian`` apart, and N sin/cos pairs alone);
 * ``<name>_tau`` against CasADi's straight-line Newton–Euler τ (and ``pinocchio::rnea``).
 
 The timed functions take turns inside every block (so that a busy machine slows them alike);
@@ -17,7 +18,8 @@ each figure is the median over blocks of the mean time per call.  Before timing,
 checks that all sides agree to 1e-9 (relative) at every state.  Operation counts: anadyn's from
 its programs, CasADi's from the instruction list of its SX function (``count_ops``).  Prints
 Markdown tables; ``--json FILE`` saves the figures.  Pinocchio's headers and library come from the
-``pin`` wheel (bench/c_bench.py's helpers).
+``pin`` wheel (bench/c_bench.py's helpers), Eigen's from ``cmeel-eigen`` (or ``--eigen DIR``,
+``$EIGEN3_INCLUDE_DIR``).
 """
 from __future__ import annotations
 
