@@ -310,17 +310,18 @@ def _programs(st: Stages, reuse, step) -> tuple:
 
 
 def _kinematic_programs(st: Stages, tip: Tip) -> tuple:
-    """The programs of the tip frame: ``fk`` (T, 4×4), ``jacobian`` (J, 6×N) and ``Jdot_dq``
+    """The programs of the tip frame: ``fk`` (T, 4×4), ``jacobian`` (J, 6×N), ``fk_jacobian``
+    (both, one call) and ``Jdot_dq``
     (J̇ q̇, the derivative of the tip twist J q̇ along q̇)."""
     from anadyn.dynamics.functions import kinematic_functions
     from anadyn.symbolic.program import build
     from anadyn.symbolic.tangent import differentiate
 
-    fk, jac, twist = (build(st, f) for f in kinematic_functions(st, tip))
+    fk, jac, both, twist = (build(st, f) for f in kinematic_functions(st, tip))
     jdot = differentiate(twist, None, name="Jdot_dq", directional={"q": st.dq},
                          doc="Jdot dq: the tip's acceleration (linear, angular; base frame) at "
                              "ddq = 0, d/dt (J dq) with ddq = 0.")
-    return fk, jac, jdot
+    return fk, jac, both, jdot
 
 
 def _derivative_programs(st: Stages, programs) -> tuple:

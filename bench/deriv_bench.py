@@ -7,7 +7,8 @@ same random states, it times
   against CasADi's AD of a robot-specific Newton–Euler compiled to C
   (:mod:`anadyn.verify.casadi_reference`: ``ca.jacobian`` of the SX τ, ``f.generate()``);
 * ``<name>_fd_derivatives`` (∂q̈/∂q, ∂q̈/∂q̇, H⁻¹) against ``pinocchio::computeABADerivatives``;
-* ``<name>_fk`` + ``<name>_jacobian`` (tip pose, tip Jacobian LOCAL_WORLD_ALIGNED) against
+* ``<name>_fk_jacobian`` (tip pose and tip Jacobian LOCAL_WORLD_ALIGNED in one call, their sines
+  and cosines shared; ``_fk`` and ``_jacobian`` alone are timed too) against
   ``pinocchio::forwardKinematics`` + ``computeJointJacobians`` + ``updateFramePlacement`` +
   ``getFrameJacobian(LOCAL_WORLD_ALIGNED)`` of the tip frame (and Pinocchio's one-pass
   ``computeFrameJacobian``; ``fk`` and ``jacobian`` apart, and N sin/cos pairs alone);
@@ -158,7 +159,7 @@ static double rel(double x, double y) { return std::fabs(x - y) / (1 + std::fabs
         e_dfd = std::max({{e_dfd, rel(d1[r*N+k], data.ddq_dq(r, k)),
                            rel(d2[r*N+k], data.ddq_dv(r, k)),
                            rel(d3[r*N+k], data.Minv(std::min(r, k), std::max(r, k)))}});
-      {i}_fk(q + s*N, T{pa}); {i}_jacobian(q + s*N, J{pa});
+      {i}_fk_jacobian(q + s*N, T, J{pa});
       pin_fkj(s);
       const pinocchio::SE3 & M = data.oMf[tip];
       for (int r = 0; r < 3; ++r) {{
@@ -183,7 +184,7 @@ static double rel(double x, double y) { return std::fabs(x - y) / (1 + std::fabs
       TIME(3, {i}_fd_derivatives(q + s*N, v + s*N, a + s*N, d1, d2, d3{pa}); sink = d1[0])
       TIME(4, pinocchio::computeABADerivatives(model, data, QS[s], VS[s], AS[s]);
               sink = data.ddq_dq(0, 0))
-      TIME(5, {i}_fk(q + s*N, T{pa}); {i}_jacobian(q + s*N, J{pa}); sink = T[3] + J[0])
+      TIME(5, {i}_fk_jacobian(q + s*N, T, J{pa}); sink = T[3] + J[0])
       TIME(6, pin_fkj(s); sink = Jp(0, 0))
       TIME(7, {i}_tau(q + s*N, v + s*N, a + s*N, tau{pa}); sink = tau[0])
       TIME(8, ca_tau(s); sink = ctau[0])

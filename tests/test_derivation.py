@@ -37,8 +37,8 @@ def test_the_result_is_complete_and_sealed(fig3):
     dyn = fig3
     assert dyn.form1_written and dyn.form2 is not None and dyn.form3 is not None
     assert [p.name for p in dyn.programs] == ["tau", "H", "h", "G", "h3", "gyro", "C", "fd",
-                                              "fk", "jacobian", "Jdot_dq", "tau_derivatives",
-                                              "fd_derivatives"]
+                                              "fk", "jacobian", "fk_jacobian", "Jdot_dq",
+                                              "tau_derivatives", "fd_derivatives"]
     n = len(dyn.defs)
     with pytest.raises(RuntimeError, match="sealed"):
         dyn.defs.define("brand_new", se.Symbol("q1") * se.Symbol("mo4") + se.Symbol("q2"))

@@ -11,6 +11,7 @@ straight-line programs as every backend (:mod:`anadyn.symbolic.program`).  Funct
     void <name>_gyro(const double q[], const double dq[], double g[]);
     void <name>_fk(const double q[], double T[]);          (4×4 row-major pose of the tip frame)
     void <name>_jacobian(const double q[], double J[]);    (6×N: tip velocity, angular velocity)
+    void <name>_fk_jacobian(const double q[], double T[], double J[]);   (both, trig shared)
     void <name>_Jdot_dq(const double q[], const double dq[], double Jdq[]);
     void <name>_tau_derivatives(const double q[], const double dq[], const double ddq[],
                                 double dtau_dq[], double dtau_ddq[]);   (∂τ/∂q, ∂τ/∂q̇, N×N)
@@ -30,7 +31,8 @@ from anadyn.codegen.printer import Printer
 from anadyn.symbolic.program import Program
 from anadyn.codegen.template import render as render_template
 
-EMITTED = ("tau", "H", "h", "G", "fd", "fk", "jacobian", "Jdot_dq", "tau_derivatives",
+EMITTED = ("tau", "H", "h", "G", "fd", "fk", "jacobian", "fk_jacobian", "Jdot_dq",
+           "tau_derivatives",
            "fd_derivatives")
 # with extras=True also (issue 5): energies, drive power with and without the gyroscopic forces,
 # joint forces and moments (base frame, about the pole) — from the plain model, never the

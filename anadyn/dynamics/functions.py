@@ -32,10 +32,11 @@ class Function:
     doc: str = ""
     extra: tuple = ()    # ((symbol, expr), …): further assignments after the definitions
     defs: object = None  # the layer of definitions the outputs use (None: the derivation's)
+    parts: tuple = ()    # ((name, shape), …) of several output arrays (the outputs in order)
 
 
 STANDARD = ("tau", "H", "h", "G", "h3", "gyro", "C", "fd", "F")   # "F" only with friction
-KINEMATICS = ("fk", "jacobian", "Jdot_dq")
+KINEMATICS = ("fk", "jacobian", "fk_jacobian", "Jdot_dq")
 DERIVATIVES = ("tau_derivatives", "fd_derivatives")
 EXTRAS = ("Ek", "Ep", "Ek_bodies", "Ep_bodies", "power", "power_nogyro", "joint_F", "joint_M",
           "joint_F_body", "joint_M_body", "joint_F_reaction", "joint_M_reaction")
@@ -172,6 +173,9 @@ def kinematic_functions(dyn, tip):
         Function("jacobian", ("q",), tuple(J), (6, N),
                  "Geometric Jacobian of the tip frame J(q): rows 0-2 the velocity of its origin, "
                  "rows 3-5 the angular velocity, base frame (LOCAL_WORLD_ALIGNED)."),
+        Function("fk_jacobian", ("q",), tuple(x for row in tip.T for x in row) + tuple(J),
+                 (16 + 6 * N,), "T(q) and J(q) in one call (their sines and cosines shared).",
+                 parts=(("T", (4, 4)), ("J", (6, N)))),
         Function("twist", ("q", "dq"), tuple(twist), (6,),
                  "The tip's twist J(q) dq (linear, angular velocity; base frame)."),
     ]

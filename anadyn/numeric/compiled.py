@@ -60,7 +60,7 @@ EXTRA = ("Ek", "Ep", "power", "power_nogyro", "joint_F", "joint_M")
 # the libraries of one robot, by folder suffix: the equations of motion are compiled at once,
 # form 3's (long) functions and the extras on first use
 DRIVES = ("F",)          # the friction vector, for a model with friction (on first use)
-KINEMATICS = ("fk", "jacobian", "Jdot_dq")
+KINEMATICS = ("fk", "jacobian", "fk_jacobian", "Jdot_dq")
 DERIVATIVES = ("tau_derivatives", "fd_derivatives")
 GROUPS = {"": MAIN, "-form3": FORM3, "-extras": EXTRA, "-drives": DRIVES,
           "-kinematics": KINEMATICS, "-derivatives": DERIVATIVES}
@@ -328,6 +328,10 @@ class Compiled:
         """The tip frame's geometric Jacobian J(q), (…, 6, N): rows 0–2 the velocity of its
         origin, rows 3–5 the angular velocity, base frame (LOCAL_WORLD_ALIGNED)."""
         return self._run("jacobian", ("q",), (q,))
+
+    def fk_jacobian(self, q):
+        """(T(q), J(q)) in one call: (…, 4, 4) and (…, 6, N)."""
+        return self._run("fk_jacobian", ("q",), (q,))
 
     def Jdot_dq(self, q, dq):
         """J̇ q̇, (…, 6): the tip's acceleration (linear, angular) at q̈ = 0."""

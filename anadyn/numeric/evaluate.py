@@ -101,6 +101,10 @@ class Evaluator:
         origin, rows 3–5 the angular velocity, base frame."""
         return self.module.jacobian(q, self.p)
 
+    def fk_jacobian(self, q):
+        """(T(q), J(q)) in one call, their sines and cosines shared."""
+        return self.module.fk_jacobian(q, self.p)
+
     def Jdot_dq(self, q, dq):
         """J̇(q, q̇) q̇, (…, 6): the tip's acceleration at q̈ = 0."""
         return self.module.Jdot_dq(q, dq, self.p)

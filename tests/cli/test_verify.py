@@ -39,6 +39,10 @@ def test_verify_json_passes():
     assert set(res["checks"][0]) == {"name", "error", "tol", "ok", "detail"}
     assert all(p["ok"] and p["status"] in ("proved", "skipped") for p in res["proofs"])
     assert all(c["ok"] and 0 <= c["error"] <= c["tol"] for c in res["checks"])
+    names = {c["name"] for c in res["checks"]}
+    assert {"J dq = tip velocity (recursion)", "J = Pinocchio getFrameJacobian",
+            "dtau/dq = finite differences", "dtau/dq = Pinocchio",
+            "Hinv = Pinocchio Minv"} <= names
 
 
 def test_verify_json_of_a_broken_case(monkeypatch, capsys):

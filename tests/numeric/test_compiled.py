@@ -166,6 +166,9 @@ def test_kinematics_and_derivatives_compiled_equal_the_numpy_module(tmp_path, si
     assert arm.jacobian(q).shape == (11, 6, 6) and arm.fk(q[0]).shape == (4, 4)
     assert np.allclose(arm.jacobian(q), ev.jacobian(q), rtol=1e-12, atol=1e-13)
     assert np.allclose(arm.Jdot_dq(q, dq), ev.Jdot_dq(q, dq), rtol=1e-12, atol=1e-12)
+    T, J = arm.fk_jacobian(q)
+    assert np.allclose(T, ev.fk(q), rtol=1e-12, atol=1e-13)
+    assert np.allclose(J, ev.jacobian(q), rtol=1e-12, atol=1e-13)
     for a, b in zip(arm.tau_derivatives(q, dq, ddq), ev.tau_derivatives(q, dq, ddq)):
         assert a.shape == (11, 6, 6)
         assert np.allclose(a, b, rtol=1e-12, atol=1e-12 * np.abs(b).max())
