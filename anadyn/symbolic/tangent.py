@@ -1,5 +1,5 @@
-"""Derivatives of straight-line programs by forward accumulation (the chain rule, assignment by
-assignment), keeping every shared subexpression shared.
+"""Derivatives of straight-line programs by forward or reverse accumulation (the chain rule,
+assignment by assignment), keeping every shared subexpression shared.
 
 A :class:`~anadyn.symbolic.program.Program` is a list of assignments ``s = e(a, b, …)`` whose
 arguments are earlier assignments or inputs.  Given *seeds* — the tangent ``ẋ_d`` of some inputs
@@ -13,6 +13,10 @@ program is already split into small named pieces), each partial that serves seve
 named once, and each nonzero tangent named.  Tangents that are structurally zero are never
 formed (the sparsity of a serial chain: τ_i does not depend on q_k through the bodies inward of
 joint k).  The derivatives of sin q_j and cos q_j are the program's own c_j and −s_j.
+
+:func:`adjoints` is the reverse accumulation: the partials once, then one backward sweep per
+output (s̄ = ∂y/∂s, ā += ∂e/∂a · s̄); for N outputs and 2N variables (∂τ/∂q, ∂τ/∂q̇) it is
+often cheaper, and :func:`differentiate` keeps whichever of the two programs costs less.
 
 The sign function (Coulomb friction) has derivative zero away from its jump, and is treated so:
 ``sign(x)`` is held constant.  Cost: a tangent costs at most a few times the operations of the
@@ -126,8 +130,62 @@ def tangents(assignments, outputs, seeds: dict, n_dirs: int, taken, suffix) -> t
     return new, outs
 
 
+def adjoints(assignments, outputs, wrt, taken) -> tuple:
+    """Reverse accumulation over ``assignments`` for ``outputs`` with respect to the symbols
+    ``wrt``: (the new assignments, in order; the Jacobian, one row of ``len(wrt)`` expressions per
+    output).  The partials ∂e/∂a of every active assignment s = e are taken (and named) once;
+    then, per output y_i, the adjoints ȳ_s = ∂y_i/∂s are accumulated from the last assignment
+    back to the inputs, ā += (∂e/∂a) s̄ — one backward sweep per output instead of one forward
+    sweep per input variable."""
+    name = _Namer(taken)
+    trig = {}
+    for s, e in assignments:
+        if e.is_Function and type(e).__name__ in ("sin", "cos"):
+            trig[e] = s
+    active = set(wrt)
+    partials: dict = {}
+    new: list = []
+    for s, e in assignments:
+        ps = []
+        for a in sorted(e.free_symbols & active, key=str):
+            pa = partial(e, a, trig)
+            if pa == 0:
+                continue
+            if not _trivial(pa):
+                t = name(f"{s}_d{a}")
+                new.append((t, pa))
+                pa = t
+            ps.append((a, pa))
+        if ps:
+            active.add(s)
+            partials[s] = ps
+    rows = []
+    for i, y in enumerate(outputs):
+        y = se.sympify(y)
+        adj: dict = {}
+        for a in sorted(y.free_symbols & active, key=str):
+            pa = partial(y, a, trig)
+            if pa != 0:
+                adj[a] = pa
+        for s, _ in reversed(assignments):
+            v = adj.get(s)
+            if v is None or s not in partials:
+                continue
+            if v == 0:
+                continue
+            if not _trivial(v):
+                t = name(f"b{i + 1}_{s}")
+                new.append((t, v))
+                v = t
+            for a, pa in partials[s]:
+                x = pa * v
+                adj[a] = x if a not in adj else adj[a] + x
+        rows.append([adj.get(x, ZERO) for x in wrt])
+    return new, rows
+
+
 def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
-                  directional: dict | None = None) -> Program:
+                  directional: dict | None = None, mode: str = "auto") -> Program:
     """The program of the derivatives of ``prog``'s outputs.
 
     ``wrt``: input names among ``prog.inputs`` (``("q", "dq")``): the outputs are, for each
@@ -136,7 +194,16 @@ def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
     {input name: tangent symbols} — one direction (e.g. {"q": q̇} for d/dt at q̈ = 0); the
     output is then the vector ẏ.  The original assignments stay (the derivatives read them);
     the new ones are CSE'd and appended; inputs are ``prog.inputs`` plus those the tangents read.
+    ``mode``: ``"forward"`` (:func:`tangents`), ``"reverse"`` (:func:`adjoints`) or ``"auto"``,
+    the program of the two with the smaller :func:`~anadyn.symbolic.program.weight` (forward
+    on a tie); a directional derivative is always forward.
     """
+    if directional is None and mode == "auto":
+        from anadyn.symbolic.program import weight
+
+        options = [differentiate(prog, wrt, name=name, doc=doc, parts=parts, mode=m)
+                   for m in ("forward", "reverse")]
+        return min(options, key=weight)              # the first of the cheapest
     index = {(a, i): s for s, a, i in prog.reads}
     by_arg: dict = {}
     for s, a, i in prog.reads:
@@ -165,7 +232,13 @@ def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
                     seeds[s] = {0: tang[k]}
         suffix = lambda d: "dt"  # noqa: E731
     taken = {str(s) for s, _ in prog.assignments} | {str(s) for s, _, _ in prog.reads}
-    new, outs = tangents(prog.assignments, prog.outputs, seeds, n_dirs, taken, suffix)
+    if directional is None and mode == "reverse":
+        order = sorted(seeds, key=lambda x: next(iter(seeds[x])))
+        new, rows = adjoints(prog.assignments, prog.outputs, order, taken)
+        col = {next(iter(seeds[x])): c for c, x in enumerate(order)}
+        outs = [[row[col[d]] if d in col else ZERO for d in range(n_dirs)] for row in rows]
+    else:
+        new, outs = tangents(prog.assignments, prog.outputs, seeds, n_dirs, taken, suffix)
     if directional is None:
         flat, shape_parts = [], []
         for a, off, n in blocks:
