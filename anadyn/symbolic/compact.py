@@ -17,7 +17,7 @@ import symengine as se
 from anadyn.symbolic.canonical import canonical
 from anadyn.symbolic.defs import PARAM, Defs
 from anadyn.symbolic.ops import cost
-from anadyn.symbolic.trig import fast_cost, group, normal_form, reduce_squares
+from anadyn.symbolic.trig import _distinct, fast_cost, group, normal_form, reduce_squares
 
 _NAME = re.compile(r"^([A-Za-z]+?)(\d)([a-z]*)$")
 # I^a = I^z − I^y, I^b = I^x − I^z, I^c = I^y − I^x (paper, after eq. 1.5)
@@ -159,7 +159,7 @@ class Compactor:
         cands = [ex]
         if self.pairs:
             cands += [normal_form(ex, self.pairs), reduce_squares(ex, self.pairs, 0)]
-        grouped = [group(c, self._is_slow) for c in cands]
+        grouped = _distinct([group(c, self._is_slow) for c in _distinct(cands)])
         best = min(grouped, key=lambda c: fast_cost(c, self._is_slow))
         if best.is_Add and len(best.args) > self.max_terms:
             return None

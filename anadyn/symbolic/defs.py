@@ -57,6 +57,7 @@ class Defs:
 
     def __init__(self, levels: dict[se.Symbol, int], taken: Iterable[str] = ()):
         self._levels = dict(levels)         # primitive symbols → level
+        self._lv = dict(self._levels)       # every known symbol (primitive or defined) → level
         self._items: list[Definition] = []
         self._by_symbol: dict[se.Symbol, Definition] = {}
         self._by_expr: dict[se.Basic, se.Symbol] = {}
@@ -81,6 +82,7 @@ class Defs:
         (energy, reactions, …) of a sealed derivation are built in."""
         c = Defs.__new__(Defs)
         c._levels = self._levels
+        c._lv = dict(self._lv)
         c._items = list(self._items)
         c._by_symbol = dict(self._by_symbol)
         c._by_expr = dict(self._by_expr)
@@ -95,16 +97,23 @@ class Defs:
         state = dict(self.__dict__)
         state["_inline_memo"] = {}
         state["memo"] = None
+        state.pop("_lv", None)        # rebuilt from the levels and the definitions
         return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._lv = dict(self._levels)
+        self._lv.update((d.symbol, d.level) for d in self._items)
 
     # -- building -----------------------------------------------------------------------------
     def level(self, e: se.Basic) -> int:
         """The level of an expression: the highest level of the symbols it contains."""
-        lv = PARAM
-        for s in se.sympify(e).free_symbols:
-            d = self._by_symbol.get(s)
-            lv = max(lv, d.level if d else self._levels.get(s, PARAM))
-        return lv
+        known = self._lv
+        try:
+            return known[e]           # a primitive symbol or a defined name
+        except (KeyError, TypeError):
+            pass
+        return max([known.get(s, PARAM) for s in se.sympify(e).free_symbols], default=PARAM)
 
     def fresh(self, name: str) -> str:
         """``name`` or, if a parameter or earlier definition has it, ``name_2``, ``name_3``, …"""
@@ -138,6 +147,7 @@ class Defs:
         d = Definition(name, sym, expr, self.level(expr), kind, latex or latex_name(name))
         self._items.append(d)
         self._by_symbol[sym] = d
+        self._lv[sym] = d.level
         self._by_expr[expr] = sym
         return sym
 

@@ -78,22 +78,22 @@ def _count(e, out: Ops) -> None:
             _count(a, out)
         return
     if e.is_Mul:
-        args = list(e.args)
-        coeff = [a for a in args if a.is_Number]
-        rest = [a for a in args if not a.is_Number]
-        # a numeric factor other than ±1 is one multiplication
-        n = len(rest) - 1
-        for c in coeff:
-            if c != 1 and c != -1:
-                n += 1
-        # a reciprocal factor becomes a division instead of a multiplication
-        for a in rest:
-            if a.is_Pow and a.args[1].is_Number and a.args[1] < 0:
-                out.div += 1
-                n -= 1
-                _count_pow(a.args[0], -a.args[1], out, top=False)
-            else:
-                _count(a, out)
+        # n−1 multiplications for n factors; a numeric factor ±1 is free, and a reciprocal
+        # factor is a division instead of a multiplication
+        n = -1
+        for a in e.args:
+            if a.is_Number:
+                if a != 1 and a != -1:
+                    n += 1
+                continue
+            if a.is_Pow:
+                base, ex = a.args
+                if ex.is_Number and ex < 0:
+                    out.div += 1
+                    _count_pow(base, -ex, out, top=False)
+                    continue
+            n += 1
+            _count(a, out)
         out.mul += max(n, 0)
         return
     if e.is_Pow:

@@ -138,13 +138,22 @@ def _live(assignments, outs):
 
 def _fold(e):
     """Every subexpression without symbols (1/(2π), √2/2, …) as one floating-point number."""
-    e = se.sympify(e)
+    return _folded(se.sympify(e))[0]
+
+
+def _folded(e):
+    """(``e`` folded as :func:`_fold` says, whether ``e`` has a symbol), in one pass bottom-up.
+    Every sum and product is rebuilt (that sets the order of its arguments, which the printers
+    follow)."""
     if e.is_Atom:
-        return se.RealDouble(float(e)) if (e == se.pi or e == se.E) else e
-    if not e.free_symbols:
-        return se.RealDouble(float(e))
-    args = [_fold(a) for a in e.args]
-    return type(e)(*args) if (e.is_Add or e.is_Mul or e.is_Pow) else e.func(*args)
+        if e.is_Symbol:
+            return e, True
+        return (se.RealDouble(float(e)) if (e == se.pi or e == se.E) else e), False
+    parts = [_folded(a) for a in e.args]
+    if not any(p[1] for p in parts):
+        return se.RealDouble(float(e)), False
+    new = [p[0] for p in parts]
+    return (type(e)(*new) if (e.is_Add or e.is_Mul or e.is_Pow) else e.func(*new)), True
 
 
 def _order(temps, defs, outs):

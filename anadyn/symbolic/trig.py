@@ -134,11 +134,24 @@ def simplify_core(e: se.Basic, pairs: Sequence[Pair], is_slow=None,
     if is_slow is not None:
         for f in forms:
             cands.append(group(f, is_slow, None))
+    cands = _distinct(cands)
     if is_slow is None:
         best = min(cands, key=cost)
     else:
         best = min(cands, key=lambda c: fast_cost(c, is_slow))
     return None if best is e else canonical(best)
+
+
+def _distinct(cands: list) -> list:
+    """``cands`` without the repeats of an earlier equal candidate (which cost the same, so
+    ``min`` would never choose them): the first of equals is kept, so the choice is unchanged."""
+    seen: set = set()
+    out = []
+    for c in cands:
+        if c not in seen:
+            seen.add(c)
+            out.append(c)
+    return out
 
 
 def simplify_finish(e: se.Basic, best: se.Basic | None, is_slow=None, name_coeff=None):
@@ -155,15 +168,29 @@ def fast_cost(e: se.Basic, is_slow) -> int:
 
     Parameter-only subexpressions are computed once per model, not per evaluation.
     """
-    def strip(x):
-        if x.is_Atom:
-            return x
+    return cost(_strip(e, is_slow)[0])
+
+
+def _strip(x, is_slow):
+    """(``x`` with every subexpression of slow symbols only replaced by one symbol, its state):
+    state 0 — no symbols, 1 — slow symbols only, 2 — a fast symbol.  One pass bottom-up; a
+    subtree with nothing replaced is returned as it is (not rebuilt)."""
+    if x.is_Atom:
+        if x.is_Symbol:
+            return x, (1 if is_slow(x) else 2)
+        return x, 0
+    if not (x.is_Add or x.is_Mul or x.is_Pow):
         syms = x.free_symbols
-        if syms and all(is_slow(s) for s in syms):
-            return _SLOW
-        return type(x)(*[strip(a) for a in x.args]) if (x.is_Add or x.is_Mul or x.is_Pow) \
-            else x
-    return cost(strip(e))
+        state = 0 if not syms else 1 if all(is_slow(s) for s in syms) else 2
+        return (_SLOW, 1) if state == 1 else (x, state)
+    args = x.args
+    parts = [_strip(a, is_slow) for a in args]
+    state = max(p[1] for p in parts)
+    if state == 1:
+        return _SLOW, 1
+    if state == 0 or all(p[0] is a for p, a in zip(parts, args)):
+        return x, state
+    return type(x)(*[p[0] for p in parts]), 2
 
 
 _SLOW = se.Symbol("_slow_")
