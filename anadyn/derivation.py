@@ -201,10 +201,12 @@ def _levels(model: Model):
     return q, dq, ddq, lv
 
 
-def _recursion(model: Model, reuse=None) -> Stages:
-    """Stage 1: the recursion of form 1, and h of form 2 (q̈ = 0, no gravity)."""
+def _recursion(model: Model, reuse=None, cache: dict | None = None) -> Stages:
+    """Stage 1: the recursion of form 1, and h of form 2 (q̈ = 0, no gravity).  ``cache``:
+    the simplifications shared with the other derivations of this run (a plain dict)."""
     q, dq, ddq, lv = _levels(model)
     defs = Defs(lv, taken=[str(s) for s in model.parameters])
+    defs.simplify_cache = cache
     if reuse is not None:
         defs.memo = reuse.bind(model, defs)
     fr = build_frames(model, defs)
@@ -304,7 +306,7 @@ def _programs(st: Stages, reuse, step) -> tuple:
     step("code")
     mine = [build(st, f) for f in standard_functions(st)]
     step("regrouped code")
-    alt = _with_code_parts(_recursion(regroup(st.model), reuse))
+    alt = _with_code_parts(_recursion(regroup(st.model), reuse, st.defs.simplify_cache))
     theirs = [build(alt, f, params=st.params) for f in standard_functions(alt)]
     return tuple(b if weight(b) < weight(a) else a for a, b in zip(mine, theirs))
 
@@ -340,7 +342,7 @@ def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = N
     its definitions, for a report."""
     step = progress or (lambda stage: None)
     step("recursion")
-    st = _recursion(model, reuse)
+    st = _recursion(model, reuse, {})
     if bound is not None:
         bound.append(st.defs.memo)
     written = _written_forms(st, step)
@@ -352,7 +354,7 @@ def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = N
     programs += _kinematic_programs(st, tip)
     step("derivatives")
     programs += _derivative_programs(st, programs)
-    st.defs.memo = None
+    st.defs.memo = st.defs.simplify_cache = None
     st.defs.seal()
     dyn = Dynamics(**{f.name: getattr(st, f.name) for f in dataclasses.fields(Stages)},
                    **written, programs=programs, tip=tip)

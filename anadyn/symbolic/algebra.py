@@ -67,7 +67,8 @@ class _Base:
         memo = self.defs.memo
         if memo is not None:
             return memo.simplify(e, self.pairs, self._is_slow, self._name_coeff)
-        return simplify(e, self.pairs, self._is_slow, self._name_coeff)
+        return simplify(e, self.pairs, self._is_slow, self._name_coeff,
+                        cache=self.defs.simplify_cache)
 
     def define(self, name, e, kind):
         """Simplify ``e`` and name it ``name`` (of ``kind``) in the definitions; a parameter-only

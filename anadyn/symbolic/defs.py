@@ -65,6 +65,8 @@ class Defs:
         self._inline_memo: dict[se.Basic, se.Basic] = {}
         # the derivation's cache of simplifications (anadyn.dynamics.reuse), or None
         self.memo = None
+        # the choices of simplify shared by the derivations of one run (symbolic.trig), or None
+        self.simplify_cache = None
         self._sealed = False
 
     def seal(self) -> None:
@@ -89,6 +91,7 @@ class Defs:
         c._taken = set(self._taken)
         c._inline_memo = dict(self._inline_memo)
         c.memo = None
+        c.simplify_cache = None
         c._sealed = False
         return c
 
@@ -98,10 +101,12 @@ class Defs:
         state["_inline_memo"] = {}
         state["memo"] = None
         state.pop("_lv", None)        # rebuilt from the levels and the definitions
+        state.pop("simplify_cache", None)
         return state
 
     def __setstate__(self, state):
         self.__dict__.update(state)
+        self.simplify_cache = None
         self._lv = dict(self._levels)
         self._lv.update((d.symbol, d.level) for d in self._items)
 

@@ -15,6 +15,7 @@ A backend only prints: the program is the same for C and NumPy, so are the count
 """
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import symengine as se
@@ -80,7 +81,9 @@ def build(dyn, f, *, cse: bool = True, extra_inputs: dict | None = None,
     defs = f.defs if getattr(f, "defs", None) is not None else dyn.defs
     closure = defs.closure(list(f.outputs) + [e for _, e in extra])
     names = [d.symbol for d in closure] + [s for s, _ in extra]
-    rhs = [_fold(d.expr) for d in closure] + [e for _, e in extra]
+    folded = _FOLDED.setdefault(defs, {})
+    rhs = [folded[d.symbol] if d.symbol in folded else folded.setdefault(d.symbol, _fold(d.expr))
+           for d in closure] + [e for _, e in extra]
     outs = [_fold(se.sympify(e)) for e in f.outputs]
     if cse and (rhs or outs):
         taken = {str(s) for s in names} | {str(s) for s in params}
@@ -134,6 +137,11 @@ def _live(assignments, outs):
             keep.append((s, e))
             need |= e.free_symbols
     return keep[::-1]
+
+
+# the folded right-hand side of each definition, per set of definitions (the programs of one
+# derivation share most of their definitions)
+_FOLDED: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
 def _fold(e):

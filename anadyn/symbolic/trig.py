@@ -108,12 +108,27 @@ def group(e: se.Basic, is_slow: Callable[[se.Basic], bool],
 
 
 def simplify(e, pairs: Sequence[Pair], is_slow: Callable[[se.Basic], bool] | None = None,
-             name_coeff=None, max_size: int = 400) -> se.Basic:
-    """The cheapest of the equivalent forms listed in the module docstring."""
+             name_coeff=None, max_size: int = 400, cache: dict | None = None) -> se.Basic:
+    """The cheapest of the equivalent forms listed in the module docstring.
+
+    ``cache``: a dict that keeps the choices of :func:`simplify_core` (a pure function of the
+    expression, the pairs and which of its symbols are slow), shared by the derivations of one
+    run (a model and its regrouped twin repeat many of them)."""
     e = se.sympify(e)
     if e.is_Atom:
         return e
-    return simplify_finish(e, simplify_core(e, pairs, is_slow, max_size), is_slow, name_coeff)
+    if cache is None:
+        best = simplify_core(e, pairs, is_slow, max_size)
+    else:
+        slow = None if is_slow is None else frozenset(s for s in e.free_symbols if is_slow(s))
+        key = (e, tuple(pairs), slow, max_size)
+        best = cache.get(key, _MISS)
+        if best is _MISS:
+            best = cache[key] = simplify_core(e, pairs, is_slow, max_size)
+    return simplify_finish(e, best, is_slow, name_coeff)
+
+
+_MISS = object()
 
 
 def simplify_core(e: se.Basic, pairs: Sequence[Pair], is_slow=None,
