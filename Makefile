@@ -23,6 +23,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/pip install -q -e '.[test,bench]'
 	$(BIN)/python bench/derive_time.py
+	$(BIN)/python bench/derive_scaling.py --json build/bench/derive_scaling.json
 	$(BIN)/python bench/c_bench.py --json build/bench/c_bench.json
 	$(BIN)/python bench/numpy_bench.py
 	$(BIN)/python bench/compile_bench.py
