@@ -1,0 +1,79 @@
+"""What makes a large derivation faster (issue 13) computes what the plain computation does:
+``fast_cost`` against a reference that strips top-down, the shared simplification cache against
+no cache, and the cache's promise — each choice of ``simplify_core`` is made once per run."""
+from collections import Counter
+
+import numpy as np
+import symengine as se
+
+import anadyn.symbolic.trig as trig
+from anadyn.derivation import derive
+from anadyn.symbolic.defs import PARAM
+from anadyn.symbolic.ops import cost
+from anadyn.symbolic.trig import fast_cost, simplify
+from anadyn.verify.random_robots import random_model
+from tests.conftest import derived
+
+
+def _reference_fast_cost(e, is_slow):
+    """The cost with every subexpression of slow symbols only replaced by one symbol, stripped
+    top-down (free symbols computed at every node, every sum and product rebuilt)."""
+    slow = se.Symbol("_slow_")
+
+    def strip(x):
+        if x.is_Atom:
+            return x
+        syms = x.free_symbols
+        if syms and all(is_slow(s) for s in syms):
+            return slow
+        return type(x)(*[strip(a) for a in x.args]) if (x.is_Add or x.is_Mul or x.is_Pow) \
+            else x
+    return cost(strip(e))
+
+
+def test_fast_cost_matches_the_top_down_strip():
+    dyn = derived("telegin-fig2")
+    is_slow = lambda s: dyn.defs.level(s) == PARAM  # noqa: E731
+    exprs = [d.expr for d in dyn.defs] + [se.expand(dyn.defs.inline(e)) for e in dyn.G]
+    exprs += [x for p in dyn.programs[:4] for _, x in p.assignments]
+    assert len(exprs) > 200
+    assert any(fast_cost(e, is_slow) < cost(e) for e in exprs)   # something is stripped
+    for e in exprs:
+        assert fast_cost(e, is_slow) == _reference_fast_cost(e, is_slow), e
+
+
+def test_cached_simplify_gives_what_simplify_gives():
+    dyn = derived("stanford")
+    is_slow = lambda s: dyn.defs.level(s) == PARAM  # noqa: E731
+    pairs = dyn.frames.pairs
+    cache: dict = {}
+    exprs = [se.expand(dyn.defs.inline(e, max_level=2)) for e in dyn.h_quasi]
+    exprs += [d.expr for d in dyn.defs if d.level > PARAM][:300]
+    for e in exprs + exprs:              # the second pass is answered from the cache
+        assert simplify(e, pairs, is_slow, cache=cache) == simplify(e, pairs, is_slow)
+    assert 0 < len(cache) <= len(exprs)
+
+
+def test_each_choice_of_simplify_is_made_once(monkeypatch):
+    """A model and its regrouped twin share the choices of ``simplify_core``: none is computed
+    twice in one derivation, and some are answered for the twin from the model's."""
+    made: Counter = Counter()
+    core = trig.simplify_core
+
+    def counted(e, pairs, is_slow=None, max_size=400):
+        slow = None if is_slow is None else frozenset(s for s in e.free_symbols if is_slow(s))
+        made[(e, tuple(pairs), slow, max_size)] += 1
+        return core(e, pairs, is_slow, max_size)
+
+    asked = Counter()
+    simp = trig.simplify
+
+    def counted_simplify(e, *a, **k):
+        asked[0] += 1
+        return simp(e, *a, **k)
+
+    monkeypatch.setattr(trig, "simplify_core", counted)
+    monkeypatch.setattr("anadyn.symbolic.algebra.simplify", counted_simplify)
+    derive(random_model(np.random.default_rng(7), 4))
+    assert made and max(made.values()) == 1
+    assert sum(made.values()) < asked[0]
