@@ -55,6 +55,15 @@ ACCEL_ATOMS = VELOCITY_ATOMS + ("domega",)
 STAGES = ("recursion", "form 1", "channels", "form 2", "form 3", "code", "regrouped code",
           "kinematics", "derivatives")
 
+# From TWIN_ONLY_FROM bodies on, the programs of form 3 (TWIN_ONLY: h₃, the gyroscopic forces and
+# the Christoffel matrix, O(N³) coefficients each) are the regrouped model's without building the
+# model's own to compare: the regrouped ones were the cheaper for every robot and random chain
+# compared (3–20 bodies), and the three CSE passes over O(N³) definitions the comparison costs are
+# most of a large derivation.  Every built-in robot has fewer bodies (its programs are chosen by
+# comparison, as always).
+TWIN_ONLY = ("h3", "gyro", "C")
+TWIN_ONLY_FROM = 8
+
 
 @dataclass(frozen=True, eq=False)
 class Stages:
@@ -304,11 +313,12 @@ def _programs(st: Stages, reuse, step) -> tuple:
     from anadyn.symbolic.program import build, weight
 
     step("code")
-    mine = [build(st, f) for f in standard_functions(st)]
+    twin_only = TWIN_ONLY if st.N >= TWIN_ONLY_FROM else ()
+    mine = [None if f.name in twin_only else build(st, f) for f in standard_functions(st)]
     step("regrouped code")
     alt = _with_code_parts(_recursion(regroup(st.model), reuse, st.defs.simplify_cache))
     theirs = [build(alt, f, params=st.params) for f in standard_functions(alt)]
-    return tuple(b if weight(b) < weight(a) else a for a, b in zip(mine, theirs))
+    return tuple(b if a is None or weight(b) < weight(a) else a for a, b in zip(mine, theirs))
 
 
 def _kinematic_programs(st: Stages, tip: Tip) -> tuple:

@@ -108,10 +108,11 @@ class _Pickler(pickle.Pickler):
         super().__init__(f, protocol=5)
         self.table: list = []
         self._index: dict = {}
+        self._atoms: dict = {}        # symbol or integer → its index
 
     def persistent_id(self, obj):
         """A SymEngine expression's index in the node table, None for anything else."""
-        return self._node(obj) if isinstance(obj, _Basic()) else None
+        return self._node(obj) if isinstance(obj, _BASIC or _Basic()) else None
 
     def _add(self, node) -> int:
         i = self._index.get(node)
@@ -121,11 +122,20 @@ class _Pickler(pickle.Pickler):
         return i
 
     def _node(self, e) -> int:
+        # sums, products and powers first (most nodes); a symbol or an integer met before is
+        # looked up (equal atoms of these kinds have equal nodes)
+        if e.is_Add:
+            return self._add(("+", tuple([self._node(a) for a in e.args])))
+        if e.is_Mul:
+            return self._add(("*", tuple([self._node(a) for a in e.args])))
+        if e.is_Pow:
+            return self._add(("^", tuple([self._node(a) for a in e.args])))
+        if e.is_Symbol or e.is_Integer:
+            i = self._atoms.get(e)
+            if i is None:
+                i = self._atoms[e] = self._add(("s", str(e)) if e.is_Symbol else ("i", str(e)))
+            return i
         kind = type(e).__name__
-        if e.is_Symbol:
-            return self._add(("s", str(e)))
-        if e.is_Integer:
-            return self._add(("i", str(e)))
         if e.is_Rational:
             p, q = e.get_num_den()
             return self._add(("q", str(p), str(q)))
@@ -134,22 +144,21 @@ class _Pickler(pickle.Pickler):
         if e == _pi() or e == _E():
             return self._add(("c", str(e)))
         args = tuple(self._node(a) for a in e.args)
-        if e.is_Add:
-            return self._add(("+", args))
-        if e.is_Mul:
-            return self._add(("*", args))
-        if e.is_Pow:
-            return self._add(("^", args))
         name = kind.lower()
         if name in _FUNCTIONS and len(args) == 1:
             return self._add(("F", name, args))
         raise _Unencodable(kind)
 
 
+_BASIC = None
+
+
 def _Basic():
+    global _BASIC
     import symengine
 
-    return symengine.Basic
+    _BASIC = symengine.Basic
+    return _BASIC
 
 
 def _pi():

@@ -83,12 +83,12 @@ def _count(e, out: Ops) -> None:
         n = -1
         for a in e.args:
             if a.is_Number:
-                if a != 1 and a != -1:
+                if a != _ONE and a != _MINUS_ONE:
                     n += 1
                 continue
             if a.is_Pow:
                 base, ex = a.args
-                if ex.is_Number and ex < 0:
+                if ex.is_Number and ex.is_negative:
                     out.div += 1
                     _count_pow(base, -ex, out, top=False)
                     continue
@@ -98,7 +98,7 @@ def _count(e, out: Ops) -> None:
         return
     if e.is_Pow:
         base, ex = e.args
-        if ex.is_Number and ex < 0:
+        if ex.is_Number and ex.is_negative:
             out.div += 1
             _count_pow(base, -ex, out, top=False)
         else:
@@ -117,13 +117,17 @@ def _count(e, out: Ops) -> None:
         _count(a, out)
 
 
+# numbers compared with as SymEngine numbers (a Python int is converted at every comparison)
+_ONE, _MINUS_ONE, _HALF = se.Integer(1), se.Integer(-1), se.Rational(1, 2)
+
+
 def _count_pow(base, ex, out: Ops, top: bool) -> None:
-    if ex == 1:
+    if ex == _ONE:
         _count(base, out)
         return
     if ex.is_Integer:
         out.mul += int(ex) - 1
-    elif ex == se.Rational(1, 2):
+    elif ex == _HALF:
         out.call += 1  # sqrt
     else:
         out.call += 1  # pow
