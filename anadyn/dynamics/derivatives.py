@@ -58,7 +58,7 @@ def fd_derivatives(fd: Program, dtau: Program, ddq) -> Program:
         else:
             sub[s] = _name(f"fd_ddq{j + 1}", e, assignments, taken, by_expr)
     for s, e in dtau.assignments:
-        e = e.xreplace(sub) if sub else e
+        e = _replaced(e, sub)
         have = by_expr.get(e)
         if have is not None:            # the same quantity (s_j, c_j, …) computed once
             sub[s] = have
@@ -69,7 +69,7 @@ def fd_derivatives(fd: Program, dtau: Program, ddq) -> Program:
         by_expr[e] = t
         if t != s:
             sub[s] = t
-    A = [e.xreplace(sub) if sub else e for e in dtau.outputs]
+    A = [_replaced(e, sub) for e in dtau.outputs]
     Hinv = list(inv.outputs)
 
     def named(base, M):
@@ -94,6 +94,16 @@ def fd_derivatives(fd: Program, dtau: Program, ddq) -> Program:
     return _assemble(Program("fd_derivatives", fd.inputs, tuple(fd.reads) + tuple(dtau.reads),
                              (), (), (), "", n_joints=N),
                      "fd_derivatives", doc, assignments, outputs, (3 * N * N,), parts, {})
+
+
+def _replaced(e, sub: dict):
+    """``e.xreplace(sub)`` for ``sub`` a dict of symbols, passing only the symbols ``e`` has
+    (xreplace converts the whole dict at every call: the full one would make the loop over the
+    assignments quadratic).  It is called even when none is there: xreplace rebuilds every sum,
+    which sets the order of its terms, and that order is printed."""
+    if not sub:
+        return e
+    return e.xreplace({s: sub[s] for s in e.free_symbols if s in sub})
 
 
 def _fresh(name: str, taken) -> str:

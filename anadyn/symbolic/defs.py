@@ -58,6 +58,7 @@ class Defs:
     def __init__(self, levels: dict[se.Symbol, int], taken: Iterable[str] = ()):
         self._levels = dict(levels)         # primitive symbols → level
         self._lv = dict(self._levels)       # every known symbol (primitive or defined) → level
+        self._pos: dict[se.Symbol, int] = {}  # defined symbol → its place in _items
         self._items: list[Definition] = []
         self._by_symbol: dict[se.Symbol, Definition] = {}
         self._by_expr: dict[se.Basic, se.Symbol] = {}
@@ -85,6 +86,7 @@ class Defs:
         c = Defs.__new__(Defs)
         c._levels = self._levels
         c._lv = dict(self._lv)
+        c._pos = dict(self._pos)
         c._items = list(self._items)
         c._by_symbol = dict(self._by_symbol)
         c._by_expr = dict(self._by_expr)
@@ -101,6 +103,7 @@ class Defs:
         state["_inline_memo"] = {}
         state["memo"] = None
         state.pop("_lv", None)        # rebuilt from the levels and the definitions
+        state.pop("_pos", None)
         state.pop("simplify_cache", None)
         return state
 
@@ -109,6 +112,7 @@ class Defs:
         self.simplify_cache = None
         self._lv = dict(self._levels)
         self._lv.update((d.symbol, d.level) for d in self._items)
+        self._pos = {d.symbol: i for i, d in enumerate(self._items)}
 
     # -- building -----------------------------------------------------------------------------
     def level(self, e: se.Basic) -> int:
@@ -150,6 +154,7 @@ class Defs:
         self._taken.add(name)
         sym = se.Symbol(name)
         d = Definition(name, sym, expr, self.level(expr), kind, latex or latex_name(name))
+        self._pos[sym] = len(self._items)
         self._items.append(d)
         self._by_symbol[sym] = d
         self._lv[sym] = d.level
@@ -186,7 +191,8 @@ class Defs:
                 continue
             need.add(s)
             stack.extend(self._by_symbol[s].expr.free_symbols)
-        return [d for d in self._items if d.symbol in need]
+        items, pos = self._items, self._pos
+        return [items[i] for i in sorted([pos[s] for s in need])]
 
     def inline(self, expr, max_level: int | None = None, keep: Iterable = ()) -> se.Basic:
         """``expr`` with definitions substituted back, recursively.

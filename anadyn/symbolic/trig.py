@@ -99,7 +99,7 @@ def group(e: se.Basic, is_slow: Callable[[se.Basic], bool],
     out = []
     for key in order:
         coeff = se.Add(*groups[key])
-        if coeff == 0:
+        if coeff == _ZERO:
             continue
         if name_coeff is not None and coeff.is_Add:
             coeff = name_coeff(coeff)
@@ -209,3 +209,4 @@ def _strip(x, is_slow):
 
 
 _SLOW = se.Symbol("_slow_")
+_ZERO = se.Integer(0)
