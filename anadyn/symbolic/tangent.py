@@ -62,10 +62,11 @@ def _signs(e):
     return out
 
 
-def partial(e, a, trig: dict):
+def partial(e, a, trig: dict, signs=None):
     """∂e/∂a of one right-hand side, with sign(…) held constant and sin/cos of a joint variable
-    replaced by the program's named s_j, c_j (``trig``: {sin(q_j): s_j, cos(q_j): c_j})."""
-    sg = _signs(e) if "sign" in str(e) else set()
+    replaced by the program's named s_j, c_j (``trig``: {sin(q_j): s_j, cos(q_j): c_j}).
+    ``signs``: the sign(…) nodes of ``e`` when already known (:func:`_signs`)."""
+    sg = signs if signs is not None else _signs(e) if "sign" in str(e) else set()
     if sg:
         hold = {x: se.Symbol(f"__sign{i}") for i, x in enumerate(sorted(sg, key=str))}
         d = se.diff(e.xreplace(hold), a).xreplace({v: k for k, v in hold.items()})
@@ -89,11 +90,14 @@ def tangents(assignments, outputs, seeds: dict, n_dirs: int, taken, suffix) -> t
 
     def combine(e, base):
         acc: dict = {}
+        signs = None                 # found once per right-hand side, when first needed
         for a in sorted(e.free_symbols, key=str):
             ga = grad.get(a)
             if not ga:
                 continue
-            pa = partial(e, a, trig)
+            if signs is None:
+                signs = _signs(e) if "sign" in str(e) else set()
+            pa = partial(e, a, trig, signs)
             if pa == 0:
                 continue
             if len(ga) > 1 and not _trivial(pa):
