@@ -77,3 +77,38 @@ def test_each_choice_of_simplify_is_made_once(monkeypatch):
     derive(random_model(np.random.default_rng(7), 4))
     assert made and max(made.values()) == 1
     assert sum(made.values()) < asked[0]
+
+
+def test_form3_programs_from_the_twin_alone_for_large_models(monkeypatch):
+    """From TWIN_ONLY_FROM bodies on, the model's own h3, gyro and C are not built (only the
+    regrouped twin's), and those programs still give h (against the reference Newton–Euler),
+    the gyroscopic forces (no power) and h = C q̇.  TWIN_ONLY_FROM is lowered so that a 3-body
+    chain runs the rule."""
+    import anadyn.derivation as derivation
+    import anadyn.symbolic.program as program
+    from anadyn.numeric import reference as ref
+    from anadyn.numeric.evaluate import Evaluator
+
+    built: list = []
+    build = program.build
+
+    def counted(dyn, f, **k):
+        built.append((f.name, "params" in k))
+        return build(dyn, f, **k)
+
+    monkeypatch.setattr(derivation, "TWIN_ONLY_FROM", 3)
+    monkeypatch.setattr(program, "build", counted)
+    model = random_model(np.random.default_rng(11), 3)
+    dyn = derive(model)
+    own = {name for name, twin in built if not twin}
+    twin = {name for name, is_twin in built if is_twin}
+    assert own.isdisjoint(derivation.TWIN_ONLY) and set(derivation.TWIN_ONLY) <= twin
+    assert {"tau", "H", "fd"} <= own                   # the others are still compared
+    ev, nm = Evaluator(dyn), model.numeric()
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        q, dq = rng.uniform(-2, 2, 3), rng.uniform(-2, 2, 3)
+        h = ref.bias(nm, q, dq)
+        assert np.allclose(ev.h3(q, dq), h, rtol=1e-9, atol=1e-9 * np.abs(h).max())
+        assert np.allclose(ev.C(q, dq) @ dq, h, rtol=1e-9, atol=1e-9 * np.abs(h).max())
+        assert abs(ev.gyro(q, dq) @ dq) <= 1e-9 * np.abs(h).max() * np.abs(dq).max()
