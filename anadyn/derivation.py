@@ -57,10 +57,10 @@ STAGES = ("recursion", "form 1", "channels", "form 2", "form 3", "code", "regrou
 
 # From TWIN_ONLY_FROM bodies on, the programs of form 3 (TWIN_ONLY: h₃, the gyroscopic forces and
 # the Christoffel matrix, O(N³) coefficients each) are the regrouped model's without building the
-# model's own to compare: the regrouped ones were the cheaper for every robot and random chain
-# compared (3–20 bodies), and the three CSE passes over O(N³) definitions the comparison costs are
-# most of a large derivation.  Every built-in robot has fewer bodies (its programs are chosen by
-# comparison, as always).
+# model's own to compare: the regrouped ones were the cheaper (by 5–35 %) for each of the ten
+# built-in robots and random chains of 6, 8, 9 and 10 bodies, and the three CSE passes over O(N³)
+# definitions the comparison costs were most of a large derivation.  Every built-in robot has
+# fewer bodies (its programs are chosen by comparison, as always).
 TWIN_ONLY = ("h3", "gyro", "C")
 TWIN_ONLY_FROM = 8
 
