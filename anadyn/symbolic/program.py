@@ -112,7 +112,10 @@ def eliminate_common(exprs, taken) -> tuple[list, list]:
     if not exprs:
         return [], []
     repl, reduced = se.cse(list(exprs))
-    taken = set(taken) | {str(x) for e in exprs for x in e.free_symbols}
+    syms: set = set()
+    for e in exprs:
+        syms |= e.free_symbols
+    taken = set(taken) | {str(x) for x in syms}
     clash = [sym for sym, _ in repl if str(sym) in taken]
     if clash:
         ren, k = {}, 0
@@ -171,8 +174,9 @@ def _order(temps, defs, outs):
     out = []
 
     def need(e):
-        for s in sorted(e.free_symbols, key=str):
-            if s in pending and s not in done:
+        # the temporaries e reads and that are not assigned yet, by name (only those are sorted)
+        for s in sorted([s for s in e.free_symbols if s in pending and s not in done], key=str):
+            if s not in done:
                 t = pending[s]
                 need(t)
                 done.add(s)
