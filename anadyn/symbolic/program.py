@@ -111,6 +111,8 @@ def eliminate_common(exprs, taken) -> tuple[list, list]:
     expressions is slow)."""
     if not exprs:
         return [], []
+    if len(exprs) > CSE_BLOCK:
+        return _eliminate_by_blocks(list(exprs), taken)
     repl, reduced = se.cse(list(exprs))
     syms: set = set()
     for e in exprs:
@@ -127,6 +129,43 @@ def eliminate_common(exprs, taken) -> tuple[list, list]:
         repl = [(ren.get(s, s), e.xreplace(ren)) for s, e in repl]
         reduced = [e.xreplace(ren) for e in reduced]
     return list(repl), list(reduced)
+
+
+# SymEngine's CSE takes time about quadratic in the number of expressions; a list longer than
+# CSE_BLOCK (only the programs of form 3 of a large model: 14 000 expressions at 20 bodies, over
+# 45 000 at 30; no built-in robot's program comes near) is eliminated block by block, in order.
+CSE_BLOCK = 4000
+
+
+def _eliminate_by_blocks(exprs: list, taken) -> tuple[list, list]:
+    """:func:`eliminate_common` over consecutive blocks of CSE_BLOCK expressions, each by its own
+    CSE (a subexpression common to two blocks is computed in each): the temporaries of all the
+    blocks are named x0, x1, … in order, skipping names in ``taken`` or among the symbols."""
+    syms: set = set()
+    for e in exprs:
+        syms |= e.free_symbols
+    used = set(taken) | {str(x) for x in syms}
+    temps: list = []
+    reduced: list = []
+    k = 0
+    for i in range(0, len(exprs), CSE_BLOCK):
+        repl, red = se.cse(exprs[i:i + CSE_BLOCK])
+        ren = {}
+        for sym, _ in repl:
+            while f"x{k}" in used:
+                k += 1
+            if str(sym) != f"x{k}":
+                ren[sym] = se.Symbol(f"x{k}")
+            used.add(f"x{k}")
+            k += 1
+
+        def renamed(e):
+            mine = {x: ren[x] for x in e.free_symbols if x in ren}
+            return e.xreplace(mine) if mine else e
+
+        temps += [(ren.get(sym, sym), renamed(e)) for sym, e in repl]
+        reduced += [renamed(e) for e in red]
+    return temps, reduced
 
 
 def _live(assignments, outs):

@@ -83,7 +83,8 @@ def test_form3_programs_from_the_twin_alone_for_large_models(monkeypatch):
     """From TWIN_ONLY_FROM bodies on, the model's own h3, gyro and C are not built (only the
     regrouped twin's), and those programs still give h (against the reference Newton–Euler),
     the gyroscopic forces (no power) and h = C q̇.  TWIN_ONLY_FROM is lowered so that a 3-body
-    chain runs the rule."""
+    chain runs the rule, and CSE_BLOCK so that its programs are eliminated block by block (τ
+    against the reference too)."""
     import anadyn.derivation as derivation
     import anadyn.symbolic.program as program
     from anadyn.numeric import reference as ref
@@ -98,16 +99,25 @@ def test_form3_programs_from_the_twin_alone_for_large_models(monkeypatch):
 
     monkeypatch.setattr(derivation, "TWIN_ONLY_FROM", 3)
     monkeypatch.setattr(program, "build", counted)
+    monkeypatch.setattr(program, "CSE_BLOCK", 25)
+    blocks = []
+    by_blocks = program._eliminate_by_blocks
+    monkeypatch.setattr(program, "_eliminate_by_blocks",
+                        lambda exprs, taken: blocks.append(len(exprs)) or by_blocks(exprs, taken))
     model = random_model(np.random.default_rng(11), 3)
     dyn = derive(model)
     own = {name for name, twin in built if not twin}
     twin = {name for name, is_twin in built if is_twin}
     assert own.isdisjoint(derivation.TWIN_ONLY) and set(derivation.TWIN_ONLY) <= twin
     assert {"tau", "H", "fd"} <= own                   # the others are still compared
+    assert blocks and max(blocks) > 25
     ev, nm = Evaluator(dyn), model.numeric()
     rng = np.random.default_rng(3)
     for _ in range(3):
         q, dq = rng.uniform(-2, 2, 3), rng.uniform(-2, 2, 3)
+        ddq = rng.uniform(-2, 2, 3)
+        tau = ref.rnea(nm, q, dq, ddq)
+        assert np.allclose(ev.tau(q, dq, ddq), tau, rtol=1e-9, atol=1e-9 * np.abs(tau).max())
         h = ref.bias(nm, q, dq)
         assert np.allclose(ev.h3(q, dq), h, rtol=1e-9, atol=1e-9 * np.abs(h).max())
         assert np.allclose(ev.C(q, dq) @ dq, h, rtol=1e-9, atol=1e-9 * np.abs(h).max())
