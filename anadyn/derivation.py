@@ -55,6 +55,15 @@ ACCEL_ATOMS = VELOCITY_ATOMS + ("domega",)
 STAGES = ("recursion", "form 1", "channels", "form 2", "form 3", "code", "regrouped code",
           "kinematics", "derivatives")
 
+# From TWIN_ONLY_FROM bodies on, the programs of form 3 (TWIN_ONLY: h₃, the gyroscopic forces and
+# the Christoffel matrix, O(N³) coefficients each) are the regrouped model's without building the
+# model's own to compare: the regrouped ones were the cheaper (by 5–35 %) for each of the ten
+# built-in robots and random chains of 6, 8, 9 and 10 bodies, and the three CSE passes over O(N³)
+# definitions the comparison costs were most of a large derivation.  Every built-in robot has
+# fewer bodies (its programs are chosen by comparison, as always).
+TWIN_ONLY = ("h3", "gyro", "C")
+TWIN_ONLY_FROM = 8
+
 
 @dataclass(frozen=True, eq=False)
 class Stages:
@@ -201,10 +210,12 @@ def _levels(model: Model):
     return q, dq, ddq, lv
 
 
-def _recursion(model: Model, reuse=None) -> Stages:
-    """Stage 1: the recursion of form 1, and h of form 2 (q̈ = 0, no gravity)."""
+def _recursion(model: Model, reuse=None, cache: dict | None = None) -> Stages:
+    """Stage 1: the recursion of form 1, and h of form 2 (q̈ = 0, no gravity).  ``cache``:
+    the simplifications shared with the other derivations of this run (a plain dict)."""
     q, dq, ddq, lv = _levels(model)
     defs = Defs(lv, taken=[str(s) for s in model.parameters])
+    defs.simplify_cache = cache
     if reuse is not None:
         defs.memo = reuse.bind(model, defs)
     fr = build_frames(model, defs)
@@ -302,11 +313,12 @@ def _programs(st: Stages, reuse, step) -> tuple:
     from anadyn.symbolic.program import build, weight
 
     step("code")
-    mine = [build(st, f) for f in standard_functions(st)]
+    twin_only = TWIN_ONLY if st.N >= TWIN_ONLY_FROM else ()
+    mine = [None if f.name in twin_only else build(st, f) for f in standard_functions(st)]
     step("regrouped code")
-    alt = _with_code_parts(_recursion(regroup(st.model), reuse))
+    alt = _with_code_parts(_recursion(regroup(st.model), reuse, st.defs.simplify_cache))
     theirs = [build(alt, f, params=st.params) for f in standard_functions(alt)]
-    return tuple(b if weight(b) < weight(a) else a for a, b in zip(mine, theirs))
+    return tuple(b if a is None or weight(b) < weight(a) else a for a, b in zip(mine, theirs))
 
 
 def _kinematic_programs(st: Stages, tip: Tip) -> tuple:
@@ -341,7 +353,7 @@ def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = N
     its definitions, for a report."""
     step = progress or (lambda stage: None)
     step("recursion")
-    st = _recursion(model, reuse)
+    st = _recursion(model, reuse, {})
     if bound is not None:
         bound.append(st.defs.memo)
     written = _written_forms(st, step)
@@ -353,7 +365,7 @@ def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = N
     programs += _kinematic_programs(st, tip)
     step("derivatives")
     programs += _derivative_programs(st, programs)
-    st.defs.memo = None
+    st.defs.memo = st.defs.simplify_cache = None
     st.defs.seal()
     dyn = Dynamics(**{f.name: getattr(st, f.name) for f in dataclasses.fields(Stages)},
                    **written, programs=programs, tip=tip)

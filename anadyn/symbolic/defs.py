@@ -57,6 +57,8 @@ class Defs:
 
     def __init__(self, levels: dict[se.Symbol, int], taken: Iterable[str] = ()):
         self._levels = dict(levels)         # primitive symbols → level
+        self._lv = dict(self._levels)       # every known symbol (primitive or defined) → level
+        self._pos: dict[se.Symbol, int] = {}  # defined symbol → its place in _items
         self._items: list[Definition] = []
         self._by_symbol: dict[se.Symbol, Definition] = {}
         self._by_expr: dict[se.Basic, se.Symbol] = {}
@@ -64,6 +66,8 @@ class Defs:
         self._inline_memo: dict[se.Basic, se.Basic] = {}
         # the derivation's cache of simplifications (anadyn.dynamics.reuse), or None
         self.memo = None
+        # the choices of simplify shared by the derivations of one run (symbolic.trig), or None
+        self.simplify_cache = None
         self._sealed = False
 
     def seal(self) -> None:
@@ -81,12 +85,15 @@ class Defs:
         (energy, reactions, …) of a sealed derivation are built in."""
         c = Defs.__new__(Defs)
         c._levels = self._levels
+        c._lv = dict(self._lv)
+        c._pos = dict(self._pos)
         c._items = list(self._items)
         c._by_symbol = dict(self._by_symbol)
         c._by_expr = dict(self._by_expr)
         c._taken = set(self._taken)
         c._inline_memo = dict(self._inline_memo)
         c.memo = None
+        c.simplify_cache = None
         c._sealed = False
         return c
 
@@ -95,16 +102,27 @@ class Defs:
         state = dict(self.__dict__)
         state["_inline_memo"] = {}
         state["memo"] = None
+        state.pop("_lv", None)        # rebuilt from the levels and the definitions
+        state.pop("_pos", None)
+        state.pop("simplify_cache", None)
         return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self.simplify_cache = None
+        self._lv = dict(self._levels)
+        self._lv.update((d.symbol, d.level) for d in self._items)
+        self._pos = {d.symbol: i for i, d in enumerate(self._items)}
 
     # -- building -----------------------------------------------------------------------------
     def level(self, e: se.Basic) -> int:
         """The level of an expression: the highest level of the symbols it contains."""
-        lv = PARAM
-        for s in se.sympify(e).free_symbols:
-            d = self._by_symbol.get(s)
-            lv = max(lv, d.level if d else self._levels.get(s, PARAM))
-        return lv
+        known = self._lv
+        try:
+            return known[e]           # a primitive symbol or a defined name
+        except (KeyError, TypeError):
+            pass
+        return max([known.get(s, PARAM) for s in se.sympify(e).free_symbols], default=PARAM)
 
     def fresh(self, name: str) -> str:
         """``name`` or, if a parameter or earlier definition has it, ``name_2``, ``name_3``, …"""
@@ -136,8 +154,10 @@ class Defs:
         self._taken.add(name)
         sym = se.Symbol(name)
         d = Definition(name, sym, expr, self.level(expr), kind, latex or latex_name(name))
+        self._pos[sym] = len(self._items)
         self._items.append(d)
         self._by_symbol[sym] = d
+        self._lv[sym] = d.level
         self._by_expr[expr] = sym
         return sym
 
@@ -171,7 +191,8 @@ class Defs:
                 continue
             need.add(s)
             stack.extend(self._by_symbol[s].expr.free_symbols)
-        return [d for d in self._items if d.symbol in need]
+        items, pos = self._items, self._pos
+        return [items[i] for i in sorted([pos[s] for s in need])]
 
     def inline(self, expr, max_level: int | None = None, keep: Iterable = ()) -> se.Basic:
         """``expr`` with definitions substituted back, recursively.

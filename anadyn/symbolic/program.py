@@ -15,6 +15,7 @@ A backend only prints: the program is the same for C and NumPy, so are the count
 """
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import symengine as se
@@ -80,7 +81,9 @@ def build(dyn, f, *, cse: bool = True, extra_inputs: dict | None = None,
     defs = f.defs if getattr(f, "defs", None) is not None else dyn.defs
     closure = defs.closure(list(f.outputs) + [e for _, e in extra])
     names = [d.symbol for d in closure] + [s for s, _ in extra]
-    rhs = [_fold(d.expr) for d in closure] + [e for _, e in extra]
+    folded = _FOLDED.setdefault(defs, {})
+    rhs = [folded[d.symbol] if d.symbol in folded else folded.setdefault(d.symbol, _fold(d.expr))
+           for d in closure] + [e for _, e in extra]
     outs = [_fold(se.sympify(e)) for e in f.outputs]
     if cse and (rhs or outs):
         taken = {str(s) for s in names} | {str(s) for s in params}
@@ -108,8 +111,13 @@ def eliminate_common(exprs, taken) -> tuple[list, list]:
     expressions is slow)."""
     if not exprs:
         return [], []
+    if len(exprs) > CSE_BLOCK:
+        return _eliminate_by_blocks(list(exprs), taken)
     repl, reduced = se.cse(list(exprs))
-    taken = set(taken) | {str(x) for e in exprs for x in e.free_symbols}
+    syms: set = set()
+    for e in exprs:
+        syms |= e.free_symbols
+    taken = set(taken) | {str(x) for x in syms}
     clash = [sym for sym, _ in repl if str(sym) in taken]
     if clash:
         ren, k = {}, 0
@@ -121,6 +129,43 @@ def eliminate_common(exprs, taken) -> tuple[list, list]:
         repl = [(ren.get(s, s), e.xreplace(ren)) for s, e in repl]
         reduced = [e.xreplace(ren) for e in reduced]
     return list(repl), list(reduced)
+
+
+# SymEngine's CSE takes time about quadratic in the number of expressions; a list longer than
+# CSE_BLOCK (only the programs of form 3 of a large model: 14 000 expressions at 20 bodies, over
+# 45 000 at 30; no built-in robot's program comes near) is eliminated block by block, in order.
+CSE_BLOCK = 4000
+
+
+def _eliminate_by_blocks(exprs: list, taken) -> tuple[list, list]:
+    """:func:`eliminate_common` over consecutive blocks of CSE_BLOCK expressions, each by its own
+    CSE (a subexpression common to two blocks is computed in each): the temporaries of all the
+    blocks are named x0, x1, … in order, skipping names in ``taken`` or among the symbols."""
+    syms: set = set()
+    for e in exprs:
+        syms |= e.free_symbols
+    used = set(taken) | {str(x) for x in syms}
+    temps: list = []
+    reduced: list = []
+    k = 0
+    for i in range(0, len(exprs), CSE_BLOCK):
+        repl, red = se.cse(exprs[i:i + CSE_BLOCK])
+        ren = {}
+        for sym, _ in repl:
+            while f"x{k}" in used:
+                k += 1
+            if str(sym) != f"x{k}":
+                ren[sym] = se.Symbol(f"x{k}")
+            used.add(f"x{k}")
+            k += 1
+
+        def renamed(e):
+            mine = {x: ren[x] for x in e.free_symbols if x in ren}
+            return e.xreplace(mine) if mine else e
+
+        temps += [(ren.get(sym, sym), renamed(e)) for sym, e in repl]
+        reduced += [renamed(e) for e in red]
+    return temps, reduced
 
 
 def _live(assignments, outs):
@@ -136,15 +181,29 @@ def _live(assignments, outs):
     return keep[::-1]
 
 
+# the folded right-hand side of each definition, per set of definitions (the programs of one
+# derivation share most of their definitions)
+_FOLDED: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
 def _fold(e):
     """Every subexpression without symbols (1/(2π), √2/2, …) as one floating-point number."""
-    e = se.sympify(e)
+    return _folded(se.sympify(e))[0]
+
+
+def _folded(e):
+    """(``e`` folded as :func:`_fold` says, whether ``e`` has a symbol), in one pass bottom-up.
+    Every sum and product is rebuilt (that sets the order of its arguments, which the printers
+    follow)."""
     if e.is_Atom:
-        return se.RealDouble(float(e)) if (e == se.pi or e == se.E) else e
-    if not e.free_symbols:
-        return se.RealDouble(float(e))
-    args = [_fold(a) for a in e.args]
-    return type(e)(*args) if (e.is_Add or e.is_Mul or e.is_Pow) else e.func(*args)
+        if e.is_Symbol:
+            return e, True
+        return (se.RealDouble(float(e)) if (e == se.pi or e == se.E) else e), False
+    parts = [_folded(a) for a in e.args]
+    if not any(p[1] for p in parts):
+        return se.RealDouble(float(e)), False
+    new = [p[0] for p in parts]
+    return (type(e)(*new) if (e.is_Add or e.is_Mul or e.is_Pow) else e.func(*new)), True
 
 
 def _order(temps, defs, outs):
@@ -154,8 +213,9 @@ def _order(temps, defs, outs):
     out = []
 
     def need(e):
-        for s in sorted(e.free_symbols, key=str):
-            if s in pending and s not in done:
+        # the temporaries e reads and that are not assigned yet, by name (only those are sorted)
+        for s in sorted([s for s in e.free_symbols if s in pending and s not in done], key=str):
+            if s not in done:
                 t = pending[s]
                 need(t)
                 done.add(s)

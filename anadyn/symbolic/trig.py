@@ -99,7 +99,7 @@ def group(e: se.Basic, is_slow: Callable[[se.Basic], bool],
     out = []
     for key in order:
         coeff = se.Add(*groups[key])
-        if coeff == 0:
+        if coeff == _ZERO:
             continue
         if name_coeff is not None and coeff.is_Add:
             coeff = name_coeff(coeff)
@@ -108,12 +108,27 @@ def group(e: se.Basic, is_slow: Callable[[se.Basic], bool],
 
 
 def simplify(e, pairs: Sequence[Pair], is_slow: Callable[[se.Basic], bool] | None = None,
-             name_coeff=None, max_size: int = 400) -> se.Basic:
-    """The cheapest of the equivalent forms listed in the module docstring."""
+             name_coeff=None, max_size: int = 400, cache: dict | None = None) -> se.Basic:
+    """The cheapest of the equivalent forms listed in the module docstring.
+
+    ``cache``: a dict that keeps the choices of :func:`simplify_core` (a pure function of the
+    expression, the pairs and which of its symbols are slow), shared by the derivations of one
+    run (a model and its regrouped twin repeat many of them)."""
     e = se.sympify(e)
     if e.is_Atom:
         return e
-    return simplify_finish(e, simplify_core(e, pairs, is_slow, max_size), is_slow, name_coeff)
+    if cache is None:
+        best = simplify_core(e, pairs, is_slow, max_size)
+    else:
+        slow = None if is_slow is None else frozenset(s for s in e.free_symbols if is_slow(s))
+        key = (e, tuple(pairs), slow, max_size)
+        best = cache.get(key, _MISS)
+        if best is _MISS:
+            best = cache[key] = simplify_core(e, pairs, is_slow, max_size)
+    return simplify_finish(e, best, is_slow, name_coeff)
+
+
+_MISS = object()
 
 
 def simplify_core(e: se.Basic, pairs: Sequence[Pair], is_slow=None,
@@ -134,11 +149,24 @@ def simplify_core(e: se.Basic, pairs: Sequence[Pair], is_slow=None,
     if is_slow is not None:
         for f in forms:
             cands.append(group(f, is_slow, None))
+    cands = _distinct(cands)
     if is_slow is None:
         best = min(cands, key=cost)
     else:
         best = min(cands, key=lambda c: fast_cost(c, is_slow))
     return None if best is e else canonical(best)
+
+
+def _distinct(cands: list) -> list:
+    """``cands`` without the repeats of an earlier equal candidate (which cost the same, so
+    ``min`` would never choose them): the first of equals is kept, so the choice is unchanged."""
+    seen: set = set()
+    out = []
+    for c in cands:
+        if c not in seen:
+            seen.add(c)
+            out.append(c)
+    return out
 
 
 def simplify_finish(e: se.Basic, best: se.Basic | None, is_slow=None, name_coeff=None):
@@ -155,15 +183,30 @@ def fast_cost(e: se.Basic, is_slow) -> int:
 
     Parameter-only subexpressions are computed once per model, not per evaluation.
     """
-    def strip(x):
-        if x.is_Atom:
-            return x
+    return cost(_strip(e, is_slow)[0])
+
+
+def _strip(x, is_slow):
+    """(``x`` with every subexpression of slow symbols only replaced by one symbol, its state):
+    state 0 — no symbols, 1 — slow symbols only, 2 — a fast symbol.  One pass bottom-up; a
+    subtree with nothing replaced is returned as it is (not rebuilt)."""
+    if x.is_Atom:
+        if x.is_Symbol:
+            return x, (1 if is_slow(x) else 2)
+        return x, 0
+    if not (x.is_Add or x.is_Mul or x.is_Pow):
         syms = x.free_symbols
-        if syms and all(is_slow(s) for s in syms):
-            return _SLOW
-        return type(x)(*[strip(a) for a in x.args]) if (x.is_Add or x.is_Mul or x.is_Pow) \
-            else x
-    return cost(strip(e))
+        state = 0 if not syms else 1 if all(is_slow(s) for s in syms) else 2
+        return (_SLOW, 1) if state == 1 else (x, state)
+    args = x.args
+    parts = [_strip(a, is_slow) for a in args]
+    state = max(p[1] for p in parts)
+    if state == 1:
+        return _SLOW, 1
+    if state == 0 or all(p[0] is a for p, a in zip(parts, args)):
+        return x, state
+    return type(x)(*[p[0] for p in parts]), 2
 
 
 _SLOW = se.Symbol("_slow_")
+_ZERO = se.Integer(0)
