@@ -40,9 +40,10 @@
  *   fd                129     78      3      4      0
  *   fk                 22      8      0      6      0
  *   jacobian           16      4      0      4      0
+ *   fk_jacobian        28      9      0      6      0
  *   Jdot_dq            47     22      0      4      0
- *   tau_derivatives   317    197      0      4      0
- *   fd_derivatives    484    298      4      4      0
+ *   tau_derivatives   257    170      0      4      0
+ *   fd_derivatives    427    272      4      4      0
  *   Ek                 42     21      0      4      0
  *   Ep                  7      8      0      1      0
  *   power              90     62      0      4      0
@@ -78,6 +79,8 @@ void alyushin_rrh_fd(const double q[], const double dq[], const double Q[], doub
 void alyushin_rrh_fk(const double q[], double T[], const double p[]);
 /* Geometric Jacobian of the tip frame J(q): rows 0-2 the velocity of its origin, rows 3-5 the angular velocity, base frame (LOCAL_WORLD_ALIGNED). */
 void alyushin_rrh_jacobian(const double q[], double J[], const double p[]);
+/* T(q) and J(q) in one call (their sines and cosines shared). */
+void alyushin_rrh_fk_jacobian(const double q[], double T[], double J[], const double p[]);
 /* Jdot dq: the tip's acceleration (linear, angular; base frame) at ddq = 0, d/dt (J dq) with ddq = 0. */
 void alyushin_rrh_Jdot_dq(const double q[], const double dq[], double Jdq[], const double p[]);
 /* Derivatives of inverse dynamics: dtau_dq[i,k] = d tau_i / d q_k, dtau_ddq[i,k] = d tau_i / d dq_k (d tau / d ddq = H; Coulomb friction's derivative taken as zero). */

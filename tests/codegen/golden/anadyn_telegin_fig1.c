@@ -448,6 +448,85 @@ void telegin_fig1_jacobian(const double q[], double J[], const double p[])
     J[35] = y5z;
 }
 
+void telegin_fig1_fk_jacobian(const double q[], double T[], double J[], const double p[])
+{
+    (void)p;
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double q4 = q[3];
+    const double q5 = q[4];
+    const double q6 = q[5];
+    const double s3 = sin(q3);
+    const double c3 = cos(q3);
+    const double s5 = sin(q5);
+    const double c5 = cos(q5);
+    const double s6 = sin(q6);
+    const double c6 = cos(q6);
+    const double x5x = c5*c3;
+    const double y5x = -s5*c3;
+    const double x5z = -s3*c5;
+    const double y5z = s5*s3;
+    const double x6x = c6*x5x - s6*s3;
+    const double z6x = s6*x5x + s3*c6;
+    const double x6y = s5*c6;
+    const double z6y = s5*s6;
+    const double x6z = c6*x5z - s6*c3;
+    const double z6z = s6*x5z + c6*c3;
+    T[0] = x6x;
+    T[1] = y5x;
+    T[2] = z6x;
+    T[3] = q2;
+    T[4] = x6y;
+    T[5] = c5;
+    T[6] = z6y;
+    T[7] = -q4;
+    T[8] = x6z;
+    T[9] = y5z;
+    T[10] = z6z;
+    T[11] = q1;
+    T[12] = 0.0;
+    T[13] = 0.0;
+    T[14] = 0.0;
+    T[15] = 1.0;
+    J[0] = 0.0;
+    J[1] = 1.0;
+    J[2] = 0.0;
+    J[3] = 0.0;
+    J[4] = 0.0;
+    J[5] = 0.0;
+    J[6] = 0.0;
+    J[7] = 0.0;
+    J[8] = 0.0;
+    J[9] = -1.0;
+    J[10] = 0.0;
+    J[11] = 0.0;
+    J[12] = 1.0;
+    J[13] = 0.0;
+    J[14] = 0.0;
+    J[15] = 0.0;
+    J[16] = 0.0;
+    J[17] = 0.0;
+    J[18] = 0.0;
+    J[19] = 0.0;
+    J[20] = 0.0;
+    J[21] = 0.0;
+    J[22] = s3;
+    J[23] = y5x;
+    J[24] = 0.0;
+    J[25] = 0.0;
+    J[26] = 1.0;
+    J[27] = 0.0;
+    J[28] = 0.0;
+    J[29] = c5;
+    J[30] = 0.0;
+    J[31] = 0.0;
+    J[32] = 0.0;
+    J[33] = 0.0;
+    J[34] = c3;
+    J[35] = y5z;
+}
+
 void telegin_fig1_Jdot_dq(const double q[], const double dq[], double Jdq[], const double p[])
 {
     (void)p;

@@ -639,6 +639,112 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
     }
 }
 
+void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *J, const double *p)
+{
+    long i, j, l;
+    double q_[6][W];
+    double o_[52][W];
+    for (i = 0; i + W <= n; i += W) {
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 6; ++j) {
+                q_[j][l] = q[(i + l) * 6 + j];
+            }
+        }
+#pragma omp simd simdlen(W)
+        for (l = 0; l < W; ++l) {
+            const double q1 = q_[0][l];
+            const double q2 = q_[1][l];
+            const double q3 = q_[2][l];
+            const double q4 = q_[3][l];
+            const double q5 = q_[4][l];
+            const double q6 = q_[5][l];
+            const double s3 = anadyn_vsin(q3);
+            const double c3 = anadyn_vcos(q3);
+            const double s5 = anadyn_vsin(q5);
+            const double c5 = anadyn_vcos(q5);
+            const double s6 = anadyn_vsin(q6);
+            const double c6 = anadyn_vcos(q6);
+            const double x5x = c5*c3;
+            const double y5x = -s5*c3;
+            const double x5z = -s3*c5;
+            const double y5z = s5*s3;
+            const double x6x = c6*x5x - s6*s3;
+            const double z6x = s6*x5x + s3*c6;
+            const double x6y = s5*c6;
+            const double z6y = s5*s6;
+            const double x6z = c6*x5z - s6*c3;
+            const double z6z = s6*x5z + c6*c3;
+            o_[0][l] = x6x;
+            o_[1][l] = y5x;
+            o_[2][l] = z6x;
+            o_[3][l] = q2;
+            o_[4][l] = x6y;
+            o_[5][l] = c5;
+            o_[6][l] = z6y;
+            o_[7][l] = -q4;
+            o_[8][l] = x6z;
+            o_[9][l] = y5z;
+            o_[10][l] = z6z;
+            o_[11][l] = q1;
+            o_[38][l] = s3;
+            o_[39][l] = y5x;
+            o_[45][l] = c5;
+            o_[50][l] = c3;
+            o_[51][l] = y5z;
+        }
+        for (l = 0; l < W; ++l) {
+            o_[12][l] = 0.0;
+            o_[13][l] = 0.0;
+            o_[14][l] = 0.0;
+            o_[15][l] = 1.0;
+            o_[16][l] = 0.0;
+            o_[17][l] = 1.0;
+            o_[18][l] = 0.0;
+            o_[19][l] = 0.0;
+            o_[20][l] = 0.0;
+            o_[21][l] = 0.0;
+            o_[22][l] = 0.0;
+            o_[23][l] = 0.0;
+            o_[24][l] = 0.0;
+            o_[25][l] = -1.0;
+            o_[26][l] = 0.0;
+            o_[27][l] = 0.0;
+            o_[28][l] = 1.0;
+            o_[29][l] = 0.0;
+            o_[30][l] = 0.0;
+            o_[31][l] = 0.0;
+            o_[32][l] = 0.0;
+            o_[33][l] = 0.0;
+            o_[34][l] = 0.0;
+            o_[35][l] = 0.0;
+            o_[36][l] = 0.0;
+            o_[37][l] = 0.0;
+            o_[40][l] = 0.0;
+            o_[41][l] = 0.0;
+            o_[42][l] = 1.0;
+            o_[43][l] = 0.0;
+            o_[44][l] = 0.0;
+            o_[46][l] = 0.0;
+            o_[47][l] = 0.0;
+            o_[48][l] = 0.0;
+            o_[49][l] = 0.0;
+        }
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 16; ++j) {
+                T[(i + l) * 16 + j] = o_[j][l];
+            }
+        }
+        for (l = 0; l < W; ++l) {
+            for (j = 0; j < 36; ++j) {
+                J[(i + l) * 36 + j] = o_[16 + j][l];
+            }
+        }
+    }
+    for (; i < n; ++i) {
+        telegin_fig1_fk_jacobian(q + i * 6, T + i * 16, J + i * 36, p);
+    }
+}
+
 void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, double *out, const double *p)
 {
     long i, j, l;

@@ -52,9 +52,10 @@
  *   fd                150     96      6      6      0
  *   fk                 20      7      0      8      0
  *   jacobian            8      3      0      6      0
+ *   fk_jacobian        20      7      0      8      0
  *   Jdot_dq            35     17      0      6      0
- *   tau_derivatives   269    142      0      6      0
- *   fd_derivatives    725    477      7      6      0
+ *   tau_derivatives   252    146      0      6      0
+ *   fd_derivatives    713    480      7      6      0
  *
  * C99, libm only; no allocation, no global state.  H is row-major N x N.
  */
@@ -84,6 +85,8 @@ void telegin_fig2_fd(const double q[], const double dq[], const double Q[], doub
 void telegin_fig2_fk(const double q[], double T[], const double p[]);
 /* Geometric Jacobian of the tip frame J(q): rows 0-2 the velocity of its origin, rows 3-5 the angular velocity, base frame (LOCAL_WORLD_ALIGNED). */
 void telegin_fig2_jacobian(const double q[], double J[], const double p[]);
+/* T(q) and J(q) in one call (their sines and cosines shared). */
+void telegin_fig2_fk_jacobian(const double q[], double T[], double J[], const double p[]);
 /* Jdot dq: the tip's acceleration (linear, angular; base frame) at ddq = 0, d/dt (J dq) with ddq = 0. */
 void telegin_fig2_Jdot_dq(const double q[], const double dq[], double Jdq[], const double p[]);
 /* Derivatives of inverse dynamics: dtau_dq[i,k] = d tau_i / d q_k, dtau_ddq[i,k] = d tau_i / d dq_k (d tau / d ddq = H; Coulomb friction's derivative taken as zero). */

@@ -37,9 +37,10 @@
  *   fd                 63     40      4      4      0
  *   fk                 17      4      0      6      0
  *   jacobian           15      4      0      4      0
+ *   fk_jacobian        27      8      0      6      0
  *   Jdot_dq            50     29      0      4      0
- *   tau_derivatives   232    122      0      4      0
- *   fd_derivatives    307    158      6      4      0
+ *   tau_derivatives   194    118      0      4      0
+ *   fd_derivatives    275    155      6      4      0
  *
  * C99, libm only; no allocation, no global state.  H is row-major N x N.
  */
@@ -69,6 +70,8 @@ void telegin_fig3_fd(const double q[], const double dq[], const double Q[], doub
 void telegin_fig3_fk(const double q[], double T[], const double p[]);
 /* Geometric Jacobian of the tip frame J(q): rows 0-2 the velocity of its origin, rows 3-5 the angular velocity, base frame (LOCAL_WORLD_ALIGNED). */
 void telegin_fig3_jacobian(const double q[], double J[], const double p[]);
+/* T(q) and J(q) in one call (their sines and cosines shared). */
+void telegin_fig3_fk_jacobian(const double q[], double T[], double J[], const double p[]);
 /* Jdot dq: the tip's acceleration (linear, angular; base frame) at ddq = 0, d/dt (J dq) with ddq = 0. */
 void telegin_fig3_Jdot_dq(const double q[], const double dq[], double Jdq[], const double p[]);
 /* Derivatives of inverse dynamics: dtau_dq[i,k] = d tau_i / d q_k, dtau_ddq[i,k] = d tau_i / d dq_k (d tau / d ddq = H; Coulomb friction's derivative taken as zero). */
