@@ -201,8 +201,9 @@ def _levels(model: Model):
     return q, dq, ddq, lv
 
 
-def _recursion(model: Model, reuse=None) -> Stages:
-    """Stage 1: the recursion of form 1, and h of form 2 (q̈ = 0, no gravity)."""
+def _recursion(model: Model, reuse=None, spin: bool = False) -> Stages:
+    """Stage 1: the recursion of form 1, and h of form 2 (q̈ = 0, no gravity); ``spin``: with
+    the spin tensors W_j (:func:`~anadyn.kinematics.quasi.spin_tensor`), for code only."""
     q, dq, ddq, lv = _levels(model)
     defs = Defs(lv, taken=[str(s) for s in model.parameters])
     if reuse is not None:
@@ -210,9 +211,10 @@ def _recursion(model: Model, reuse=None) -> Stages:
     fr = build_frames(model, defs)
     mo = subsystem_moments(model, fr, defs)
     plain = PlainAlgebra(defs, fr.pairs)
-    f1 = backward(model, fr, forward(model, fr, plain), plain)
+    f1 = backward(model, fr, forward(model, fr, plain, spin=spin), plain)
     hpass = PlainAlgebra(defs, fr.pairs, tag="h")
-    fh = backward(model, fr, forward(model, fr, hpass, accelerations=False, gravity=False), hpass,
+    fh = backward(model, fr, forward(model, fr, hpass, accelerations=False, gravity=False,
+                                     spin=spin), hpass,
                   name_prefix=("F", "M", "h"))
     h = tuple(hpass.simp(e) for e in fh.Q[1:])
     links = tuple(plain.simp(e) for e in f1.Q[1:])
@@ -295,18 +297,24 @@ def _written_forms(st: Stages, step) -> dict:
 
 
 def _programs(st: Stages, reuse, step) -> tuple:
-    """Stage 5: every standard function as the cheaper program of ``st`` and of the regrouped
-    model (same τ, fewer parameters), compared by :func:`~anadyn.symbolic.program.weight`."""
+    """Stage 5: every standard function as the cheapest program of ``st``, of the regrouped
+    model (same τ, fewer parameters; recursion with the spin tensors W_j) and, where sliding the
+    poles along the axes zeroes offset components, of the regrouped slid model
+    (:func:`~anadyn.dynamics.regroup.shift_poles`, same τ), compared by
+    :func:`~anadyn.symbolic.program.weight` (the first of equals)."""
     from anadyn.dynamics.functions import standard_functions
-    from anadyn.dynamics.regroup import regroup
+    from anadyn.dynamics.regroup import regroup, shift_poles
     from anadyn.symbolic.program import build, weight
 
     step("code")
-    mine = [build(st, f) for f in standard_functions(st)]
+    best = [build(st, f) for f in standard_functions(st)]
     step("regrouped code")
-    alt = _with_code_parts(_recursion(regroup(st.model), reuse))
-    theirs = [build(alt, f, params=st.params) for f in standard_functions(alt)]
-    return tuple(b if weight(b) < weight(a) else a for a, b in zip(mine, theirs))
+    shifted = shift_poles(st.model)
+    for m in [st.model] + ([shifted] if shifted is not st.model else []):
+        alt = _with_code_parts(_recursion(regroup(m), reuse, spin=True))
+        theirs = [build(alt, f, params=st.params) for f in standard_functions(alt)]
+        best = [b if weight(b) < weight(a) else a for a, b in zip(best, theirs)]
+    return tuple(best)
 
 
 def _kinematic_programs(st: Stages, tip: Tip) -> tuple:

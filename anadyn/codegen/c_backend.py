@@ -90,6 +90,7 @@ class _CFunction:
     doc: str
     body: list
     ops: object
+    sincos: bool = False           # whether the body calls anadyn_sincos
 
 
 C_RESERVED = {"auto", "break", "case", "char", "const", "continue", "default", "do", "double",
@@ -117,13 +118,49 @@ def _function(prefix: str, prog: Program, has_params: bool, pr: CPrinter) -> _CF
             body.append(f"(void){a};")
     for s, a, i in prog.reads:
         body.append(f"const double {pr(s)} = {a}[{i}];")
-    for s, e in prog.assignments:
+    trig, rest = _sincos_pairs(prog)
+    if trig:
+        n = len(trig)
+        body.append(f"double {SINCOS_X}[{n}] = {{{', '.join(pr(x) for x in trig)}}}, "
+                    f"{SINCOS_S}[{n}], {SINCOS_C}[{n}];")
+        body.append(f"anadyn_sincos({n}, {SINCOS_X}, {SINCOS_S}, {SINCOS_C});")
+        for k, x in enumerate(trig):
+            for sym, (fn, arg) in trig_defs(prog).items():
+                if arg == x:
+                    body.append(f"const double {pr(sym)} = "
+                                f"{SINCOS_S if fn == 'sin' else SINCOS_C}[{k}];")
+    for s, e in rest:
         body.append(f"const double {pr(s)} = {pr(e)};")
     starts = [first for _, first in outs] + [len(prog.outputs)]
     for (o, first), end in zip(outs, starts[1:]):
         for idx in range(first, end):
             body.append(f"{o}[{idx - first}] = {pr(prog.outputs[idx])};")
-    return _CFunction(prog.name, sig, prog.doc, body, prog.ops)
+    return _CFunction(prog.name, sig, prog.doc, body, prog.ops, bool(trig))
+
+
+SINCOS_X, SINCOS_S, SINCOS_C = "anadyn_sc_x", "anadyn_sc_s", "anadyn_sc_c"
+
+
+def trig_defs(prog: Program) -> dict:
+    """{symbol: ("sin" | "cos", x)} of the assignments ``s = sin(x)``, ``c = cos(x)`` of a
+    program whose x is one of its joint variables (``s_j = sin q_j``, ``c_j = cos q_j``)."""
+    reads = {s for s, _, _ in prog.reads}
+    out = {}
+    for s, e in prog.assignments:
+        if e.is_Function and type(e).__name__.lower() in ("sin", "cos") and e.args[0] in reads:
+            out[s] = (type(e).__name__.lower(), e.args[0])
+    return out
+
+
+def _sincos_pairs(prog: Program):
+    """(the angles x whose sine or cosine the program assigns, the other assignments): the
+    sines and cosines of joint variables are computed together by ``anadyn_sincos``."""
+    td = trig_defs(prog)
+    angles = []
+    for _, (_, x) in td.items():
+        if x not in angles:
+            angles.append(x)
+    return angles, [(s, e) for s, e in prog.assignments if s not in td]
 
 
 def programs(dyn, extras=False, names=EMITTED) -> list[Program]:
@@ -166,7 +203,8 @@ def render(dyn, progs=None, extras: bool = False, stem: str | None = None) -> tu
                N=model.N, joints=joints, params=params,
                all_defaults=bool(params) and all(v is not None for _, v in params), functions=funcs,
                name_width=max([8] + [len(f.name) for f in funcs]),
-               guard=f"{c_name(stem).upper()}_H", NAME=prefix.upper(), header=f"{stem}.h")
+               guard=f"{c_name(stem).upper()}_H", NAME=prefix.upper(), header=f"{stem}.h",
+               sincos=any(f.sincos for f in funcs))
     return stem, render_template("c_header.j2", **ctx), \
         render_template("c_source.j2", **ctx)
 

@@ -42,7 +42,8 @@ def backward(model: Model, fr: Frames, mo: Motion, alg, *,
               + R_{j+1} × D_{j+1} F_{j+1}
         Q_j = [rotating] a_j·M_j + ρ_j a_j·F_j          (``JointType.drive``)
 
-    over the kinematics ``mo`` of :func:`~anadyn.kinematics.quasi.forward` and the algebra
+    (ω̇_j × m_cj c_j + ω_j × (ω_j × m_cj c_j) as W_j m_cj c_j when ``mo`` carries the spin
+    tensors W_j) over the kinematics ``mo`` of :func:`~anadyn.kinematics.quasi.forward` and the algebra
     ``alg``;
     F_j, M_j are named ``{F}{j}``, ``{M}{j}`` after the first two prefixes of ``name_prefix`` (the
     third is not used: Q_j is returned unnamed)."""
@@ -58,8 +59,12 @@ def backward(model: Model, fr: Frames, mo: Motion, alg, *,
         w, dw, ddr = mo.omega[j], mo.domega[j], mo.ddr[j]
         Fn = alg.mat(fr.D[j + 1], F[j + 1])
         Mn = alg.mat(fr.D[j + 1], M[j + 1])
-        F[j] = alg.name(alg.add(alg.scale(ddr, mass), alg.crossc(dw, ms),
-                                alg.cross(w, alg.crossc(w, ms)), Fn), f"{pf}{j}", "force")
+        if mo.spin:                   # ω̇_j × s + ω_j × (ω_j × s) = W_j s
+            Fb = alg.add(alg.scale(ddr, mass), alg.mat(mo.spin[j], ms), Fn)
+        else:
+            Fb = alg.add(alg.scale(ddr, mass), alg.crossc(dw, ms),
+                         alg.cross(w, alg.crossc(w, ms)), Fn)
+        F[j] = alg.name(Fb, f"{pf}{j}", "force")
         K = alg.add(alg.mat(I, dw), alg.cross(w, alg.mat(I, w)))
         M[j] = alg.name(alg.add(K, alg.ccross(ms, ddr), Mn, alg.ccross(fr.R[j + 1], Fn)),
                         f"{pm}{j}", "moment")

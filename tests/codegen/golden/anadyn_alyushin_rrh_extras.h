@@ -33,16 +33,16 @@
  * Operations per call (counted on this straight-line code: negation and *(+-1) free,
  * x*x one multiplication, sin and cos two calls):
  *   function          mul    add    div   trig   call
- *   tau                84     56      0      4      0
+ *   tau                77     56      0      4      0
  *   H                  35     25      0      4      0
- *   h                  73     43      0      4      0
+ *   h                  67     43      0      4      0
  *   G                   9      5      0      2      0
- *   fd                129     78      3      4      0
+ *   fd                124     78      3      4      0
  *   fk                 22      8      0      6      0
  *   jacobian           16      4      0      4      0
  *   Jdot_dq            47     22      0      4      0
- *   tau_derivatives   317    197      0      4      0
- *   fd_derivatives    484    298      4      4      0
+ *   tau_derivatives   308    191      0      4      0
+ *   fd_derivatives    465    291      4      4      0
  *   Ek                 42     21      0      4      0
  *   Ep                  7      8      0      1      0
  *   power              90     62      0      4      0

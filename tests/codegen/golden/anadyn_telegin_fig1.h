@@ -45,16 +45,16 @@
  * Operations per call (counted on this straight-line code: negation and *(+-1) free,
  * x*x one multiplication, sin and cos two calls):
  *   function          mul    add    div   trig   call
- *   tau                58     43      0      6      0
+ *   tau                55     43      0      6      0
  *   H                   9     13      0      4      0
- *   h                  39     20      0      6      0
+ *   h                  37     20      0      6      0
  *   G                   3      3      0      1      0
- *   fd                101     64      6      6      0
+ *   fd                 99     64      6      6      0
  *   fk                 14      4      0      6      0
  *   jacobian            2      0      0      4      0
  *   Jdot_dq            13      4      0      4      0
- *   tau_derivatives   180     92      0      6      0
- *   fd_derivatives    480    299      7      6      0
+ *   tau_derivatives   178     92      0      6      0
+ *   fd_derivatives    477    299      7      6      0
  *
  * C99, libm only; no allocation, no global state.  H is row-major N x N.
  */

@@ -45,16 +45,16 @@
  * Operations per call (counted on this straight-line code: negation and *(+-1) free,
  * x*x one multiplication, sin and cos two calls):
  *   function          mul    add    div   trig   call
- *   tau                67     52      0      6      0
+ *   tau                64     52      0      6      0
  *   H                  15     18      0      4      0
- *   h                  57     35      0      6      0
+ *   h                  55     35      0      6      0
  *   G                   3      3      0      1      0
- *   fd                150     96      6      6      0
+ *   fd                148     96      6      6      0
  *   fk                 20      7      0      8      0
  *   jacobian            8      3      0      6      0
  *   Jdot_dq            35     17      0      6      0
- *   tau_derivatives   269    142      0      6      0
- *   fd_derivatives    725    477      7      6      0
+ *   tau_derivatives   266    142      0      6      0
+ *   fd_derivatives    720    477      7      6      0
  *
  * C99, libm only; no allocation, no global state.  H is row-major N x N.
  */

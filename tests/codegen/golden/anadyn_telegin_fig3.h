@@ -30,16 +30,16 @@
  * Operations per call (counted on this straight-line code: negation and *(+-1) free,
  * x*x one multiplication, sin and cos two calls):
  *   function          mul    add    div   trig   call
- *   tau                56     38      0      4      0
+ *   tau                53     38      0      4      0
  *   H                   7      7      0      2      0
- *   h                  45     24      0      4      0
+ *   h                  42     24      0      4      0
  *   G                   5      2      0      2      0
- *   fd                 63     40      4      4      0
+ *   fd                 60     40      4      4      0
  *   fk                 17      4      0      6      0
  *   jacobian           15      4      0      4      0
  *   Jdot_dq            50     29      0      4      0
- *   tau_derivatives   232    122      0      4      0
- *   fd_derivatives    307    158      6      4      0
+ *   tau_derivatives   224    120      0      4      0
+ *   fd_derivatives    295    156      6      4      0
  *
  * C99, libm only; no allocation, no global state.  H is row-major N x N.
  */
