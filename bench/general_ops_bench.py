@@ -277,7 +277,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--build", default="build/bench/general_ops")
     ap.add_argument("--json", default=None, help="write the rows as JSON")
-    ap.add_argument("--quick", action="store_true", help="two aligned, one general robot, PUMA, UR5")
+    ap.add_argument("--quick", action="store_true", help="2 aligned, 1 general robot, PUMA, UR5")
     args = ap.parse_args(argv)
     import warnings
 

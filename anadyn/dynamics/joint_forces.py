@@ -43,8 +43,8 @@ def backward(model: Model, fr: Frames, mo: Motion, alg, *,
         Q_j = [rotating] a_j·M_j + ρ_j a_j·F_j          (``JointType.drive``)
 
     (ω̇_j × m_cj c_j + ω_j × (ω_j × m_cj c_j) as W_j m_cj c_j when ``mo`` carries the spin
-    tensors W_j) over the kinematics ``mo`` of :func:`~anadyn.kinematics.quasi.forward` and the algebra
-    ``alg``;
+    tensors W_j) over the kinematics ``mo`` of :func:`~anadyn.kinematics.quasi.forward` and the
+    algebra ``alg``;
     F_j, M_j are named ``{F}{j}``, ``{M}{j}`` after the first two prefixes of ``name_prefix`` (the
     third is not used: Q_j is returned unnamed)."""
     N = model.N
