@@ -28,6 +28,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/compile_bench.py
 	$(BIN)/python bench/regressor_bench.py
 	$(BIN)/python bench/sweep_bench.py --json build/bench/sweep_bench.json
+	$(BIN)/python bench/general_ops_bench.py --json build/bench/general_ops_bench.json
 
 clean:
 	rm -rf $(VENV) build *.egg-info

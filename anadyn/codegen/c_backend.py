@@ -48,6 +48,8 @@ class CPrinter(Printer):
     funcs = {"sin": "sin", "cos": "cos", "tan": "tan", "sqrt": "sqrt", "exp": "exp",
              "log": "log"}
     pi = "3.141592653589793"
+    #: print sums of three or more terms in the order of their operands' ready cycles
+    order_sums = True
 
     def number(self, e) -> str:
         """A number as a C double literal (``2.0``, ``0.5``, ``1e-06``)."""
@@ -70,11 +72,67 @@ class CPrinter(Printer):
     def print(self, e) -> str:
         """As :meth:`Printer.print`, with sign x (Coulomb friction) as
         ``((double)(x > 0.0) - (double)(x < 0.0))``: +1, −1, and 0 at x = 0."""
+        if e.is_Add and len(e.args) >= 3 and self.ready is not None:
+            return self._sum(e)[0]
         if e.is_Function and type(e).__name__ == "sign":
             x = self.print(e.args[0])
             x = x if e.args[0].is_Atom else f"({x})"
             return f"((double)({x} > 0.0) - (double)({x} < 0.0))"
         return super().print(e)
+
+    #: {symbol: the cycle its value is ready} of the function being printed (None: sums are
+    #: printed as written)
+    ready: dict | None = None
+
+    def time(self, e) -> int:
+        """The cycle at which ``e`` is ready when every operation starts as soon as its operands
+        are (LAT cycles per operation; a call CALL)."""
+        if e.is_Symbol:
+            return self.ready.get(e, 0) if self.ready else 0
+        if e.is_Number or e.is_Atom:
+            return 0
+        if e.is_Add:
+            return self._sum(e)[1] if self.ready is not None else \
+                max(map(self.time, e.args)) + LAT * (len(e.args) - 1)
+        if e.is_Mul:
+            ts = sorted(self.time(a) for a in e.args if not a.is_Number)
+            n = len(ts) - 1 + sum(1 for a in e.args if a.is_Number and abs(float(a)) != 1)
+            return (ts[-1] if ts else 0) + LAT * max(n, 0)
+        if e.is_Pow:
+            return self.time(e.args[0]) + LAT * 2
+        return max([self.time(a) for a in e.args] + [0]) + CALL
+
+    def _sum(self, e) -> tuple[str, int]:
+        """(text, ready cycle) of a sum of three or more terms, added in the order that makes it
+        ready soonest: the two terms ready first are added first, their sum goes back among the
+        terms (so a long sum becomes a tree, and the term of a long chain, the moment of the next
+        body, comes in last)."""
+        import heapq
+
+        heap = []
+        for k, a in enumerate(e.args):
+            neg = a.is_Mul and a.args[0].is_Number and a.args[0] < 0 or a.is_Number and a < 0
+            b = -a if neg else a
+            heap.append((self.time(a), k, self.print(b), neg, b.is_Add))
+        heapq.heapify(heap)
+        k = len(heap)
+        while len(heap) > 1:
+            t1, _, x, nx, cx = heapq.heappop(heap)
+            t2, _, y, ny, cy = heapq.heappop(heap)
+            x, y = (f"({x})" if cx else x), (f"({y})" if cy else y)
+            if nx == ny:
+                text, neg = f"{x} + {y}", nx
+            elif ny:
+                text, neg = f"{x} - {y}", False
+            else:
+                text, neg = f"{y} - {x}", False
+            heapq.heappush(heap, (max(t1, t2) + LAT, k, text, neg, True))
+            k += 1
+        t, _, text, neg, _ = heap[0]
+        return (f"-({text})" if neg else text), t
+
+
+LAT, CALL = 4, 20      # cycles of a floating-point addition or multiplication, and of a call
 
 
 def c_name(model_name: str) -> str:
@@ -129,12 +187,17 @@ def _function(prefix: str, prog: Program, has_params: bool, pr: CPrinter) -> _CF
                 if arg == x:
                     body.append(f"const double {pr(sym)} = "
                                 f"{SINCOS_S if fn == 'sin' else SINCOS_C}[{k}];")
+    if pr.order_sums:
+        pr.ready = {s: (CALL if s in trig_defs(prog) else 0) for s, _ in prog.assignments}
     for s, e in rest:
         body.append(f"const double {pr(s)} = {pr(e)};")
+        if pr.ready is not None:
+            pr.ready[s] = pr.time(e)
     starts = [first for _, first in outs] + [len(prog.outputs)]
     for (o, first), end in zip(outs, starts[1:]):
         for idx in range(first, end):
             body.append(f"{o}[{idx - first}] = {pr(prog.outputs[idx])};")
+    pr.ready = None
     return _CFunction(prog.name, sig, prog.doc, body, prog.ops, bool(trig))
 
 

@@ -223,3 +223,55 @@ bodies:
     for x, v, a in zip(q, dq, ddq):
         assert rel_error(lib("tau", x, v, a, p=ev.p), ev.tau(x, v, a)) < 1e-13
         assert rel_error(lib("H", x, p=ev.p), ev.H(x)) < 1e-13
+
+
+def test_sums_ordered_by_ready_cycle_keep_their_value():
+    """The C printer adds the terms of a sum in the order their operands are ready (a tree for a
+    long sum); at random operand times the printed text still evaluates to the expression,
+    negated sums -(a + b) and nested sums included."""
+    import math
+    import random
+
+    import symengine as se
+
+    xs = se.symbols("a b c d e f")
+    rnd = random.Random(7)
+    vals = {str(s): rnd.uniform(-2, 2) for s in xs}
+
+    def expr(depth):
+        if depth == 0 or rnd.random() < 0.25:
+            return rnd.choice(list(xs) + [se.Integer(rnd.randint(-3, 3)), se.Rational(-5, 7)])
+        kind = rnd.choice(["add", "add", "neg", "mul", "div"])
+        if kind == "add":
+            return se.Add(*[expr(depth - 1) for _ in range(rnd.randint(2, 6))])
+        if kind == "neg":                     # kept unevaluated, as folded programs have it
+            return se.Mul(se.Integer(-1), se.Add(*[expr(depth - 1) for _ in range(3)]))
+        if kind == "mul":
+            return se.Mul(*[expr(depth - 1) for _ in range(rnd.randint(2, 3))])
+        return expr(depth - 1) / (se.Integer(5) + rnd.choice(xs) ** 2)
+
+    pr = c_backend.CPrinter()
+    for _ in range(1500):
+        e = expr(4)
+        pr.ready = {s: rnd.randint(0, 40) for s in xs}
+        got = eval(pr(e), {"math": math}, vals)
+        want = float(e.subs({s: vals[str(s)] for s in xs}))
+        assert abs(got - want) <= 1e-12 * (1 + abs(want)), (e, pr(e))
+
+
+def test_sincos_of_large_and_special_angles(tmp_path):
+    """anadyn_sincos (all joint angles at once) against libm through the compiled τ: angles of
+    every size up to its fallback to libm beyond |q| = 823550, and that fallback."""
+    import anadyn
+    from anadyn.numeric.reference import rnea
+
+    dyn = derived("puma560")                  # revolute joints only
+    arm = anadyn.compile(dyn, cache=tmp_path)
+    nm = dyn.model.numeric()
+    rng = np.random.default_rng(5)
+    for scale in (1.0, 30.0, 1e3, 1e5, 8e5, 1e7):
+        q = rng.uniform(-scale, scale, 6)
+        dq, ddq = rng.normal(size=6), rng.normal(size=6)
+        want = rnea(nm, q, dq, ddq) + friction_forces(nm, dq)
+        got = arm.tau(q, dq, ddq)
+        assert np.max(np.abs(got - want) / (1 + np.abs(want))) < 1e-9, scale

@@ -3,14 +3,14 @@
 #include "anadyn_telegin_fig3.h"
 
 /* sin x_i and cos x_i of n angles at once: x = k pi/2 + r (Cody-Waite, two parts of pi/2: exact
-   for |x| < 823550), fdlibm's kernels on |r| <= pi/4, the quadrant k mod 4; libm beyond. */
+   for |x| < 823550), fdlibm's kernels on |r| <= pi/4 by Estrin's scheme (a shorter dependency
+   chain than Horner's), the quadrant k mod 4; libm beyond (and for inf, NaN). */
 static void anadyn_sincos(int n, const double *x, double *s, double *c)
 {
-    double big = 0.0;
-    int i;
+    int i, small = 1;
     for (i = 0; i < n; ++i)
-        big = fmax(big, fabs(x[i]));
-    if (!(big < 823550.0)) {
+        small &= fabs(x[i]) < 823550.0;          /* false for inf and NaN too */
+    if (!small) {
         for (i = 0; i < n; ++i) {
             s[i] = sin(x[i]);
             c[i] = cos(x[i]);
@@ -20,14 +20,15 @@ static void anadyn_sincos(int n, const double *x, double *s, double *c)
     for (i = 0; i < n; ++i) {
         const double k = nearbyint(x[i] * 6.36619772367581382433e-01);
         const double r = (x[i] - k * 1.57079632673412561417e+00) - k * 6.07710050650619224932e-11;
-        const double z = r * r;
-        const double sr = r + r * z * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03
-            + z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06
-            + z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
-        const double cr = 1.0 - 0.5 * z + z * z * (4.16666666666666019037e-02
-            + z * (-1.38888888888741095749e-03 + z * (2.48015872894767294178e-05
-            + z * (-2.75573143513906633035e-07 + z * (2.08757232129817482790e-09
-            + z * -1.13596475577881948265e-11)))));
+        const double z = r * r, z2 = z * z, z4 = z2 * z2;
+        const double sr = r + (r * z) * ((-1.66666666666666324348e-01
+            + z * 8.33333333332248946124e-03) + z2 * (-1.98412698298579493134e-04
+            + z * 2.75573137070700676789e-06) + z4 * (-2.50507602534068634195e-08
+            + z * 1.58969099521155010221e-10));
+        const double cr = (1.0 - 0.5 * z) + z2 * ((4.16666666666666019037e-02
+            + z * -1.38888888888741095749e-03) + z2 * (2.48015872894767294178e-05
+            + z * -2.75573143513906633035e-07) + z4 * (2.08757232129817482790e-09
+            + z * -1.13596475577881948265e-11));
         const long qd = (long)k & 3;
         const double a = (qd & 1) ? cr : sr, b = (qd & 1) ? sr : cr;
         s[i] = (qd & 2) ? -a : a;
@@ -78,18 +79,18 @@ void telegin_fig3_tau(const double q[], const double dq[], const double ddq[], d
     const double w3x = c3*w2x - s3*dq2;
     const double w3y = dq3 + w2y;
     const double w3z = s3*w2x + c3*dq2;
-    const double dw3x = -w3z*dq3 + c3*dw2x - s3*ddq2;
+    const double dw3x = c3*dw2x - (s3*ddq2 + w3z*dq3);
     const double dw3y = ddq3 + dw2y;
-    const double dw3z = w3x*dq3 + s3*dw2x + c3*ddq2;
+    const double dw3z = s3*dw2x + (c3*ddq2 + w3x*dq3);
     const double x2 = w3x*w3y;
     const double W3xy = -dw3z + x2;
     const double W3yy = -(w3z*w3z + w3x*w3x);
     const double x3 = w3y*w3z;
     const double W3zy = dw3x + x3;
     const double x4 = 2.0*dq4;
-    const double ddr4x = x4*w3z + ddr3x - q4*W3xy;
-    const double ddr4y = -ddq4 + ddr2y - q4*W3yy;
-    const double ddr4z = ddr3z - x4*w3x - q4*W3zy;
+    const double ddr4x = (ddr3x + x4*w3z) - q4*W3xy;
+    const double ddr4y = (ddr2y - ddq4) - q4*W3yy;
+    const double ddr4z = (ddr3z - x4*w3x) - q4*W3zy;
     const double F4x = mo4*ddr4x;
     const double F4y = mo4*ddr4y;
     const double F4z = mo4*ddr4z;
@@ -97,12 +98,12 @@ void telegin_fig3_tau(const double q[], const double dq[], const double ddq[], d
     const double M3x = -q4*F4z - x3*x5;
     const double M3y = x5*dw3y;
     const double M3z = q4*F4x + x2*x5;
-    const double x6 = I3z + I4z + I2z;
+    const double x6 = I2z + (I3z + I4z);
     const double x7 = x6 - I2y;
-    const double M2x = c3*M3x + x7*dw2x + s3*M3z + x0*x6;
-    const double M2y = -x1*x6 + M3y + x1*x7;
-    const double M2z = -s3*M3x - (-mc2 - mc3)*ddr2x + c3*M3z + x6*ddq2 - x7*w2y*w2x;
-    const double M1y = s2*M2x + c2*M2y + (I1y + I2y)*ddq1;
+    const double M2x = s3*M3z + ((x0*x6 + x7*dw2x) + c3*M3x);
+    const double M2y = (x1*x7 - x1*x6) + M3y;
+    const double M2z = c3*M3z + (((x6*ddq2 - (-mc2 - mc3)*ddr2x) - x7*w2y*w2x) - s3*M3x);
+    const double M1y = ((I1y + I2y)*ddq1 + c2*M2y) + s2*M2x;
     tau[0] = M1y;
     tau[1] = M2z;
     tau[2] = M3y;
@@ -129,9 +130,9 @@ void telegin_fig3_H(const double q[], double H[], const double p[])
     const double I34y = x0;
     const double M1y_a3 = c2*I34y;
     const double I24y = x0 + I2y;
-    const double Ic3xx = I3z + (q4*q4)*mo4 + I4z;
+    const double Ic3xx = (I3z + I4z) + (q4*q4)*mo4;
     const double Ic2xx = I2z + Ic3xx;
-    const double Ic1yy = I1y + (c2*c2)*I24y + (s2*s2)*Ic2xx;
+    const double Ic1yy = (s2*s2)*Ic2xx + (I1y + (c2*c2)*I24y);
     H[0] = Ic1yy;
     H[1] = 0.0;
     H[2] = M1y_a3;
@@ -199,11 +200,11 @@ void telegin_fig3_h(const double q[], const double dq[], double h[], const doubl
     const double M3xh = -q4*F4zh - x3*x5;
     const double M3yh = x5*dw2yh;
     const double M3zh = q4*F4xh + x2*x5;
-    const double x6 = I3z + I4z + I2z;
+    const double x6 = I2z + (I3z + I4z);
     const double x7 = x6 - I2y;
-    const double M2xh = c3*M3xh + x7*dw2xh + s3*M3zh + x0*x6;
-    const double M2yh = M3yh - x1*x6 + x1*x7;
-    const double M2zh = -s3*M3xh + c3*M3zh - x7*w2y*w2x;
+    const double M2xh = s3*M3zh + ((x7*dw2xh + x0*x6) + c3*M3xh);
+    const double M2yh = x1*x7 + (M3yh - x1*x6);
+    const double M2zh = c3*M3zh - (x7*w2y*w2x + s3*M3xh);
     const double M1yh = s2*M2xh + c2*M2yh;
     h[0] = M1yh;
     h[1] = M2zh;
@@ -262,7 +263,7 @@ void telegin_fig3_fd(const double q[], const double dq[], const double Q[], doub
     const double s3 = anadyn_sc_s[1];
     const double c3 = anadyn_sc_c[1];
     const double mb3y = -q4*mo4;
-    const double mb2y = mb3y - mc2 - mc3;
+    const double mb2y = mb3y - (mc2 + mc3);
     const double w2x = s2*dq1;
     const double w2y = c2*dq1;
     const double w3x = c3*w2x - s3*dq2;
@@ -290,11 +291,11 @@ void telegin_fig3_fd(const double q[], const double dq[], const double Q[], doub
     const double M3xh = -q4*F4zh - x3*x5;
     const double M3yh = x5*dw2yh;
     const double M3zh = q4*F4xh + x2*x5;
-    const double x6 = I3z + I4z + I2z;
+    const double x6 = I2z + (I3z + I4z);
     const double x7 = x6 - I2y;
-    const double M2xh = c3*M3xh + x7*dw2xh + s3*M3zh + x0*x6;
-    const double M2yh = M3yh - x1*x6 + x1*x7;
-    const double M2zh = -s3*M3xh + c3*M3zh - x7*w2y*w2x;
+    const double M2xh = s3*M3zh + ((x7*dw2xh + x0*x6) + c3*M3xh);
+    const double M2yh = x1*x7 + (M3yh - x1*x6);
+    const double M2zh = c3*M3zh - (x7*w2y*w2x + s3*M3xh);
     const double M1yh = s2*M2xh + c2*M2yh;
     const double I34y = x5;
     const double M1y_a3 = c2*I34y;
@@ -303,14 +304,14 @@ void telegin_fig3_fd(const double q[], const double dq[], const double Q[], doub
     const double Ic2xx = Ic3xx + P_2;
     const double I24z = x6;
     const double Ic2zz = I24z + Ic3xx;
-    const double Ic1yy = (c2*c2)*I34y + I1y + (s2*s2)*Ic2xx + I2y;
+    const double Ic1yy = (s2*s2)*Ic2xx + ((I1y + I2y) + (c2*c2)*I34y);
     const double x8 = 1.0/Ic1yy;
     const double fd_L3_1 = x8*M1y_a3;
     const double fd_D3 = -Ic1yy*(fd_L3_1*fd_L3_1) + I34y;
     const double fd_y1 = -M1yh + fd_Q1;
-    const double fd_y2 = g*s2*mb2y - M2zh + fd_Q2;
-    const double fd_y3 = -fd_y1*fd_L3_1 - M3yh + fd_Q3;
-    const double fd_y4 = g*c2*mo4 + F4yh + fd_Q4;
+    const double fd_y2 = (fd_Q2 + g*s2*mb2y) - M2zh;
+    const double fd_y3 = (fd_Q3 - M3yh) - fd_y1*fd_L3_1;
+    const double fd_y4 = (fd_Q4 + g*c2*mo4) + F4yh;
     const double fd_x4 = fd_y4/mo4;
     const double fd_x3 = fd_y3/fd_D3;
     const double fd_x2 = fd_y2/Ic2zz;
@@ -452,9 +453,9 @@ void telegin_fig3_Jdot_dq(const double q[], const double dq[], double Jdq[], con
     const double x7 = dq3*dc2_dt;
     const double x8 = dq3*dy2x_dt;
     const double x9 = y2x*dq3;
-    Jdq[0] = (-x0 - x6)*dd3y_dt + x7*d3z + (dq1 + x5)*dd3z_dt - d3y*dx0_dt - dq4*dy2x_dt - x4*d3y;
-    Jdq[1] = (c1*dq2 + x6)*dd3x_dt + x2*d3x - x8*d3z + (-s1*dq2 - x9)*dd3z_dt - x3*d3z - dq4*dc2_dt + x4*d3x;
-    Jdq[2] = -x7*d3x + (-dq1 - x5)*dd3x_dt + (x1 + x9)*dd3y_dt + d3y*dx1_dt - dq4*dy2z_dt + x8*d3y;
+    Jdq[0] = ((x7*d3z - d3y*dx0_dt) - x4*d3y) + (((-x0 - x6)*dd3y_dt - dq4*dy2x_dt) + (dq1 + x5)*dd3z_dt);
+    Jdq[1] = (((x2*d3x - dq4*dc2_dt) - x3*d3z) + (c1*dq2 + x6)*dd3x_dt) + ((-s1*dq2 - x9)*dd3z_dt + (x4*d3x - x8*d3z));
+    Jdq[2] = ((d3y*dx1_dt - x7*d3x) + x8*d3y) + (((x1 + x9)*dd3y_dt - dq4*dy2z_dt) + (-dq1 - x5)*dd3x_dt);
     Jdq[3] = dx1_dt + x8;
     Jdq[4] = x7;
     Jdq[5] = dx0_dt + x4;
@@ -500,27 +501,27 @@ void telegin_fig3_tau_derivatives(const double q[], const double dq[], const dou
     const double w3x = c3*w2x - s3*dq2;
     const double w3y = dq3 + w2y;
     const double w3z = s3*w2x + c3*dq2;
-    const double dw3x = -w3z*dq3 + c3*dw2x - s3*ddq2;
+    const double dw3x = c3*dw2x - (s3*ddq2 + w3z*dq3);
     const double dw3y = ddq3 + dw2y;
-    const double dw3z = w3x*dq3 + s3*dw2x + c3*ddq2;
+    const double dw3z = s3*dw2x + (c3*ddq2 + w3x*dq3);
     const double x2 = w3x*w3y;
     const double W3xy = -dw3z + x2;
     const double W3yy = -(w3z*w3z + w3x*w3x);
     const double x3 = w3y*w3z;
     const double W3zy = dw3x + x3;
     const double x4 = 2.0*dq4;
-    const double ddr4x = x4*w3z + ddr3x - q4*W3xy;
-    const double ddr4z = ddr3z - x4*w3x - q4*W3zy;
+    const double ddr4x = (ddr3x + x4*w3z) - q4*W3xy;
+    const double ddr4z = (ddr3z - x4*w3x) - q4*W3zy;
     const double F4x = mo4*ddr4x;
     const double F4z = mo4*ddr4z;
     const double x5 = I3y + I4y;
     const double M3x = -q4*F4z - x3*x5;
     const double M3y = x5*dw3y;
     const double M3z = q4*F4x + x2*x5;
-    const double x6 = I3z + I4z + I2z;
+    const double x6 = I2z + (I3z + I4z);
     const double x7 = x6 - I2y;
-    const double M2x = c3*M3x + x7*dw2x + s3*M3z + x0*x6;
-    const double M2y = -x1*x6 + M3y + x1*x7;
+    const double M2x = s3*M3z + ((x0*x6 + x7*dw2x) + c3*M3x);
+    const double M2y = (x1*x7 - x1*x6) + M3y;
     const double dddr2x_q2 = g*c2;
     const double dddr2y_q2 = -g*s2;
     const double dw2x_q2 = c2*dq1;
@@ -542,11 +543,11 @@ void telegin_fig3_tau_derivatives(const double q[], const double dq[], const dou
     const double dw3z_q3 = c3*w2x - s3*dq2;
     const double dw3z_dq1 = s2*s3;
     const double ddw3x_q2 = -dq3*dw3z_q2 + c3*ddw2x_q2;
-    const double ddw3x_q3 = -dq3*dw3z_q3 - c3*ddq2 - s3*dw2x;
+    const double ddw3x_q3 = -(s3*dw2x + (c3*ddq2 + dq3*dw3z_q3));
     const double ddw3x_dq1 = -dq3*dw3z_dq1 + c3*dx0_dq1;
     const double ddw3x_dq2 = -c3*dq3 + c3*w2y;
     const double ddw3z_q2 = dq3*dw3x_q2 + s3*ddw2x_q2;
-    const double ddw3z_q3 = dq3*dw3x_q3 + c3*dw2x - s3*ddq2;
+    const double ddw3z_q3 = c3*dw2x + (dq3*dw3x_q3 - s3*ddq2);
     const double ddw3z_dq1 = dq3*dw3x_dq1 + s3*dx0_dq1;
     const double ddw3z_dq2 = -s3*dq3 + s3*w2y;
     const double dx2_q2 = w3x*dw2y_q2 + w3y*dw3x_q2;
@@ -571,16 +572,16 @@ void telegin_fig3_tau_derivatives(const double q[], const double dq[], const dou
     const double dW3zy_q3 = dx3_q3 + ddw3x_q3;
     const double dW3zy_dq1 = dx3_dq1 + ddw3x_dq1;
     const double dW3zy_dq2 = dx3_dq2 + ddw3x_dq2;
-    const double dddr4x_q2 = x4*dw3z_q2 + dddr3x_q2 - q4*dW3xy_q2;
-    const double dddr4x_q3 = x4*dw3z_q3 + dddr3x_q3 - q4*dW3xy_q3;
+    const double dddr4x_q2 = (dddr3x_q2 + x4*dw3z_q2) - q4*dW3xy_q2;
+    const double dddr4x_q3 = (dddr3x_q3 + x4*dw3z_q3) - q4*dW3xy_q3;
     const double dddr4x_dq1 = x4*dw3z_dq1 - q4*dW3xy_dq1;
     const double dddr4x_dq2 = x4*c3 - q4*dW3xy_dq2;
     const double dddr4y_q2 = dddr2y_q2 - q4*dW3yy_q2;
     const double dddr4y_q3 = -q4*dW3yy_q3;
     const double dddr4y_dq1 = -q4*dW3yy_dq1;
     const double dddr4y_dq2 = -q4*dW3yy_dq2;
-    const double dddr4z_q2 = -x4*dw3x_q2 + dddr3z_q2 - q4*dW3zy_q2;
-    const double dddr4z_q3 = -x4*dw3x_q3 + dddr3z_q3 - q4*dW3zy_q3;
+    const double dddr4z_q2 = (dddr3z_q2 - x4*dw3x_q2) - q4*dW3zy_q2;
+    const double dddr4z_q3 = (dddr3z_q3 - x4*dw3x_q3) - q4*dW3zy_q3;
     const double dddr4z_dq1 = -x4*dw3x_dq1 - q4*dW3zy_dq1;
     const double dddr4z_dq2 = s3*x4 - q4*dW3zy_dq2;
     const double dF4x_q2 = mo4*dddr4x_q2;
@@ -617,12 +618,12 @@ void telegin_fig3_tau_derivatives(const double q[], const double dq[], const dou
     const double dM3z_dq2 = x5*dx2_dq2 + q4*dF4x_dq2;
     const double dM3z_dq3 = x5*w3x;
     const double dM3z_dq4 = q4*dF4x_dq4;
-    const double dM2x_q2 = s3*dM3z_q2 + x6*dx0_q2 + x7*ddw2x_q2 + c3*dM3x_q2;
-    const double dM2x_q3 = c3*M3z - s3*M3x + s3*dM3z_q3 + c3*dM3x_q3;
+    const double dM2x_q2 = c3*dM3x_q2 + ((x6*dx0_q2 + x7*ddw2x_q2) + s3*dM3z_q2);
+    const double dM2x_q3 = (c3*M3z - s3*M3x) + (s3*dM3z_q3 + c3*dM3x_q3);
     const double dM2x_q4 = s3*dM3z_q4 + c3*dM3x_q4;
-    const double dM2x_dq1 = x6*dx0_dq1 + x7*dx0_dq1 + s3*dM3z_dq1 + c3*dM3x_dq1;
+    const double dM2x_dq1 = c3*dM3x_dq1 + ((x6*dx0_dq1 + x7*dx0_dq1) + s3*dM3z_dq1);
     const double t2 = x7*w2y;
-    const double dM2x_dq2 = x6*w2y + t2 + s3*dM3z_dq2 + c3*dM3x_dq2;
+    const double dM2x_dq2 = c3*dM3x_dq2 + ((x6*w2y + t2) + s3*dM3z_dq2);
     const double dM2x_dq3 = s3*dM3z_dq3 + c3*dM3x_dq3;
     const double dM2x_dq4 = s3*dM3z_dq4 + c3*dM3x_dq4;
     const double M2y_dx1 = -x6 + x7;
@@ -631,14 +632,14 @@ void telegin_fig3_tau_derivatives(const double q[], const double dq[], const dou
     const double dM2y_dq2 = w2x*M2y_dx1 + dM3y_dq2;
     const double M2z_dw2x = -t2;
     const double M2z_dw2y = -x7*w2x;
-    const double dM2z_q2 = dw2y_q2*M2z_dw2y + dw2x_q2*M2z_dw2x + (mc3 + mc2)*dddr2x_q2 + c3*dM3z_q2 - s3*dM3x_q2;
-    const double dM2z_q3 = -s3*M3z + c3*dM3z_q3 - c3*M3x - s3*dM3x_q3;
+    const double dM2z_q2 = ((dw2x_q2*M2z_dw2x + ((mc3 + mc2)*dddr2x_q2 + dw2y_q2*M2z_dw2y)) + c3*dM3z_q2) - s3*dM3x_q2;
+    const double dM2z_q3 = (c3*dM3z_q3 - s3*M3z) - (c3*M3x + s3*dM3x_q3);
     const double dM2z_q4 = c3*dM3z_q4 - s3*dM3x_q4;
-    const double dM2z_dq1 = c2*M2z_dw2y + s2*M2z_dw2x + c3*dM3z_dq1 - s3*dM3x_dq1;
+    const double dM2z_dq1 = ((c2*M2z_dw2y + s2*M2z_dw2x) + c3*dM3z_dq1) - s3*dM3x_dq1;
     const double dM2z_dq2 = c3*dM3z_dq2 - s3*dM3x_dq2;
     const double dM2z_dq3 = c3*dM3z_dq3 - s3*dM3x_dq3;
     const double dM2z_dq4 = c3*dM3z_dq4 - s3*dM3x_dq4;
-    const double dM1y_q2 = c2*M2x - s2*M2y + c2*dM2y_q2 + s2*dM2x_q2;
+    const double dM1y_q2 = c2*M2x + ((c2*dM2y_q2 - s2*M2y) + s2*dM2x_q2);
     const double dM1y_q3 = s2*dM2x_q3;
     const double dM1y_q4 = s2*dM2x_q4;
     const double dM1y_dq1 = c2*dM2y_dq1 + s2*dM2x_dq1;
@@ -709,7 +710,7 @@ void telegin_fig3_fd_derivatives(const double q[], const double dq[], const doub
     const double s3 = anadyn_sc_s[1];
     const double c3 = anadyn_sc_c[1];
     const double mb3y = -q4*mo4;
-    const double mb2y = mb3y - mc2 - mc3;
+    const double mb2y = mb3y - (mc2 + mc3);
     const double w2x = s2*dq1;
     const double w2y = c2*dq1;
     const double w3x = c3*w2x - s3*dq2;
@@ -735,11 +736,11 @@ void telegin_fig3_fd_derivatives(const double q[], const double dq[], const doub
     const double M3xh = -q4*F4zh - x3*x5;
     const double M3yh = x5*dw2yh;
     const double M3zh = q4*F4xh + x2*x5;
-    const double x6 = I3z + I4z + I2z;
+    const double x6 = I2z + (I3z + I4z);
     const double x7 = x6 - I2y;
-    const double M2xh = c3*M3xh + x7*dw2xh + s3*M3zh + x0*x6;
-    const double M2yh = M3yh - x1*x6 + x1*x7;
-    const double M2zh = -s3*M3xh + c3*M3zh - x7*w2y*w2x;
+    const double M2xh = s3*M3zh + ((x7*dw2xh + x0*x6) + c3*M3xh);
+    const double M2yh = x1*x7 + (M3yh - x1*x6);
+    const double M2zh = c3*M3zh - (x7*w2y*w2x + s3*M3xh);
     const double M1yh = s2*M2xh + c2*M2yh;
     const double I34y = x5;
     const double M1y_a3 = c2*I34y;
@@ -748,13 +749,13 @@ void telegin_fig3_fd_derivatives(const double q[], const double dq[], const doub
     const double Ic2xx = Ic3xx + P_2;
     const double I24z = x6;
     const double Ic2zz = I24z + Ic3xx;
-    const double Ic1yy = (c2*c2)*I34y + I1y + (s2*s2)*Ic2xx + I2y;
+    const double Ic1yy = (s2*s2)*Ic2xx + ((I1y + I2y) + (c2*c2)*I34y);
     const double x8 = 1.0/Ic1yy;
     const double fd_L3_1 = x8*M1y_a3;
     const double fd_D3 = -Ic1yy*(fd_L3_1*fd_L3_1) + I34y;
     const double fd_y1 = -M1yh + fd_Q1;
-    const double fd_y2 = g*s2*mb2y - M2zh + fd_Q2;
-    const double fd_y3 = -fd_y1*fd_L3_1 - M3yh + fd_Q3;
+    const double fd_y2 = (fd_Q2 + g*s2*mb2y) - M2zh;
+    const double fd_y3 = (fd_Q3 - M3yh) - fd_y1*fd_L3_1;
     const double fd_x3 = fd_y3/fd_D3;
     const double fd_x2 = fd_y2/Ic2zz;
     const double fd_x1 = -fd_x3*fd_L3_1 + x8*fd_y1;
@@ -770,20 +771,20 @@ void telegin_fig3_fd_derivatives(const double q[], const double dq[], const doub
     const double dw2y = c2*fd_x1 - x1;
     const double ddr3x = c3*ddr2x;
     const double ddr3z = s3*ddr2x;
-    const double dw3x = -s3*fd_x2 + c3*dw2x - w3z*dq3;
+    const double dw3x = c3*dw2x - (w3z*dq3 + s3*fd_x2);
     const double dw3y = dw2y + fd_x3;
-    const double dw3z = c3*fd_x2 + s3*dw2x + w3x*dq3;
+    const double dw3z = (w3x*dq3 + c3*fd_x2) + s3*dw2x;
     const double W3xy = x2 - dw3z;
     const double W3zy = x3 + dw3x;
-    const double ddr4x = -q4*W3xy + ddr3x + x4*w3z;
-    const double ddr4z = -q4*W3zy - x4*w3x + ddr3z;
+    const double ddr4x = (ddr3x + x4*w3z) - q4*W3xy;
+    const double ddr4z = (ddr3z - x4*w3x) - q4*W3zy;
     const double F4x = mo4*ddr4x;
     const double F4z = mo4*ddr4z;
     const double M3x = -x3*x5 - q4*F4z;
     const double M3y = x5*dw3y;
     const double M3z = x2*x5 + q4*F4x;
-    const double M2x = x0*x6 + s3*M3z + x7*dw2x + c3*M3x;
-    const double M2y = x1*x7 + M3y - x1*x6;
+    const double M2x = c3*M3x + ((x0*x6 + x7*dw2x) + s3*M3z);
+    const double M2y = (x1*x7 - x1*x6) + M3y;
     const double dddr2x_q2 = g*c2;
     const double dddr2y_q2 = -g*s2;
     const double dw2y_q2 = -s2*dq1;
@@ -801,11 +802,11 @@ void telegin_fig3_fd_derivatives(const double q[], const double dq[], const doub
     const double dw3z_q2 = s3*w2y;
     const double dw3z_dq1 = s2*s3;
     const double ddw3x_q2 = c3*ddw2x_q2 - dq3*dw3z_q2;
-    const double ddw3x_q3 = -s3*dw2x - c3*fd_x2 - w3x*dq3;
+    const double ddw3x_q3 = -((w3x*dq3 + c3*fd_x2) + s3*dw2x);
     const double ddw3x_dq1 = c3*dx0_dq1 - dq3*dw3z_dq1;
     const double ddw3x_dq2 = c3*w2y - c3*dq3;
     const double ddw3z_q2 = s3*ddw2x_q2 + dq3*dw3x_q2;
-    const double ddw3z_q3 = -s3*fd_x2 + c3*dw2x + dq3*dw3x_q3;
+    const double ddw3z_q3 = (dq3*dw3x_q3 - s3*fd_x2) + c3*dw2x;
     const double ddw3z_dq1 = s3*dx0_dq1 + dq3*dw3x_dq1;
     const double ddw3z_dq2 = s3*w2y - s3*dq3;
     const double dx2_q2 = w3y*dw3x_q2 + w3x*dw2y_q2;
@@ -829,16 +830,16 @@ void telegin_fig3_fd_derivatives(const double q[], const double dq[], const doub
     const double dW3zy_q3 = ddw3x_q3 + x2;
     const double dW3zy_dq1 = ddw3x_dq1 + dx3_dq1;
     const double dW3zy_dq2 = ddw3x_dq2 + dx3_dq2;
-    const double dddr4x_q2 = -q4*dW3xy_q2 + dddr3x_q2 + x4*dw3z_q2;
-    const double dddr4x_q3 = -q4*dW3xy_q3 + dddr3x_q3 + x4*w3x;
+    const double dddr4x_q2 = (dddr3x_q2 + x4*dw3z_q2) - q4*dW3xy_q2;
+    const double dddr4x_q3 = (dddr3x_q3 + x4*w3x) - q4*dW3xy_q3;
     const double dddr4x_dq1 = -q4*dW3xy_dq1 + x4*dw3z_dq1;
     const double dddr4x_dq2 = -q4*dW3xy_dq2 + x4*c3;
     const double dddr4y_q2 = -q4*dW3yy_q2 + dddr2y_q2;
     const double dddr4y_q3 = -q4*dW3yy_q3;
     const double dddr4y_dq1 = -q4*dW3yy_dq1;
     const double dddr4y_dq2 = -q4*dW3yy_dq2;
-    const double dddr4z_q2 = -q4*dW3zy_q2 + dddr3z_q2 - x4*dw3x_q2;
-    const double dddr4z_q3 = -q4*dW3zy_q3 + ddr3x - x4*dw3x_q3;
+    const double dddr4z_q2 = (dddr3z_q2 - x4*dw3x_q2) - q4*dW3zy_q2;
+    const double dddr4z_q3 = (ddr3x - x4*dw3x_q3) - q4*dW3zy_q3;
     const double dddr4z_dq1 = -q4*dW3zy_dq1 - x4*dw3x_dq1;
     const double dddr4z_dq2 = -q4*dW3zy_dq2 + s3*x4;
     const double dF4x_q2 = mo4*dddr4x_q2;
@@ -875,12 +876,12 @@ void telegin_fig3_fd_derivatives(const double q[], const double dq[], const doub
     const double dM3z_dq2 = q4*dF4x_dq2 + x5*dx2_dq2;
     const double dM3z_dq3 = x5*w3x;
     const double dM3z_dq4 = q4*dF4x_dq4;
-    const double dM2x_q2 = c3*dM3x_q2 + x7*ddw2x_q2 + x6*dx0_q2 + s3*dM3z_q2;
-    const double dM2x_q3 = c3*dM3x_q3 + s3*dM3z_q3 - s3*M3x + c3*M3z;
+    const double dM2x_q2 = s3*dM3z_q2 + ((x6*dx0_q2 + x7*ddw2x_q2) + c3*dM3x_q2);
+    const double dM2x_q3 = (c3*dM3x_q3 + s3*dM3z_q3) + (c3*M3z - s3*M3x);
     const double dM2x_q4 = c3*dM3x_q4 + s3*dM3z_q4;
-    const double dM2x_dq1 = c3*dM3x_dq1 + s3*dM3z_dq1 + x7*dx0_dq1 + x6*dx0_dq1;
+    const double dM2x_dq1 = s3*dM3z_dq1 + ((x7*dx0_dq1 + x6*dx0_dq1) + c3*dM3x_dq1);
     const double t2 = x7*w2y;
-    const double dM2x_dq2 = c3*dM3x_dq2 + s3*dM3z_dq2 + t2 + x6*w2y;
+    const double dM2x_dq2 = s3*dM3z_dq2 + ((t2 + x6*w2y) + c3*dM3x_dq2);
     const double dM2x_dq3 = c3*dM3x_dq3 + s3*dM3z_dq3;
     const double dM2x_dq4 = c3*dM3x_dq4 + s3*dM3z_dq4;
     const double M2y_dx1 = x7 - x6;
@@ -889,14 +890,14 @@ void telegin_fig3_fd_derivatives(const double q[], const double dq[], const doub
     const double dM2y_dq2 = dM3y_dq2 + w2x*M2y_dx1;
     const double M2z_dw2x = -t2;
     const double M2z_dw2y = -x7*w2x;
-    const double dM2z_q2 = -s3*dM3x_q2 + c3*dM3z_q2 + (mc2 + mc3)*dddr2x_q2 + w2y*M2z_dw2x + dw2y_q2*M2z_dw2y;
-    const double dM2z_q3 = -s3*dM3x_q3 - c3*M3x + c3*dM3z_q3 - s3*M3z;
+    const double dM2z_q2 = c3*dM3z_q2 + ((dw2y_q2*M2z_dw2y + ((mc2 + mc3)*dddr2x_q2 + w2y*M2z_dw2x)) - s3*dM3x_q2);
+    const double dM2z_q3 = (c3*dM3z_q3 - s3*M3z) - (s3*dM3x_q3 + c3*M3x);
     const double dM2z_q4 = -s3*dM3x_q4 + c3*dM3z_q4;
-    const double dM2z_dq1 = -s3*dM3x_dq1 + c3*dM3z_dq1 + s2*M2z_dw2x + c2*M2z_dw2y;
+    const double dM2z_dq1 = c3*dM3z_dq1 + ((s2*M2z_dw2x + c2*M2z_dw2y) - s3*dM3x_dq1);
     const double dM2z_dq2 = -s3*dM3x_dq2 + c3*dM3z_dq2;
     const double dM2z_dq3 = -s3*dM3x_dq3 + c3*dM3z_dq3;
     const double dM2z_dq4 = -s3*dM3x_dq4 + c3*dM3z_dq4;
-    const double dM1y_q2 = s2*dM2x_q2 + c2*dM2y_q2 - s2*M2y + c2*M2x;
+    const double dM1y_q2 = c2*M2x + ((c2*dM2y_q2 - s2*M2y) + s2*dM2x_q2);
     const double dM1y_q3 = s2*dM2x_q3;
     const double dM1y_q4 = s2*dM2x_q4;
     const double dM1y_dq1 = s2*dM2x_dq1 + c2*dM2y_dq1;
