@@ -201,15 +201,22 @@ def _levels(model: Model):
     return q, dq, ddq, lv
 
 
-def _recursion(model: Model, reuse=None, spin: bool = False) -> Stages:
-    """Stage 1: the recursion of form 1, and h of form 2 (q̈ = 0, no gravity); ``spin``: with
-    the spin tensors W_j (:func:`~anadyn.kinematics.quasi.spin_tensor`), for code only."""
+def _recursion(model: Model, reuse=None) -> Stages:
+    """Stage 1: the recursion of form 1, and h of form 2 (q̈ = 0, no gravity)."""
     q, dq, ddq, lv = _levels(model)
     defs = Defs(lv, taken=[str(s) for s in model.parameters])
     if reuse is not None:
         defs.memo = reuse.bind(model, defs)
     fr = build_frames(model, defs)
     mo = subsystem_moments(model, fr, defs)
+    form1, h = _plain_passes(model, fr, defs, dq, ddq)
+    return Stages(model, defs, fr, mo, tuple(q), tuple(dq), tuple(ddq), model.parameters,
+                  form1, h)
+
+
+def _plain_passes(model: Model, fr, defs: Defs, dq, ddq, spin: bool = False):
+    """(form 1, h of form 2) by the plain algebra's recursion over ``defs``; ``spin``: with the
+    spin tensors W_j (:func:`~anadyn.kinematics.quasi.spin_tensor`), for code only."""
     plain = PlainAlgebra(defs, fr.pairs)
     f1 = backward(model, fr, forward(model, fr, plain, spin=spin), plain)
     hpass = PlainAlgebra(defs, fr.pairs, tag="h")
@@ -219,9 +226,14 @@ def _recursion(model: Model, reuse=None, spin: bool = False) -> Stages:
     h = tuple(hpass.simp(e) for e in fh.Q[1:])
     links = tuple(plain.simp(e) for e in f1.Q[1:])
     drive = drive_terms(model, dq, ddq)
-    form1 = Form1(tuple(_plus(e, d) for e, d in zip(links, drive)), links)
-    return Stages(model, defs, fr, mo, tuple(q), tuple(dq), tuple(ddq), model.parameters,
-                  form1, h)
+    return Form1(tuple(_plus(e, d) for e, d in zip(links, drive)), links), h
+
+
+def _with_spin(st: Stages) -> Stages:
+    """``st`` with form 1 and h recomputed with the spin tensors W_j, in ``st``'s own
+    definitions (equal quantities keep their names; the channels and H are shared)."""
+    form1, h = _plain_passes(st.model, st.frames, st.defs, st.dq, st.ddq, spin=True)
+    return dataclasses.replace(st, form1=form1, h_quasi=h)
 
 
 def _channels(st: Stages) -> tuple[tuple, tuple]:
@@ -298,10 +310,11 @@ def _written_forms(st: Stages, step) -> dict:
 
 def _programs(st: Stages, reuse, step) -> tuple:
     """Stage 5: every standard function as the cheapest program of ``st``, of the regrouped
-    model (same τ, fewer parameters; recursion with the spin tensors W_j) and, where sliding the
-    poles along the axes zeroes offset components, of the regrouped slid model
-    (:func:`~anadyn.dynamics.regroup.shift_poles`, same τ), compared by
-    :func:`~anadyn.symbolic.program.weight` (the first of equals)."""
+    model (same τ, fewer parameters) and, where sliding the poles along the axes zeroes offset
+    components, of the regrouped slid model (:func:`~anadyn.dynamics.regroup.shift_poles`, same
+    τ) — each of the two with and without the spin tensors W_j in its recursion
+    (:func:`_with_spin`) — compared by :func:`~anadyn.symbolic.program.weight` (the first of
+    equals)."""
     from anadyn.dynamics.functions import standard_functions
     from anadyn.dynamics.regroup import regroup, shift_poles
     from anadyn.symbolic.program import build, weight
@@ -311,9 +324,10 @@ def _programs(st: Stages, reuse, step) -> tuple:
     step("regrouped code")
     shifted = shift_poles(st.model)
     for m in [st.model] + ([shifted] if shifted is not st.model else []):
-        alt = _with_code_parts(_recursion(regroup(m), reuse, spin=True))
-        theirs = [build(alt, f, params=st.params) for f in standard_functions(alt)]
-        best = [b if weight(b) < weight(a) else a for a, b in zip(best, theirs)]
+        alt = _with_code_parts(_recursion(regroup(m), reuse))
+        for cand in (alt, _with_spin(alt)):
+            theirs = [build(cand, f, params=st.params) for f in standard_functions(cand)]
+            best = [b if weight(b) < weight(a) else a for a, b in zip(best, theirs)]
     return tuple(best)
 
 
