@@ -14,8 +14,11 @@ was printed before.  The order is
 4. form 2 written out (H, G), h of form 2 written out, form 3 written out with the gyroscopic
    split (Christoffel rule, :mod:`anadyn.dynamics.forms`);
 5. the code: H from the composite subsystems, the functions τ, H, h, G, h₃, g, C, q̈
-   (:mod:`anadyn.dynamics.functions`), each as the cheaper straight-line program of this
-   derivation and of the regrouped model's (:mod:`anadyn.dynamics.regroup`);
+   (:mod:`anadyn.dynamics.functions`), each as the cheapest straight-line program of this
+   derivation, of the regrouped model's (:mod:`anadyn.dynamics.regroup`) and of the regrouped
+   model's with its poles slid along the axes (:func:`~anadyn.dynamics.regroup.shift_poles`),
+   the last two with and without the spin tensors W_j
+   (:func:`~anadyn.kinematics.quasi.spin_tensor`);
 
 then the definitions are sealed.  Extras (energy, power, joint reactions) are computed by their
 own functions into a child layer of the definitions and returned as their own result objects.

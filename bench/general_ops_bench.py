@@ -22,7 +22,9 @@ Both compiled with ``cc -O3 -march=native`` into separate objects and timed by o
 the same random states (median over blocks of the mean ns per call); the harness also checks
 that both give the same τ.  Operation counts: anadyn's ``Program.ops``; CasADi's by counting the
 SX instructions (mul, add/sub; negation free as in anadyn's count; ``n_instructions`` too).
-Prints a Markdown table; ``--json FILE`` saves the rows.
+Prints a Markdown table; ``--json FILE`` saves the rows.  ``--baseline DIR`` (the ``--build``
+folder of an earlier run, e.g. of an older anadyn) times that run's C in the same harness too:
+the table then gives before → after.
 """
 from __future__ import annotations
 
@@ -30,6 +32,7 @@ import argparse
 import dataclasses
 import json
 import os
+import re
 import subprocess
 import sys
 import time
@@ -233,13 +236,21 @@ static int cmp(const void *a, const void *b) {
 }
 static double median(double *t, int n) { qsort(t, n, sizeof(double), cmp); return t[n / 2]; }
 """)
+    for r in rows:
+        if r.get("base"):
+            pa = ", const double p[]" if len(r["p"]) else ""
+            out.append(f"void {r['ident']}_base_tau(const double q[], const double dq[], "
+                       f"const double ddq[], double tau[]{pa});")
     out.append(f"int main(void) {{\n  const int S = {STATES}, B = {BLOCKS};\n"
-               "  static double tb[2][4096];")
+               "  static double tb[3][4096];")
     for r in rows:
         N, i, c = r["N"], r["ident"], r["cas"]
         arr = lambda a: ", ".join(f"{x:.17g}" for x in np.asarray(a).ravel())  # noqa: E731
         p = arr(r["p"]) if len(r["p"]) else "0.0"
         pa = ", p" if len(r["p"]) else ""
+        base = (f"{{ double t3 = now_ns(); for (int s = 0; s < S; ++s) {{ "
+                f"{i}_base_tau(q + s*{N}, v + s*{N}, a + s*{N}, t1{pa}); sink = t1[0]; }} "
+                f"tb[2][b] = (now_ns() - t3) / S; }}" if r.get("base") else "")
         out.append(f"""  {{
     static const double q[] = {{{arr(r['q'])}}}, v[] = {{{arr(r['v'])}}}, a[] = {{{arr(r['a'])}}};
     static const double p[] = {{{p}}}; (void)p;
@@ -265,18 +276,41 @@ static double median(double *t, int n) { qsort(t, n, sizeof(double), cmp); retur
         {c}(arg, res, iw, w, 0); sink = t2[0]; }}
       double t_2 = now_ns();
       tb[0][b] = (t_1 - t0) / S; tb[1][b] = (t_2 - t_1) / S;
+      {base}
     }}
     printf("{{\\"robot\\": \\"{r['label']}\\", \\"anadyn_ns\\": %.2f, \\"casadi_ns\\": %.2f, "
-           "\\"err\\": %.3g}}\\n", median(tb[0], B), median(tb[1], B), err);
+           "\\"base_ns\\": %.2f, \\"err\\": %.3g}}\\n", median(tb[0], B), median(tb[1], B),
+           {"median(tb[2], B)" if r.get("base") else "0.0"}, err);
   }}""")
     out.append("  return 0;\n}")
     return "\n".join(out)
+
+
+def _baseline(folder: Path, build: Path, r) -> dict | None:
+    """The earlier run's C of robot ``r`` (``folder/<robot>/anadyn_<name>.[ch]``) copied into
+    ``build`` with its τ renamed ``<name>_base_tau``, and its operation count (from the header):
+    {"source", "ops"}; None if that run has no such robot."""
+    stem = f"anadyn_{r['ident']}"
+    src = folder / r["label"] / f"{stem}.c"
+    if not src.exists():
+        return None
+    out = build / r["label"] / "base"
+    out.mkdir(parents=True, exist_ok=True)
+    for ext in ("c", "h"):
+        text = (folder / r["label"] / f"{stem}.{ext}").read_text()
+        (out / f"{stem}.{ext}").write_text(text.replace(f"{r['ident']}_tau(",
+                                                        f"{r['ident']}_base_tau("))
+    m = re.search(r"^ \*   tau +(\d+) +(\d+)", (out / f"{stem}.h").read_text(), re.M)
+    return {"source": str(out / f"{stem}.c"),
+            "ops": {"mul": int(m.group(1)), "add": int(m.group(2))} if m else None}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--build", default="build/bench/general_ops")
     ap.add_argument("--json", default=None, help="write the rows as JSON")
+    ap.add_argument("--baseline", default=None, metavar="DIR",
+                    help="time the C of an earlier run's --build folder too (before -> after)")
     ap.add_argument("--quick", action="store_true", help="2 aligned, 1 general robot, PUMA, UR5")
     args = ap.parse_args(argv)
     import warnings
@@ -313,10 +347,14 @@ def main(argv=None) -> int:
                          sz_arg=fn.sz_arg(), sz_res=fn.sz_res(), sz_iw=fn.sz_iw(),
                          sz_w=fn.sz_w()))
         print(f"general_ops_bench: {label}: derived in {derive_s:.1f} s", flush=True)
+    if args.baseline:
+        for r in rows:
+            r["base"] = _baseline(Path(args.baseline), build, r)
     cg.generate(str(build) + os.sep)
     (build / "harness.c").write_text(harness(rows))
     objs = []
-    for src in [r["source"] for r in rows] + [str(build / "casadi_rnea.c"),
+    for src in [r["source"] for r in rows] + [r["base"]["source"] for r in rows if r.get("base")] \
+            + [str(build / "casadi_rnea.c"),
                                               str(build / "harness.c")]:
         o = str(Path(src).with_suffix(".o"))
         subprocess.run(["cc", "-std=gnu99", *FLAGS, "-w", f"-I{build}", "-c", src, "-o", o],
@@ -326,18 +364,33 @@ def main(argv=None) -> int:
     subprocess.run(["cc", *objs, "-lm", "-o", str(exe)], check=True)
     res = subprocess.run([str(exe)], capture_output=True, text=True, check=True)
     timed = {d["robot"]: d for d in map(json.loads, res.stdout.splitlines())}
-    print("\n| robot | anadyn mul/add | CasADi mul/add (instr.) | anadyn ns | CasADi ns | ratio |")
+    before = any(r.get("base") for r in rows)
+    if before:
+        print("\n| robot | anadyn mul/add before → after | CasADi mul/add (instr.) | anadyn ns "
+              "before → after | CasADi ns | ratio before → after |")
+    else:
+        print("\n| robot | anadyn mul/add | CasADi mul/add (instr.) | anadyn ns | CasADi ns "
+              "| ratio |")
     print("|---|---:|---:|---:|---:|---:|")
     table = []
     for r in rows:
         t, o, co = timed[r["label"]], r["ops"], r["cas_ops"]
         ratio = t["anadyn_ns"] / t["casadi_ns"]
-        print(f"| {r['label']} | {o['mul']}/{o['add']} | {co['mul']}/{co['add']} ({co['n']}) | "
-              f"{t['anadyn_ns']:.0f} | {t['casadi_ns']:.0f} | {ratio:.2f}x |")
+        row = dict(robot=r["label"], anadyn_ops=o, casadi_ops=co, anadyn_ns=t["anadyn_ns"],
+                   casadi_ns=t["casadi_ns"], ratio=ratio, err=t["err"], derive_s=r["derive_s"])
+        ops, ns, rat = f"{o['mul']}/{o['add']}", f"{t['anadyn_ns']:.0f}", f"{ratio:.2f}x"
+        b = r.get("base")
+        if b:
+            bo = b["ops"] or {"mul": "?", "add": "?"}
+            ops = f"{bo['mul']}/{bo['add']} → {ops}"
+            ns = f"{t['base_ns']:.0f} → {ns}"
+            rat = f"{t['base_ns'] / t['casadi_ns']:.2f}x → {rat}"
+            row.update(base_ops=b["ops"], base_ns=t["base_ns"],
+                       base_ratio=t["base_ns"] / t["casadi_ns"])
+        print(f"| {r['label']} | {ops} | {co['mul']}/{co['add']} ({co['n']}) | {ns} | "
+              f"{t['casadi_ns']:.0f} | {rat} |")
         assert t["err"] < 1e-9, f"{r['label']}: anadyn's tau and CasADi's differ ({t['err']})"
-        table.append(dict(robot=r["label"], anadyn_ops=o, casadi_ops=co,
-                          anadyn_ns=t["anadyn_ns"], casadi_ns=t["casadi_ns"], ratio=ratio,
-                          err=t["err"], derive_s=r["derive_s"]))
+        table.append(row)
     aligned = [t["ratio"] for t in table if t["robot"].startswith("aligned")]
     if aligned:
         print(f"\naligned random robots: median ratio {np.median(aligned):.2f}x "
