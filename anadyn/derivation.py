@@ -317,21 +317,34 @@ def _programs(st: Stages, reuse, step) -> tuple:
     components, of the regrouped slid model (:func:`~anadyn.dynamics.regroup.shift_poles`, same
     τ) — each of the two with and without the spin tensors W_j in its recursion
     (:func:`_with_spin`) — compared by :func:`~anadyn.symbolic.program.weight` (the first of
-    equals)."""
+    equals); the functions of :data:`FACTORED` also with equal numeric factors taken together."""
     from anadyn.dynamics.functions import standard_functions
     from anadyn.dynamics.regroup import regroup, shift_poles
     from anadyn.symbolic.program import build, weight
 
+    def built(cand, f):
+        a = build(cand, f, params=st.params)
+        if f.name in FACTORED:
+            b = build(cand, f, params=st.params, factor=True)
+            if weight(b) < weight(a):
+                return b
+        return a
+
     step("code")
-    best = [build(st, f) for f in standard_functions(st)]
+    best = [built(st, f) for f in standard_functions(st)]
     step("regrouped code")
     shifted = shift_poles(st.model)
     for m in [st.model] + ([shifted] if shifted is not st.model else []):
         alt = _with_code_parts(_recursion(regroup(m), reuse))
         for cand in (alt, _with_spin(alt)):
-            theirs = [build(cand, f, params=st.params) for f in standard_functions(cand)]
+            theirs = [built(cand, f) for f in standard_functions(cand)]
             best = [b if weight(b) < weight(a) else a for a, b in zip(best, theirs)]
     return tuple(best)
+
+
+#: the functions whose programs are also built with equal numeric factors taken together
+#: (:func:`~anadyn.symbolic.program.build`, ``factor=True``), the cheaper kept
+FACTORED = ("tau", "h", "G", "fd")
 
 
 def _kinematic_programs(st: Stages, tip: Tip) -> tuple:

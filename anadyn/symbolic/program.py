@@ -67,21 +67,23 @@ class Program:
 
 
 def build(dyn, f, *, cse: bool = True, extra_inputs: dict | None = None,
-          params=None) -> Program:
+          params=None, factor: bool = False) -> Program:
     """The straight-line program of function ``f`` (see the module docstring).
 
-    ``params`` is the order of the parameter vector p[] (default: ``dyn.params``).
+    ``params`` is the order of the parameter vector p[] (default: ``dyn.params``); ``factor``:
+    terms of a sum with the same numeric factor taken together first (:func:`_factor`).
     """
     params = dyn.params if params is None else params
     inputs = {"q": dyn.q, "dq": dyn.dq, "ddq": dyn.ddq,
               "Q": tuple(se.Symbol(f"fd_Q{j + 1}") for j in range(dyn.N))}
     inputs.update(extra_inputs or {})
-    extra = [(s, _fold(e)) for s, e in f.extra]
+    fold = (lambda e: _factor(_fold(e))) if factor else _fold  # noqa: E731
+    extra = [(s, fold(e)) for s, e in f.extra]
     defs = f.defs if getattr(f, "defs", None) is not None else dyn.defs
     closure = defs.closure(list(f.outputs) + [e for _, e in extra])
     names = [d.symbol for d in closure] + [s for s, _ in extra]
-    rhs = [_fold(d.expr) for d in closure] + [e for _, e in extra]
-    outs = [_fold(se.sympify(e)) for e in f.outputs]
+    rhs = [fold(d.expr) for d in closure] + [e for _, e in extra]
+    outs = [fold(se.sympify(e)) for e in f.outputs]
     if cse and (rhs or outs):
         taken = {str(s) for s in names} | {str(s) for s in params}
         temps, reduced = eliminate_common(rhs + outs, taken)
@@ -145,6 +147,53 @@ def _fold(e):
         return se.RealDouble(float(e))
     args = [_fold(a) for a in e.args]
     return type(e)(*args) if (e.is_Add or e.is_Mul or e.is_Pow) else e.func(*args)
+
+
+def _factor(e):
+    """Terms of a sum with the same numeric factor up to sign taken together,
+    c·a + c·b − c·d → c·(a + b − d): one multiplication for the group (the regrouped
+    parameters and the offsets make such numbers common)."""
+    if e.is_Atom:
+        return e
+    args = [_factor(a) for a in e.args]
+    if not e.is_Add:
+        return type(e)(*args) if (e.is_Mul or e.is_Pow) else e.func(*args)
+    groups: dict = {}
+    order = []
+    for a in args:
+        c, rest = _split(a)
+        key = abs(float(c)) if c is not None else None
+        if key is None or key == 1.0:
+            order.append(("one", a))
+            continue
+        if key not in groups:
+            groups[key] = []
+            order.append(("group", key))
+        groups[key].append((c, rest))
+    out = []
+    for kind, x in order:
+        if kind == "one":
+            out.append(x)
+            continue
+        terms = groups[x]
+        if len(terms) == 1:
+            c, rest = terms[0]
+            out.append(se.Mul(c, rest))
+            continue
+        c0 = terms[0][0]
+        inner = [rest if float(c) == float(c0) else se.Mul(se.Integer(-1), rest)
+                 for c, rest in terms]
+        out.append(se.Mul(c0, se.Add(*inner)))
+    return se.Add(*out) if len(out) > 1 else out[0]
+
+
+def _split(a):
+    """(numeric factor, the rest) of a product with a number other than ±1 first; (None, a)
+    otherwise."""
+    if a.is_Mul and a.args[0].is_Number and a.args[0] != 1 and a.args[0] != -1:
+        rest = a.args[1:]
+        return a.args[0], (rest[0] if len(rest) == 1 else se.Mul(*rest))
+    return None, a
 
 
 def _order(temps, defs, outs):
