@@ -313,33 +313,36 @@ def _written_forms(st: Stages, step) -> dict:
 
 def _programs(st: Stages, reuse, step) -> tuple:
     """Stage 5: every standard function as the cheapest program of ``st``, of the regrouped
-    model (same τ, fewer parameters) and, where sliding the poles along the axes zeroes offset
-    components, of the regrouped slid model (:func:`~anadyn.dynamics.regroup.shift_poles`, same
-    τ) — each of the two with and without the spin tensors W_j in its recursion
-    (:func:`_with_spin`) — compared by :func:`~anadyn.symbolic.program.weight` (the first of
-    equals); the functions of :data:`FACTORED` also with equal numeric factors taken together."""
+    model (same τ, fewer parameters) with and without the spin tensors W_j in its recursion
+    (:func:`_with_spin`) and, where sliding the poles along the axes zeroes offset components,
+    of the regrouped slid model with them (:func:`~anadyn.dynamics.regroup.shift_poles`, same
+    τ), compared by :func:`~anadyn.symbolic.program.weight` (the first of equals); the winner of
+    each function of :data:`FACTORED` is built again with equal numeric factors taken together,
+    and that kept where cheaper."""
     from anadyn.dynamics.functions import standard_functions
     from anadyn.dynamics.regroup import regroup, shift_poles
     from anadyn.symbolic.program import build, weight
 
-    def built(cand, f):
-        a = build(cand, f, params=st.params)
-        if f.name in FACTORED:
-            b = build(cand, f, params=st.params, factor=True)
-            if weight(b) < weight(a):
-                return b
-        return a
-
     step("code")
-    best = [built(st, f) for f in standard_functions(st)]
+    best = [(build(st, f), st, f) for f in standard_functions(st)]
     step("regrouped code")
     shifted = shift_poles(st.model)
-    for m in [st.model] + ([shifted] if shifted is not st.model else []):
-        alt = _with_code_parts(_recursion(regroup(m), reuse))
-        for cand in (alt, _with_spin(alt)):
-            theirs = [built(cand, f) for f in standard_functions(cand)]
-            best = [b if weight(b) < weight(a) else a for a, b in zip(best, theirs)]
-    return tuple(best)
+    alt = _with_code_parts(_recursion(regroup(st.model), reuse))
+    cands = [alt, _with_spin(alt)]
+    if shifted is not st.model:
+        cands.append(_with_spin(_with_code_parts(_recursion(regroup(shifted), reuse))))
+    for cand in cands:
+        gs = standard_functions(cand)
+        theirs = [build(cand, g, params=st.params) for g in gs]
+        best = [(b, cand, g) if weight(b) < weight(a[0]) else a
+                for a, b, g in zip(best, theirs, gs)]
+    out = []
+    for prog, cand, f in best:
+        if f.name in FACTORED:
+            b = build(cand, f, params=st.params, factor=True)
+            prog = b if weight(b) < weight(prog) else prog
+        out.append(prog)
+    return tuple(out)
 
 
 #: the functions whose programs are also built with equal numeric factors taken together
