@@ -32,6 +32,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/sweep_bench.py --json build/bench/sweep_bench.json
 	$(BIN)/python bench/taylor_bench.py --json build/bench/taylor_bench.json
 	$(BIN)/python bench/jax_batch_bench.py --json build/bench/jax_batch_bench.json
+	$(BIN)/python bench/general_ops_bench.py --json build/bench/general_ops_bench.json
 
 clean:
 	rm -rf $(VENV) build *.egg-info

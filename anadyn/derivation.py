@@ -14,8 +14,11 @@ was printed before.  The order is
 4. form 2 written out (H, G), h of form 2 written out, form 3 written out with the gyroscopic
    split (Christoffel rule, :mod:`anadyn.dynamics.forms`);
 5. the code: H from the composite subsystems, the functions τ, H, h, G, h₃, g, C, q̈
-   (:mod:`anadyn.dynamics.functions`), each as the cheaper straight-line program of this
-   derivation and of the regrouped model's (:mod:`anadyn.dynamics.regroup`);
+   (:mod:`anadyn.dynamics.functions`), each as the cheapest straight-line program of this
+   derivation, of the regrouped model's (:mod:`anadyn.dynamics.regroup`) and of the regrouped
+   model's with its poles slid along the axes (:func:`~anadyn.dynamics.regroup.shift_poles`),
+   the last two with and without the spin tensors W_j
+   (:func:`~anadyn.kinematics.quasi.spin_tensor`);
 
 then the definitions are sealed.  Extras (energy, power, joint reactions) are computed by their
 own functions into a child layer of the definitions and returned as their own result objects.
@@ -220,17 +223,31 @@ def _recursion(model: Model, reuse=None, cache: dict | None = None) -> Stages:
         defs.memo = reuse.bind(model, defs)
     fr = build_frames(model, defs)
     mo = subsystem_moments(model, fr, defs)
+    form1, h = _plain_passes(model, fr, defs, dq, ddq)
+    return Stages(model, defs, fr, mo, tuple(q), tuple(dq), tuple(ddq), model.parameters,
+                  form1, h)
+
+
+def _plain_passes(model: Model, fr, defs: Defs, dq, ddq, spin: bool = False):
+    """(form 1, h of form 2) by the plain algebra's recursion over ``defs``; ``spin``: with the
+    spin tensors W_j (:func:`~anadyn.kinematics.quasi.spin_tensor`), for code only."""
     plain = PlainAlgebra(defs, fr.pairs)
-    f1 = backward(model, fr, forward(model, fr, plain), plain)
+    f1 = backward(model, fr, forward(model, fr, plain, spin=spin), plain)
     hpass = PlainAlgebra(defs, fr.pairs, tag="h")
-    fh = backward(model, fr, forward(model, fr, hpass, accelerations=False, gravity=False), hpass,
+    fh = backward(model, fr, forward(model, fr, hpass, accelerations=False, gravity=False,
+                                     spin=spin), hpass,
                   name_prefix=("F", "M", "h"))
     h = tuple(hpass.simp(e) for e in fh.Q[1:])
     links = tuple(plain.simp(e) for e in f1.Q[1:])
     drive = drive_terms(model, dq, ddq)
-    form1 = Form1(tuple(_plus(e, d) for e, d in zip(links, drive)), links)
-    return Stages(model, defs, fr, mo, tuple(q), tuple(dq), tuple(ddq), model.parameters,
-                  form1, h)
+    return Form1(tuple(_plus(e, d) for e, d in zip(links, drive)), links), h
+
+
+def _with_spin(st: Stages) -> Stages:
+    """``st`` with form 1 and h recomputed with the spin tensors W_j, in ``st``'s own
+    definitions (equal quantities keep their names; the channels and H are shared)."""
+    form1, h = _plain_passes(st.model, st.frames, st.defs, st.dq, st.ddq, spin=True)
+    return dataclasses.replace(st, form1=form1, h_quasi=h)
 
 
 def _channels(st: Stages) -> tuple[tuple, tuple]:
@@ -306,19 +323,51 @@ def _written_forms(st: Stages, step) -> dict:
 
 
 def _programs(st: Stages, reuse, step) -> tuple:
-    """Stage 5: every standard function as the cheaper program of ``st`` and of the regrouped
-    model (same τ, fewer parameters), compared by :func:`~anadyn.symbolic.program.weight`."""
+    """Stage 5: every standard function as the cheapest program of ``st``, of the regrouped
+    model (same τ, fewer parameters) with and without the spin tensors W_j in its recursion
+    (:func:`_with_spin`) and, where sliding the poles along the axes zeroes offset components,
+    of the regrouped slid model with them (:func:`~anadyn.dynamics.regroup.shift_poles`, same
+    τ), compared by :func:`~anadyn.symbolic.program.weight` (the first of equals); the winner of
+    each function of :data:`FACTORED` is built again with equal numeric factors taken together,
+    and that kept where cheaper."""
     from anadyn.dynamics.functions import standard_functions
-    from anadyn.dynamics.regroup import regroup
+    from anadyn.dynamics.regroup import regroup, shift_poles
     from anadyn.symbolic.program import build, weight
 
     step("code")
     twin_only = TWIN_ONLY if st.N >= TWIN_ONLY_FROM else ()
-    mine = [None if f.name in twin_only else build(st, f) for f in standard_functions(st)]
+    fs = standard_functions(st)
+    best = {f.name: (None if f.name in twin_only else build(st, f), st, f) for f in fs}
     step("regrouped code")
-    alt = _with_code_parts(_recursion(regroup(st.model), reuse, st.defs.simplify_cache))
-    theirs = [build(alt, f, params=st.params) for f in standard_functions(alt)]
-    return tuple(b if a is None or weight(b) < weight(a) else a for a, b in zip(mine, theirs))
+    cache = st.defs.simplify_cache
+    alt = _with_code_parts(_recursion(regroup(st.model), reuse, cache))
+    shifted = shift_poles(st.model)
+    cands = [alt, _with_spin(alt)]
+    if shifted is not st.model:
+        cands.append(_with_spin(_with_code_parts(_recursion(regroup(shifted), reuse, cache))))
+    for i, cand in enumerate(cands):
+        # form 3's long programs (O(N³)) from the first twin only: the spin tensors and the
+        # slid poles change the recursion of τ and h, not the coefficients of form 3
+        gs = standard_functions(cand, None if i == 0 else
+                                [f.name for f in fs if f.name not in TWIN_ONLY])
+        for g in gs:
+            b = build(cand, g, params=st.params)
+            a = best[g.name][0]
+            if a is None or weight(b) < weight(a):
+                best[g.name] = (b, cand, g)
+    out = []
+    for f in fs:
+        prog, cand, g = best[f.name]
+        if f.name in FACTORED:
+            b = build(cand, g, params=st.params, factor=True)
+            prog = b if weight(b) < weight(prog) else prog
+        out.append(prog)
+    return tuple(out)
+
+
+#: the functions whose programs are also built with equal numeric factors taken together
+#: (:func:`~anadyn.symbolic.program.build`, ``factor=True``), the cheaper kept
+FACTORED = ("tau", "h", "G", "fd")
 
 
 def _kinematic_programs(st: Stages, tip: Tip) -> tuple:

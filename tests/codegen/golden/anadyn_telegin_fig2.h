@@ -45,17 +45,17 @@
  * Operations per call (counted on this straight-line code: negation and *(+-1) free,
  * x*x one multiplication, sin and cos two calls):
  *   function          mul    add    div   trig   call
- *   tau                67     52      0      6      0
+ *   tau                64     52      0      6      0
  *   H                  15     18      0      4      0
- *   h                  57     35      0      6      0
+ *   h                  55     35      0      6      0
  *   G                   3      3      0      1      0
- *   fd                150     96      6      6      0
+ *   fd                148     96      6      6      0
  *   fk                 20      7      0      8      0
  *   jacobian            8      3      0      6      0
  *   fk_jacobian        20      7      0      8      0
  *   Jdot_dq            35     17      0      6      0
- *   tau_derivatives   252    146      0      6      0
- *   fd_derivatives    713    480      7      6      0
+ *   tau_derivatives   251    145      0      6      0
+ *   fd_derivatives    711    479      7      6      0
  *
  * C99, libm only; no allocation, no global state.  H is row-major N x N.
  */
