@@ -15,23 +15,21 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 import warnings
 from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).parent))
+from numpy_bench import best  # noqa: E402  (the timing rule of the other benches)
+
 ROBOTS = ["puma560", "ur5", "panda", "telegin-fig1"]
 
 
-def best(f, repeat=5):
+def warm_best(f, repeat=5):
+    """The best of ``repeat`` timed calls after one untimed (JAX compiles on the first)."""
     f()
-    ts = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        f()
-        ts.append(time.perf_counter() - t)
-    return min(ts)
+    return best(f, repeat)
 
 
 def main(argv=None) -> int:
@@ -68,8 +66,8 @@ def main(argv=None) -> int:
         p = list(arm.p) if dyn.params else None
         f = jax.jit(jax.vmap(mod.tau if p is None else
                              (lambda x, v, w: mod.tau(x, v, w, np.array(p)))))
-        t_jax = best(lambda: f(*args).block_until_ready())
-        t_c = best(lambda: arm.tau(q, dq, ddq))
+        t_jax = warm_best(lambda: f(*args).block_until_ready())
+        t_c = warm_best(lambda: arm.tau(q, dq, ddq))
         err = float(np.abs(np.asarray(f(*args)) - arm.tau(q, dq, ddq)).max()
                     / np.abs(arm.tau(q, dq, ddq)).max())
         rows.append(dict(robot=name, N=N, jax_ns=1e9 * t_jax / a.states,

@@ -66,6 +66,12 @@ def _signs(e):
     return out
 
 
+def _trig_names(assignments) -> dict:
+    """{sin(x): s, cos(x): c} of the program's assignments s = sin x, c = cos x."""
+    return {e: s for s, e in assignments
+            if e.is_Function and type(e).__name__ in ("sin", "cos")}
+
+
 def partial(e, a, trig: dict, signs=None):
     """∂e/∂a of one right-hand side, with sign(…) held constant and sin/cos of a joint variable
     replaced by the program's named s_j, c_j (``trig``: {sin(q_j): s_j, cos(q_j): c_j}).
@@ -85,10 +91,7 @@ def tangents(assignments, outputs, seeds: dict, n_dirs: int, taken, suffix) -> t
     outputs, one list of ``n_dirs`` expressions each).  ``seeds``: {input symbol: {direction:
     tangent}}; ``suffix(d)``: the name suffix of direction d (``"q3"``); ``taken``: names in use."""
     name = _Namer(taken)
-    trig = {}
-    for s, e in assignments:
-        if e.is_Function and type(e).__name__ in ("sin", "cos"):
-            trig[e] = s
+    trig = _trig_names(assignments)
     grad: dict = {x: dict(g) for x, g in seeds.items()}
     new: list = []
 
@@ -142,10 +145,7 @@ def adjoints(assignments, outputs, wrt, taken) -> tuple:
     back to the inputs, ā += (∂e/∂a) s̄ — one backward sweep per output instead of one forward
     sweep per input variable."""
     name = _Namer(taken)
-    trig = {}
-    for s, e in assignments:
-        if e.is_Function and type(e).__name__ in ("sin", "cos"):
-            trig[e] = s
+    trig = _trig_names(assignments)
     active = set(wrt)
     partials: dict = {}
     new: list = []
