@@ -23,7 +23,7 @@ from __future__ import annotations
 import symengine as se
 
 from anadyn.symbolic.program import Program, _live
-from anadyn.symbolic.tangent import _assemble, differentiate
+from anadyn.symbolic.tangent import _assemble, _Namer, differentiate
 
 TAU_PARTS = ("dtau_dq", "dtau_ddq")          # ∂τ/∂q, ∂τ/∂q̇ (C names of the issue's API)
 FD_PARTS = ("dddq_dq", "dddq_ddq", "Hinv")    # ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂Q = H⁻¹
@@ -46,7 +46,7 @@ def fd_derivatives(fd: Program, dtau: Program, ddq) -> Program:
     inv = differentiate(fd, ("Q",), name="fd_derivatives", parts=("Hinv",), doc="")
     mine = {s for s, _ in fd.assignments}        # all of fd's (q̈ too), then the tangents
     assignments = list(fd.assignments) + [(s, e) for s, e in inv.assignments if s not in mine]
-    taken = {str(s) for s, _ in assignments} | {str(s) for s, _, _ in inv.reads}
+    fresh = _Namer({str(s) for s, _ in assignments} | {str(s) for s, _, _ in inv.reads})
     by_expr = {e: s for s, e in assignments}
     # q̈ = fd(q, q̇, Q), then the program of ∂τ read at that q̈
     sub: dict = {}
@@ -56,15 +56,14 @@ def fd_derivatives(fd: Program, dtau: Program, ddq) -> Program:
         if e.is_Symbol:
             sub[s] = e
         else:
-            sub[s] = _name(f"fd_ddq{j + 1}", e, assignments, taken, by_expr)
+            sub[s] = _name(f"fd_ddq{j + 1}", e, assignments, fresh, by_expr)
     for s, e in dtau.assignments:
         e = _replaced(e, sub)
         have = by_expr.get(e)
         if have is not None:            # the same quantity (s_j, c_j, …) computed once
             sub[s] = have
             continue
-        t = s if str(s) not in taken else se.Symbol(_fresh(str(s), taken))
-        taken.add(str(t))
+        t = fresh(str(s))               # s itself unless its name is in use
         assignments.append((t, e))
         by_expr[e] = t
         if t != s:
@@ -74,7 +73,7 @@ def fd_derivatives(fd: Program, dtau: Program, ddq) -> Program:
 
     def named(base, M):
         return [[M[i * N + k] if M[i * N + k].is_Atom or M[i * N + k] == 0 else
-                 _name(f"{base}{i + 1}_{k + 1}", M[i * N + k], assignments, taken, by_expr)
+                 _name(f"{base}{i + 1}_{k + 1}", M[i * N + k], assignments, fresh, by_expr)
                  for k in range(N)] for i in range(N)]
 
     Hi = named("Hinv", Hinv)
@@ -106,21 +105,12 @@ def _replaced(e, sub: dict):
     return e.xreplace({s: sub[s] for s in e.free_symbols if s in sub})
 
 
-def _fresh(name: str, taken) -> str:
-    k = 2
-    while f"{name}_{k}" in taken:
-        k += 1
-    return f"{name}_{k}"
-
-
-def _name(base, e, assignments, taken, by_expr):
+def _name(base, e, assignments, fresh, by_expr):
     """``e`` as an assignment (an existing one of the same right-hand side, or a new one)."""
     have = by_expr.get(e)
     if have is not None:
         return have
-    name = base if base not in taken else _fresh(base, taken)
-    taken.add(name)
-    s = se.Symbol(name)
+    s = fresh(base)
     assignments.append((s, e))
     by_expr[e] = s
     return s
