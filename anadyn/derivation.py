@@ -275,15 +275,18 @@ def _channels(st: Stages) -> tuple[tuple, tuple]:
     return rows, tuple(c)
 
 
-def _with_code_parts(st: Stages) -> Stages:
-    """The channels, the composite-subsystem H and the split of the raw coefficients."""
+def _with_code_parts(st: Stages, form3: bool = True) -> Stages:
+    """The composite-subsystem H and, with ``form3``, the channels and the split of the raw
+    coefficients (what the programs of form 3 read; a candidate whose form-3 programs are never
+    built is spared its channel recursion)."""
     from anadyn.dynamics.inertia import composite_H
 
-    if not st.H_rows:
-        rows, c = _channels(st)
-        st = dataclasses.replace(st, H_rows=rows, c_raw=c)
-    power, gyro = split_gyroscopic(st.c_raw, lambda e: se.expand(e))
-    st = dataclasses.replace(st, form3_raw=Form3(st.c_raw, power, gyro))
+    if form3:
+        if not st.H_rows:
+            rows, c = _channels(st)
+            st = dataclasses.replace(st, H_rows=rows, c_raw=c)
+        power, gyro = split_gyroscopic(st.c_raw, lambda e: se.expand(e))
+        st = dataclasses.replace(st, form3_raw=Form3(st.c_raw, power, gyro))
     Ia = armature(st.model)
     H = tuple(tuple(_plus(x, Ia[j]) if j == k else x for k, x in enumerate(row))
               for j, row in enumerate(composite_H(st)))
@@ -344,7 +347,8 @@ def _programs(st: Stages, reuse, step) -> tuple:
     shifted = shift_poles(st.model)
     cands = [alt, _with_spin(alt)]
     if shifted is not st.model:
-        cands.append(_with_spin(_with_code_parts(_recursion(regroup(shifted), reuse, cache))))
+        cands.append(_with_spin(_with_code_parts(_recursion(regroup(shifted), reuse, cache),
+                                                   form3=False)))
     for i, cand in enumerate(cands):
         # form 3's long programs (O(N³)) from the first twin only: the spin tensors and the
         # slid poles change the recursion of τ and h, not the coefficients of form 3

@@ -109,10 +109,20 @@ class _Pickler(pickle.Pickler):
         self.table: list = []
         self._index: dict = {}
         self._atoms: dict = {}        # symbol or integer → its index
+        self._seen: dict = {}         # a compound expression met before → its index
 
     def persistent_id(self, obj):
         """A SymEngine expression's index in the node table, None for anything else."""
         return self._node(obj) if isinstance(obj, _BASIC or _Basic()) else None
+
+    def _node(self, e) -> int:
+        """The index of ``e``'s node; a compound expression met before (a shared subexpression,
+        reached again from another parent) is looked up, not walked again: the table is the
+        same, in the same order, as a walk of every occurrence would give."""
+        i = self._seen.get(e)
+        if i is None:
+            i = self._seen[e] = self._walk(e)
+        return i
 
     def _add(self, node) -> int:
         i = self._index.get(node)
@@ -121,7 +131,7 @@ class _Pickler(pickle.Pickler):
             self.table.append(node)
         return i
 
-    def _node(self, e) -> int:
+    def _walk(self, e) -> int:
         # sums, products and powers first (most nodes); a symbol or an integer met before is
         # looked up (equal atoms of these kinds have equal nodes)
         if e.is_Add:

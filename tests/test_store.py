@@ -117,3 +117,41 @@ def test_concurrent_writers_leave_one_good_entry(tmp_path, model):
     assert not [p for p in tmp_path.rglob("*") if p.suffix == ".tmp"]   # no half-written file
     assert len(list(tmp_path.rglob("dynamics.pickle"))) == 1
     assert Store(tmp_path).load_dynamics(model) is not None
+
+
+ENCODE = r"""
+import dataclasses, hashlib, sys
+from anadyn import load
+from anadyn.derivation import derive
+from anadyn.store import encode
+dyn = derive(load("telegin-fig3"))
+sys.stdout.write(hashlib.sha256(encode(dataclasses.replace(dyn, model=None))).hexdigest())
+"""
+
+
+def test_the_encoding_does_not_depend_on_the_hash_seed():
+    # the kept bytes of one derivation are the same in processes with different string hashes
+    # (sets of names are written sorted)
+    import os
+    import subprocess
+    import sys
+
+    digests = set()
+    for seed in ("1", "2"):
+        p = subprocess.run([sys.executable, "-c", ENCODE], capture_output=True, text=True,
+                           env=dict(os.environ, PYTHONHASHSEED=seed), timeout=300)
+        assert p.returncode == 0, p.stderr
+        digests.add(p.stdout)
+    assert len(digests) == 1
+
+
+def test_shared_subexpressions_are_one_node():
+    # a subexpression met from several parents is one node of the table, and comes back equal
+    x, y, z = se.symbols("x y z")
+    s = x * y + se.sin(z)
+    exprs = [s * x, s * y, (s + 1) ** 2, s]
+    data = encode(exprs)
+    table = json.loads(data.split(b"\n", 1)[0])
+    assert sum(1 for n in table if n[0] == "F") == 1
+    assert len(table) == len({json.dumps(n) for n in table})
+    assert decode(data) == exprs

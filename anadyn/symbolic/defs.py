@@ -105,10 +105,12 @@ class Defs:
         state.pop("_lv", None)        # rebuilt from the levels and the definitions
         state.pop("_pos", None)
         state.pop("simplify_cache", None)
+        state["_taken"] = sorted(self._taken)   # a set's order depends on the hash seed
         return state
 
     def __setstate__(self, state):
         self.__dict__.update(state)
+        self._taken = set(self._taken)
         self.simplify_cache = None
         self._lv = dict(self._levels)
         self._lv.update((d.symbol, d.level) for d in self._items)
