@@ -59,10 +59,11 @@ STAGES = ("recursion", "form 1", "channels", "form 2", "form 3", "code", "regrou
           "kinematics", "derivatives")
 
 # From TWIN_ONLY_FROM bodies on, the programs of form 3 (TWIN_ONLY: h₃, the gyroscopic forces and
-# the Christoffel matrix, O(N³) coefficients each) are the regrouped model's without building the
-# model's own to compare: the regrouped ones were the cheaper (by 5–35 %) for each of the ten
-# built-in robots and random chains of 6, 8, 9 and 10 bodies, and the three CSE passes over O(N³)
-# definitions the comparison costs were most of a large derivation.  Every built-in robot has
+# the Christoffel matrix, O(N³) coefficients each) are the regrouped model's, built together (one
+# CSE of the coefficients they share: :func:`~anadyn.symbolic.program.build_together`), without
+# building the model's own to compare: the regrouped ones were the cheaper (by 5–35 %) for each of
+# the ten built-in robots and random chains of 6, 8, 9 and 10 bodies, and the three CSE passes over
+# O(N³) definitions the comparison costs were most of a large derivation.  Every built-in robot has
 # fewer bodies (its programs are chosen by comparison, as always).
 TWIN_ONLY = ("h3", "gyro", "C")
 TWIN_ONLY_FROM = 8
@@ -335,7 +336,7 @@ def _programs(st: Stages, reuse, step) -> tuple:
     and that kept where cheaper."""
     from anadyn.dynamics.functions import standard_functions
     from anadyn.dynamics.regroup import regroup, shift_poles
-    from anadyn.symbolic.program import build, weight
+    from anadyn.symbolic.program import build, build_together, weight
 
     step("code")
     twin_only = TWIN_ONLY if st.N >= TWIN_ONLY_FROM else ()
@@ -354,8 +355,11 @@ def _programs(st: Stages, reuse, step) -> tuple:
         # slid poles change the recursion of τ and h, not the coefficients of form 3
         gs = standard_functions(cand, None if i == 0 else
                                 [f.name for f in fs if f.name not in TWIN_ONLY])
+        together = [g for g in gs if g.name in twin_only]
+        built = dict(zip([g.name for g in together],
+                         build_together(cand, together, params=st.params) if together else ()))
         for g in gs:
-            b = build(cand, g, params=st.params)
+            b = built[g.name] if g.name in built else build(cand, g, params=st.params)
             a = best[g.name][0]
             if a is None or weight(b) < weight(a):
                 best[g.name] = (b, cand, g)

@@ -107,6 +107,48 @@ def build(dyn, f, *, cse: bool = True, extra_inputs: dict | None = None,
                    tuple(f.shape), f.doc, parts=tuple(getattr(f, "parts", ())), n_joints=dyn.N)
 
 
+def build_together(dyn, fs, *, params=None) -> tuple:
+    """The programs of the functions ``fs`` (no extra definitions, no factoring) from one
+    closure and one CSE over all their right-hand sides and outputs, each program then keeping
+    only the assignments its own outputs need.  Functions over mostly the same definitions (the
+    coefficients c_jkl read by h₃, the gyroscopic forces and the Christoffel matrix) share the
+    elimination of those definitions' common subexpressions instead of repeating it per
+    function; the programs compute what :func:`build` would, with temporaries chosen over the
+    union (so their operation counts may differ slightly)."""
+    params = dyn.params if params is None else params
+    inputs = {"q": dyn.q, "dq": dyn.dq, "ddq": dyn.ddq}
+    for f in fs:
+        if f.extra or getattr(f, "defs", None) is not None or set(f.inputs) - set(inputs):
+            raise ValueError(f"{f.name}: build_together takes plain functions of q, dq, ddq")
+    outputs = [se.sympify(e) for f in fs for e in f.outputs]
+    closure = dyn.defs.closure(outputs)
+    names = [d.symbol for d in closure]
+    folded = _FOLDED.setdefault(dyn.defs, {}).setdefault(False, {})
+    rhs = [folded[d.symbol] if d.symbol in folded else folded.setdefault(d.symbol, _fold(d.expr))
+           for d in closure]
+    outs = [_fold(e) for e in outputs]
+    taken = {str(x) for x in names} | {str(x) for x in params}
+    temps, reduced = eliminate_common(rhs + outs, taken)
+    rhs, outs = reduced[:len(rhs)], reduced[len(rhs):]
+    assignments = _order(temps, list(zip(names, rhs)), outs)
+    programs, k = [], 0
+    for f in fs:
+        mine = outs[k:k + len(f.outputs)]
+        k += len(f.outputs)
+        live = _live(assignments, mine)
+        used: set = set()
+        for _, e in live:
+            used |= e.free_symbols
+        for e in mine:
+            used |= e.free_symbols
+        reads = tuple((x, a, i) for a in f.inputs for i, x in enumerate(inputs[a]) if x in used)
+        reads += tuple((x, "p", i) for i, x in enumerate(params) if x in used)
+        programs.append(Program(f.name, tuple(f.inputs), reads, tuple(live), tuple(mine),
+                                tuple(f.shape), f.doc, parts=tuple(getattr(f, "parts", ())),
+                                n_joints=dyn.N))
+    return tuple(programs)
+
+
 def eliminate_common(exprs, taken) -> tuple[list, list]:
     """SymEngine's CSE over ``exprs``: (temporaries ((symbol, expr), …), reduced expressions).
     SymEngine names its temporaries x0, x1, …; they are renamed t0, t1, … only where a name

@@ -97,8 +97,15 @@ def test_form3_programs_from_the_twin_alone_for_large_models(monkeypatch):
         built.append((f.name, "params" in k))
         return build(dyn, f, **k)
 
+    together = program.build_together
+
+    def counted_together(dyn, fs, **k):
+        built.extend((f.name, "together") for f in fs)
+        return together(dyn, fs, **k)
+
     monkeypatch.setattr(derivation, "TWIN_ONLY_FROM", 3)
     monkeypatch.setattr(program, "build", counted)
+    monkeypatch.setattr(program, "build_together", counted_together)
     monkeypatch.setattr(program, "CSE_BLOCK", 25)
     blocks = []
     by_blocks = program._eliminate_by_blocks
@@ -106,9 +113,11 @@ def test_form3_programs_from_the_twin_alone_for_large_models(monkeypatch):
                         lambda exprs, taken: blocks.append(len(exprs)) or by_blocks(exprs, taken))
     model = random_model(np.random.default_rng(11), 3)
     dyn = derive(model)
-    own = {name for name, twin in built if not twin}
-    twin = {name for name, is_twin in built if is_twin}
-    assert own.isdisjoint(derivation.TWIN_ONLY) and set(derivation.TWIN_ONLY) <= twin
+    own = {name for name, twin in built if twin is False}
+    twin = {name for name, is_twin in built if is_twin is True}
+    joint = [name for name, how in built if how == "together"]
+    assert own.isdisjoint(derivation.TWIN_ONLY) and twin.isdisjoint(derivation.TWIN_ONLY)
+    assert sorted(joint) == sorted(derivation.TWIN_ONLY)     # once each, in one elimination
     assert {"tau", "H", "fd"} <= own                   # the others are still compared
     assert blocks and max(blocks) > 25
     ev, nm = Evaluator(dyn), model.numeric()
@@ -122,3 +131,29 @@ def test_form3_programs_from_the_twin_alone_for_large_models(monkeypatch):
         assert np.allclose(ev.h3(q, dq), h, rtol=1e-9, atol=1e-9 * np.abs(h).max())
         assert np.allclose(ev.C(q, dq) @ dq, h, rtol=1e-9, atol=1e-9 * np.abs(h).max())
         assert abs(ev.gyro(q, dq) @ dq) <= 1e-9 * np.abs(h).max() * np.abs(dq).max()
+
+
+def test_programs_built_together_compute_what_each_alone_computes():
+    """build_together (one closure, one CSE) gives programs equal in value to build's, each
+    reading only what it needs."""
+    from anadyn.dynamics.functions import standard_functions
+    from anadyn.numeric.closure import compile_program
+    from anadyn.numeric.evaluate import parameter_vector
+    from anadyn.symbolic.program import build, build_together
+
+    model = random_model(np.random.default_rng(12), 4, joint_types=("revolute", "helical"))
+    dyn = derive(model)
+    fs = standard_functions(dyn, ["h3", "gyro", "C", "G"])
+    joint = build_together(dyn, fs)
+    p = parameter_vector(dyn)[1]
+    rng = np.random.default_rng(5)
+    for f, a in zip(fs, joint):
+        b = build(dyn, f)
+        assert a.name == b.name and a.shape == b.shape and a.inputs == b.inputs
+        assert {r[0] for r in a.reads} == {r[0] for r in b.reads}
+        fa, fb = compile_program(a, p), compile_program(b, p)
+        for _ in range(3):
+            args = [rng.uniform(-2, 2, dyn.N) for _ in a.inputs]
+            x, y = np.asarray(fa(*args)), np.asarray(fb(*args))
+            assert np.allclose(x, y, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(y).max()))
+    assert all(len(a.assignments) > 0 for a in joint)
