@@ -310,10 +310,12 @@ def _written_forms(st: Stages, step) -> dict:
     step("form 2")
     comp = compactor(CONFIG_ATOMS)
     H = [[None] * N for _ in range(N)]
+    costs: dict = {}
     for j in range(N):
         for k in range(j, N):
             a, b = comp(rows[j][k]), comp(rows[k][j])
-            H[j][k] = H[k][j] = a if _closure_cost(defs, a) <= _closure_cost(defs, b) else b
+            H[j][k] = H[k][j] = (a if _closure_cost(defs, a, costs) <= _closure_cost(defs, b, costs)
+                                 else b)
     lower = tuple(tuple(rows[j][k] if j >= k else rows[k][j] for k in range(N)) for j in range(N))
     upper = tuple(tuple(rows[j][k] if j <= k else rows[k][j] for k in range(N)) for j in range(N))
     G = tuple(comp(g) for g in st.moments.G[1:])
@@ -505,5 +507,14 @@ def _plus(e, d):
     return e if d == 0 else se.Add(e, d)
 
 
-def _closure_cost(defs: Defs, e) -> int:
-    return cost(e) + sum(cost(d.expr) for d in defs.closure([e]) if d.level > PARAM)
+def _closure_cost(defs: Defs, e, memo: dict) -> int:
+    """The operations of ``e`` and of every non-parameter definition it needs (``memo``: the
+    cost of each definition already counted, {symbol: cost})."""
+    total = cost(e)
+    for d in defs.closure([e]):
+        if d.level > PARAM:
+            c = memo.get(d.symbol)
+            if c is None:
+                c = memo[d.symbol] = cost(d.expr)
+            total += c
+    return total

@@ -131,16 +131,20 @@ def build_together(dyn, fs, *, params=None) -> tuple:
     temps, reduced = eliminate_common(rhs + outs, taken)
     rhs, outs = reduced[:len(rhs)], reduced[len(rhs):]
     assignments = _order(temps, list(zip(names, rhs)), outs)
+    reads_of = [e.free_symbols for _, e in assignments]     # once, for every program's pass
     programs, k = [], 0
     for f in fs:
         mine = outs[k:k + len(f.outputs)]
         k += len(f.outputs)
-        live = _live(assignments, mine)
         used: set = set()
-        for _, e in live:
-            used |= e.free_symbols
         for e in mine:
             used |= e.free_symbols
+        keep = []
+        for i in range(len(assignments) - 1, -1, -1):    # _live, with the reads known
+            if assignments[i][0] in used:
+                keep.append(assignments[i])
+                used |= reads_of[i]
+        live = keep[::-1]
         reads = tuple((x, a, i) for a in f.inputs for i, x in enumerate(inputs[a]) if x in used)
         reads += tuple((x, "p", i) for i, x in enumerate(params) if x in used)
         programs.append(Program(f.name, tuple(f.inputs), reads, tuple(live), tuple(mine),
