@@ -7,12 +7,26 @@ loop of :func:`anadyn.codegen.c_backend.render_batch`:
 
 (row-major (n, N) inputs, (n, size) outputs, ``p`` the parameter vector, ignored without
 parameters), written for the compiler to vectorise *across states*: the states are taken in
-blocks of :data:`W`; a block's inputs are transposed into lane arrays ``q_[k][l]`` (structure of
-arrays), one ``#pragma omp simd simdlen(W)`` loop over the lanes runs the function's
-straight-line program with lane-local scalars into lane arrays of the outputs ``o_[k][l]``,
-which are transposed back.  What reads no state (parameters, numbers, and the outputs made of
-them) is computed once per call, before the loop.  The n mod W states after the last full
-block go through the scalar function ``<name>_<f>`` (the library holds both).
+blocks of :data:`W` = 8; a block's inputs are transposed into lane arrays ``q_[k][l]``
+(structure of arrays), one ``#pragma omp simd simdlen(W)`` loop over the lanes runs the
+function's straight-line program with lane-local scalars into lane rows of the outputs
+``o_[r][l]``, one row per distinct output expression (H_jk and H_kj share one, and so do the
+zeros of H: a symmetric H is computed and stored once per pair), and the rows go back to the
+row-major arrays:
+
+* with AVX (``__AVX__``), in vector registers: eight consecutive outputs j … j+7 of the
+  block's eight states are one 8×8 transposition (``anadyn_transpose8``: AVX-512's 512-bit
+  shuffles, else four 4×4 ones) and eight stores of a state's eight consecutive outputs, the
+  last n mod 8 outputs 4×4 transpositions (``anadyn_transpose4``) — GNU C vector extensions
+  (``__builtin_shuffle``; clang's ``__builtin_shufflevector``); the output lines of the next
+  block are prefetched for writing (``__builtin_prefetch(…, 1, 3)``) before a block is
+  computed, so that the write misses of its N² entries overlap the computation;
+* without, by one store per output and state (GCC vectorises neither the shuffles nor the
+  prefetch well for SSE2 alone).
+
+What reads no state (parameters, numbers, and the outputs made of them) is computed once per
+call, before the loop, into lane rows the loop leaves alone.  The n mod W states after the
+last full block go through the scalar function ``<name>_<f>`` (the library holds both).
 
 libm's ``sin``, ``cos``, ``tan``, ``exp``, ``log`` and ``pow`` are declared ``#pragma omp
 declare simd notinbranch`` under names of their own bound to libm's symbols (``anadyn_vsin``
@@ -36,7 +50,7 @@ from anadyn.codegen.c_backend import C_RESERVED, CPrinter, c_name
 from anadyn.codegen.template import render as render_template
 from anadyn.symbolic.program import Program
 
-W = 8                                           # states per block (a multiple of 2, 4 and 8)
+W = 8                        # states per block: the width of anadyn_transpose8
 FLAGS = ("-std=gnu99", "-O3", "-march=native", "-fopenmp-simd")
 LIBS = ("-lmvec", "-lm")
 # libm's functions that have a vector variant in libmvec (glibc ≥ 2.22; tan ≥ 2.35), declared
@@ -47,7 +61,9 @@ LIBS = ("-lmvec", "-lm")
 VECTOR_MATH = {"sin": 1, "cos": 1, "tan": 1, "exp": 1, "log": 1, "pow": 2}
 # the kernel's own names: never a program variable
 KERNEL_NAMES = {"n", "i", "j", "l", "W", "out", "p", "o_"} | \
-    {f"anadyn_v{f}" for f in [*VECTOR_MATH, "sqrt"]}
+    {f"anadyn_v{f}" for f in [*VECTOR_MATH, "sqrt"]} | \
+    {"anadyn_v4", "anadyn_i4", "anadyn_v8", "anadyn_i8", "anadyn_transpose4",
+     "anadyn_transpose8", "ANADYN_SHUFFLE", "ANADYN_SHUFFLE8"}
 
 
 class SimdPrinter(CPrinter):
@@ -77,9 +93,15 @@ class SimdPrinter(CPrinter):
 def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
     """The context of one vectorised function: its signature, the assignments that read no
     state (parameters and numbers only: run once per call, before the loop), those that do (the
-    body of the ``omp simd`` loop), and the outputs of each kind (those that read no state are
-    stored by a loop of their own: GCC 12 does not vectorise a loop that stores many
-    loop-invariant values at a stride)."""
+    body of the ``omp simd`` loop), the lane rows of the outputs — one per distinct output
+    expression, numbered in the order of first appearance (the same text each run), those that
+    read no state stored once, before the loop (by a loop of their own: GCC 12 does not
+    vectorise a loop that stores many loop-invariant values at a stride) — and the two ways
+    back to the row-major arrays: the transpositions (for each output array, runs of eight
+    consecutive entries while eight are left, then of four: the rows of the run, the last row
+    repeated past the end of the array, the destination, the array's stride and how many
+    entries of the run are stored) and the plain stores ``out[(i + l) * size + j] = o_[r][l]``.
+    """
     pr = SimdPrinter()
     size = 1
     for d in prog.shape:
@@ -113,13 +135,28 @@ def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
             body.append(f"const double {pr(s)} = {pr(e)};")
         else:
             pre.append(f"const double {pr(s)} = {pr(e)};")
-    for k, e in enumerate(prog.outputs):
-        (body if e.free_symbols & lane else fixed).append(f"o_[{k}][l] = {pr(e)};")
+    rows: dict = {}                              # output expression -> its lane row
+    row_of = []                                  # flat output index -> lane row
+    for e in prog.outputs:
+        if e not in rows:
+            rows[e] = len(rows)
+            (body if e.free_symbols & lane else fixed).append(f"o_[{rows[e]}][l] = {pr(e)};")
+        row_of.append(rows[e])
+    transposes = []                              # (rows, destination, stride, entries stored)
+    for o, n_, first in parts:
+        j = 0
+        while j < n_:
+            w = 8 if n_ - j >= 8 else 4
+            r = [row_of[first + min(j + k, n_ - 1)] for k in range(w)]
+            transposes.append((r, f"{o} + i * {n_} + {j}", n_, min(w, n_ - j)))
+            j += w
     inputs = [a for a in prog.inputs if any(x == a and s in lane for s, x, _ in prog.reads)]
     return dict(name=prog.name, signature=f"{prefix}_{prog.name}_batch(long n, {', '.join(args)})",
-                inputs=inputs, N=N, size=size, parts=parts, has_params=has_params, pre=pre,
-                body=body,
-                fixed=fixed, scalar_call=f"{prefix}_{prog.name}({', '.join(call)})")
+                inputs=inputs, N=N, size=size, rows=len(rows), parts=parts,
+                has_params=has_params, pre=pre, body=body, fixed=fixed, transposes=transposes,
+                stores=[f"{o}[(i + l) * {n_} + {j}] = o_[{row_of[first + j]}][l];"
+                        for o, n_, first in parts for j in range(n_)],
+                scalar_call=f"{prefix}_{prog.name}({', '.join(call)})")
 
 
 def render(dyn, progs, stem: str) -> str:

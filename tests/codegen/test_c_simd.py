@@ -1,9 +1,12 @@
 """The vectorised batch entry points (anadyn.codegen.c_simd): equal to the scalar functions to
 1e-12 on the built-in arms, a random robot and a model with symbolic parameters, for every
-batch size (the remainder states too); really vectorised (GCC's report); libmvec's sin/cos
-within their documented 4 ulp of libm's; the plain loop where the build fails."""
+batch size (the remainder states too) and each of the three ways back to the row-major
+arrays (no AVX, AVX2, AVX-512) for every output size modulo 8; really vectorised (GCC's
+report); libmvec's sin/cos within their documented 4 ulp of libm's; the plain loop where the
+build fails."""
 import ctypes
 import ctypes.util
+import platform
 import re
 import shutil
 import subprocess
@@ -98,6 +101,92 @@ def test_every_batch_size(n, tmp_path_factory):
         assert _rel(x, getattr(s, f)(*a)) < TOL
         one = np.array([getattr(s, f)(*(z[i] for z in a)) for i in range(n)])
         assert _rel(x, one) < TOL
+
+
+def _cpu_flags() -> set:
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return set()
+    m = re.search(r"^flags\s*:(.*)$", text, re.M)
+    return set(m.group(1).split()) if m else set()
+
+
+# the three ways back to the row-major arrays (c_simd's module docstring): output by output
+# (no AVX: x86-64-v2), 4x4 blocks (AVX2, no AVX-512: x86-64-v3), 8x8 and 4x4 blocks (AVX-512:
+# x86-64-v4), with the CPU features each needs
+MARCHES = {"x86-64-v2": {"sse4_2"}, "x86-64-v3": {"avx2", "fma"},
+           "x86-64-v4": {"avx512f", "avx512bw", "avx512dq", "avx512vl", "avx512cd"}}
+# H of 4, 9, 25, 36 entries, τ of 2, 3, 5, 6 (every size modulo 4 and 8 of the last run),
+# fk_jacobian's and tau_derivatives's several output arrays
+SIZES = (2, 3, 5)
+PROGS = ("tau", "H", "fk_jacobian", "tau_derivatives")
+
+
+@pytest.fixture(scope="module")
+def small_robots():
+    from anadyn.derivation import derive
+    from anadyn.verify.random_robots import random_model
+
+    return [derive(random_model(np.random.default_rng(20 + N), N, exact=False, name=f"r{N}"))
+            for N in SIZES] + [derived("telegin-fig1")]
+
+
+def _build(dyn, progs, folder: Path, march: str) -> ctypes.CDLL:
+    """The scalar and the vectorised functions of ``progs`` in one library, compiled with the
+    library's vector flags and ``-march=march`` after them (the last -march counts)."""
+    stem, h, c = c_backend.render(dyn, progs)
+    (folder / f"{stem}.h").write_text(h)
+    (folder / f"{stem}.c").write_text(c)
+    (folder / f"{stem}_simd.c").write_text(c_simd.render(dyn, progs, stem))
+    so = folder / f"{stem}.so"
+    subprocess.run(["cc", *compiled.SIMD_FLAGS, f"-march={march}", str(folder / f"{stem}.c"),
+                    str(folder / f"{stem}_simd.c"), "-o", str(so), *c_simd.LIBS], check=True)
+    return ctypes.CDLL(str(so))
+
+
+@pytest.mark.parametrize("march", sorted(MARCHES))
+def test_every_way_back_and_every_size(march, small_robots, tmp_path, simd_ok):
+    """Each ``-march`` compiles the file (the AVX-512, the AVX and the plain path), and its
+    batch functions equal the scalar ones state by state for n = 0, 1, 7, 8, 9, 16, 17, 23, 24
+    (no block, the remainder alone, full blocks, blocks and a remainder; the prefetch of the
+    next block's lines only where one follows), writing nothing past the n states."""
+    if not simd_ok or platform.machine() not in ("x86_64", "AMD64"):
+        pytest.skip("no vectorised build, or not x86-64")
+    if not MARCHES[march] <= _cpu_flags():
+        pytest.skip(f"this CPU cannot run -march={march}")
+    probe = tmp_path / "probe.c"
+    probe.write_text("int f(void) { return 0; }\n")
+    if subprocess.run(["cc", f"-march={march}", "-c", str(probe), "-o", str(tmp_path / "p.o")],
+                      capture_output=True).returncode != 0:
+        pytest.skip(f"the compiler does not know -march={march}")
+    dp = ctypes.POINTER(ctypes.c_double)
+    rng = np.random.default_rng(1)
+    for dyn in small_robots:
+        progs = [p for p in c_backend.programs(dyn) if p.name in PROGS]
+        folder = tmp_path / dyn.model.name
+        folder.mkdir()
+        lib = _build(dyn, progs, folder, march)
+        prefix = c_backend.c_name(dyn.model.name)
+        values = dyn.model.parameter_values(None)
+        p = np.array([values[str(s)] for s in dyn.params] or [0.0])
+        for prog in progs:
+            sizes = [int(np.prod(shape)) for _, shape, _ in prog.out_parts]
+            for n in (0, 1, 7, 8, 9, 16, 17, 23, 24):
+                ins = [rng.uniform(-np.pi, np.pi, (n, dyn.N)) for _ in prog.inputs]
+                outs = [np.full((n + 1, k), np.nan) for k in sizes]     # a row past the end
+                getattr(lib, f"{prefix}_{prog.name}_batch")(
+                    ctypes.c_long(n), *(a.ctypes.data_as(dp) for a in ins),
+                    *(o.ctypes.data_as(dp) for o in outs), p.ctypes.data_as(dp))
+                for i in range(n):
+                    one = [np.empty(k) for k in sizes]
+                    getattr(lib, f"{prefix}_{prog.name}")(
+                        *(a[i].ctypes.data_as(dp) for a in ins),
+                        *(o.ctypes.data_as(dp) for o in one),
+                        *([p.ctypes.data_as(dp)] if dyn.params else []))
+                    for o, r in zip(outs, one):
+                        assert _rel(o[i], r) < TOL, (dyn.model.name, prog.name, n, i)
+                assert all(np.isnan(o[n]).all() for o in outs)
 
 
 def test_form3_and_extras(tmp_path):

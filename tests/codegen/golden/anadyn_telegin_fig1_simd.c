@@ -2,13 +2,16 @@
  * anadyn.compile: each runs its function over n states stored one after another (row-major
  * arrays), W = 8 states at a time: a block's inputs are transposed into lane arrays
  * (structure of arrays), one `omp simd` loop over the lanes runs the straight-line program into
- * lane arrays of the outputs, which are transposed back; what reads no state is computed once,
- * before the loop.  The n mod W states left are run by the scalar functions of anadyn_telegin_fig1.h.
+ * lane rows of the outputs (one row per distinct output), which are transposed back (with AVX:
+ * 8x8 and 4x4 blocks in vector registers, the next block's output lines prefetched for
+ * writing); what reads no state is computed once, before the loop.  The n mod W states left
+ * are run by the scalar functions of anadyn_telegin_fig1.h.
  * Equal to those up to rounding (libmvec's vector sin, cos, ...: <= 4 ulp; fused multiply-adds).
  *
  * Written for:  cc -std=gnu99 -O3 -march=native -fopenmp-simd ... -lmvec -lm
  */
 #include <math.h>
+#include <string.h>
 #include "anadyn_telegin_fig1.h"
 
 #define W 8
@@ -29,6 +32,114 @@ extern double anadyn_vlog(double) __asm__("log");
 #pragma omp declare simd notinbranch
 extern double anadyn_vpow(double, double) __asm__("pow");
 #define anadyn_vsqrt(x) anadyn_vpow((x), 0.5)
+#ifdef __AVX__
+
+/* lane rows back to row-major outputs in vector registers (GNU C vector extensions): 4x4
+ * blocks by AVX's 256-bit shuffles, 8x8 blocks by AVX-512's 512-bit ones (by four 4x4 blocks
+ * without AVX-512); without AVX, each function stores output by output */
+typedef double anadyn_v4 __attribute__((vector_size(4 * sizeof(double))));
+#ifdef __AVX512F__
+typedef double anadyn_v8 __attribute__((vector_size(8 * sizeof(double))));
+#endif
+#ifdef __clang__
+#define ANADYN_SHUFFLE(a, b, ...) __builtin_shufflevector(a, b, __VA_ARGS__)
+#define ANADYN_SHUFFLE8(a, b, ...) __builtin_shufflevector(a, b, __VA_ARGS__)
+#else
+typedef long long anadyn_i4 __attribute__((vector_size(4 * sizeof(long long))));
+typedef long long anadyn_i8 __attribute__((vector_size(8 * sizeof(long long))));
+#define ANADYN_SHUFFLE(a, b, ...) __builtin_shuffle(a, b, (anadyn_i4){__VA_ARGS__})
+#define ANADYN_SHUFFLE8(a, b, ...) __builtin_shuffle(a, b, (anadyn_i8){__VA_ARGS__})
+#endif
+
+/* d[k * s + j] = a_j[k] for j < m <= 4, k < 4: four outputs a_0 ... a_3 of four states become
+ * the states' runs of m consecutive outputs, s apart */
+static inline __attribute__((always_inline)) void anadyn_transpose4(
+    const double *a0, const double *a1, const double *a2, const double *a3, double *d, long s,
+    int m)
+{
+    anadyn_v4 r0, r1, r2, r3, t0, t1, t2, t3, v[4];
+    int k;
+    memcpy(&r0, a0, sizeof r0);
+    memcpy(&r1, a1, sizeof r1);
+    memcpy(&r2, a2, sizeof r2);
+    memcpy(&r3, a3, sizeof r3);
+    t0 = ANADYN_SHUFFLE(r0, r1, 0, 4, 2, 6);
+    t1 = ANADYN_SHUFFLE(r0, r1, 1, 5, 3, 7);
+    t2 = ANADYN_SHUFFLE(r2, r3, 0, 4, 2, 6);
+    t3 = ANADYN_SHUFFLE(r2, r3, 1, 5, 3, 7);
+    v[0] = ANADYN_SHUFFLE(t0, t2, 0, 1, 4, 5);
+    v[1] = ANADYN_SHUFFLE(t1, t3, 0, 1, 4, 5);
+    v[2] = ANADYN_SHUFFLE(t0, t2, 2, 3, 6, 7);
+    v[3] = ANADYN_SHUFFLE(t1, t3, 2, 3, 6, 7);
+    for (k = 0; k < 4; ++k) {
+        if (m == 4) {
+            memcpy(d + k * s, &v[k], sizeof v[k]);
+        } else {                    /* no partial vector store: GCC would go through memory */
+            d[k * s] = v[k][0];
+            if (m > 1) d[k * s + 1] = v[k][1];
+            if (m > 2) d[k * s + 2] = v[k][2];
+        }
+    }
+}
+
+/* d[k * s + j] = a_j[k] for j < 8, k < 8: eight outputs a_0 ... a_7 of the W = 8 states become
+ * the states' runs of eight consecutive outputs, s apart */
+static inline __attribute__((always_inline)) void anadyn_transpose8(
+    const double *a0, const double *a1, const double *a2, const double *a3, const double *a4,
+    const double *a5, const double *a6, const double *a7, double *d, long s)
+{
+#ifdef __AVX512F__
+    anadyn_v8 r0, r1, r2, r3, r4, r5, r6, r7, t0, t1, t2, t3, t4, t5, t6, t7, v;
+    memcpy(&r0, a0, sizeof r0);
+    memcpy(&r1, a1, sizeof r1);
+    memcpy(&r2, a2, sizeof r2);
+    memcpy(&r3, a3, sizeof r3);
+    memcpy(&r4, a4, sizeof r4);
+    memcpy(&r5, a5, sizeof r5);
+    memcpy(&r6, a6, sizeof r6);
+    memcpy(&r7, a7, sizeof r7);
+    /* pairs of states, then quadruples, then the two halves */
+    t0 = ANADYN_SHUFFLE8(r0, r1, 0, 8, 2, 10, 4, 12, 6, 14);
+    t1 = ANADYN_SHUFFLE8(r0, r1, 1, 9, 3, 11, 5, 13, 7, 15);
+    t2 = ANADYN_SHUFFLE8(r2, r3, 0, 8, 2, 10, 4, 12, 6, 14);
+    t3 = ANADYN_SHUFFLE8(r2, r3, 1, 9, 3, 11, 5, 13, 7, 15);
+    t4 = ANADYN_SHUFFLE8(r4, r5, 0, 8, 2, 10, 4, 12, 6, 14);
+    t5 = ANADYN_SHUFFLE8(r4, r5, 1, 9, 3, 11, 5, 13, 7, 15);
+    t6 = ANADYN_SHUFFLE8(r6, r7, 0, 8, 2, 10, 4, 12, 6, 14);
+    t7 = ANADYN_SHUFFLE8(r6, r7, 1, 9, 3, 11, 5, 13, 7, 15);
+    r0 = ANADYN_SHUFFLE8(t0, t2, 0, 1, 8, 9, 4, 5, 12, 13);
+    r1 = ANADYN_SHUFFLE8(t1, t3, 0, 1, 8, 9, 4, 5, 12, 13);
+    r2 = ANADYN_SHUFFLE8(t0, t2, 2, 3, 10, 11, 6, 7, 14, 15);
+    r3 = ANADYN_SHUFFLE8(t1, t3, 2, 3, 10, 11, 6, 7, 14, 15);
+    r4 = ANADYN_SHUFFLE8(t4, t6, 0, 1, 8, 9, 4, 5, 12, 13);
+    r5 = ANADYN_SHUFFLE8(t5, t7, 0, 1, 8, 9, 4, 5, 12, 13);
+    r6 = ANADYN_SHUFFLE8(t4, t6, 2, 3, 10, 11, 6, 7, 14, 15);
+    r7 = ANADYN_SHUFFLE8(t5, t7, 2, 3, 10, 11, 6, 7, 14, 15);
+    /* straight-line: an array of the eight results would live in memory */
+    v = ANADYN_SHUFFLE8(r0, r4, 0, 1, 2, 3, 8, 9, 10, 11);
+    memcpy(d, &v, sizeof v);
+    v = ANADYN_SHUFFLE8(r1, r5, 0, 1, 2, 3, 8, 9, 10, 11);
+    memcpy(d + s, &v, sizeof v);
+    v = ANADYN_SHUFFLE8(r2, r6, 0, 1, 2, 3, 8, 9, 10, 11);
+    memcpy(d + 2 * s, &v, sizeof v);
+    v = ANADYN_SHUFFLE8(r3, r7, 0, 1, 2, 3, 8, 9, 10, 11);
+    memcpy(d + 3 * s, &v, sizeof v);
+    v = ANADYN_SHUFFLE8(r0, r4, 4, 5, 6, 7, 12, 13, 14, 15);
+    memcpy(d + 4 * s, &v, sizeof v);
+    v = ANADYN_SHUFFLE8(r1, r5, 4, 5, 6, 7, 12, 13, 14, 15);
+    memcpy(d + 5 * s, &v, sizeof v);
+    v = ANADYN_SHUFFLE8(r2, r6, 4, 5, 6, 7, 12, 13, 14, 15);
+    memcpy(d + 6 * s, &v, sizeof v);
+    v = ANADYN_SHUFFLE8(r3, r7, 4, 5, 6, 7, 12, 13, 14, 15);
+    memcpy(d + 7 * s, &v, sizeof v);
+#else
+    anadyn_transpose4(a0, a1, a2, a3, d, s, 4);
+    anadyn_transpose4(a0 + 4, a1 + 4, a2 + 4, a3 + 4, d + 4 * s, s, 4);
+    anadyn_transpose4(a4, a5, a6, a7, d + 4, s, 4);
+    anadyn_transpose4(a4 + 4, a5 + 4, a6 + 4, a7 + 4, d + 4 + 4 * s, s, 4);
+#endif
+}
+#endif
 
 void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const double *ddq, double *out, const double *p)
 {
@@ -36,7 +147,7 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
     double q_[6][W];
     double dq_[6][W];
     double ddq_[6][W];
-    double o_[6][W];
+    double o_[6][W] __attribute__((aligned(64)));
     const double I3y = p[7];
     const double I4y = p[10];
     const double I5y = p[12];
@@ -65,6 +176,13 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
                 ddq_[j][l] = ddq[(i + l) * 6 + j];
             }
         }
+#ifdef __AVX__
+        if (i + 2 * W <= n) {
+            for (j = 0; j < W * 6; j += 8) {
+                __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
+            }
+        }
+#endif
 #pragma omp simd simdlen(W)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
@@ -128,11 +246,21 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
             o_[4][l] = M5z;
             o_[5][l] = M6y;
         }
+#ifdef __AVX__
+        anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], out + i * 6 + 0, 6, 4);
+        anadyn_transpose4(o_[0] + 4, o_[1] + 4, o_[2] + 4, o_[3] + 4, out + i * 6 + 0 + 4 * 6, 6, 4);
+        anadyn_transpose4(o_[4], o_[5], o_[5], o_[5], out + i * 6 + 4, 6, 2);
+        anadyn_transpose4(o_[4] + 4, o_[5] + 4, o_[5] + 4, o_[5] + 4, out + i * 6 + 4 + 4 * 6, 6, 2);
+#else
         for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                out[(i + l) * 6 + j] = o_[j][l];
-            }
+            out[(i + l) * 6 + 0] = o_[0][l];
+            out[(i + l) * 6 + 1] = o_[1][l];
+            out[(i + l) * 6 + 2] = o_[2][l];
+            out[(i + l) * 6 + 3] = o_[3][l];
+            out[(i + l) * 6 + 4] = o_[4][l];
+            out[(i + l) * 6 + 5] = o_[5][l];
         }
+#endif
     }
     for (; i < n; ++i) {
         telegin_fig1_tau(q + i * 6, dq + i * 6, ddq + i * 6, out + i * 6, p);
@@ -143,7 +271,7 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
 {
     long i, j, l;
     double q_[6][W];
-    double o_[36][W];
+    double o_[13][W] __attribute__((aligned(64)));
     const double I3y = p[7];
     const double I4y = p[10];
     const double I5y = p[12];
@@ -168,12 +296,27 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
     const double I56a = x2 - I6y - I5y;
     const double I56z = x2;
     const double I46y = I6y + I5y + I4y;
+    for (l = 0; l < W; ++l) {
+        o_[0][l] = m1;
+        o_[1][l] = 0.0;
+        o_[4][l] = m2;
+        o_[9][l] = m4;
+        o_[11][l] = I56z;
+        o_[12][l] = I6y;
+    }
     for (i = 0; i + W <= n; i += W) {
         for (l = 0; l < W; ++l) {
             for (j = 0; j < 6; ++j) {
                 q_[j][l] = q[(i + l) * 6 + j];
             }
         }
+#ifdef __AVX__
+        if (i + 2 * W <= n) {
+            for (j = 0; j < W * 36; j += 8) {
+                __builtin_prefetch(out + (i + W) * 36 + j, 1, 3);
+            }
+        }
+#endif
 #pragma omp simd simdlen(W)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
@@ -193,49 +336,60 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
             const double Fc5_2z = -s3*F4y_d5d5;
             const double x3 = -mb4x;
             o_[2][l] = F2x_d5d5;
-            o_[4][l] = Fc5_2z;
-            o_[8][l] = mb2z;
-            o_[10][l] = Fc5_2x;
-            o_[12][l] = F2x_d5d5;
-            o_[13][l] = mb2z;
-            o_[14][l] = Ic3yy;
-            o_[17][l] = M6y_a3;
-            o_[22][l] = x3;
-            o_[24][l] = Fc5_2z;
-            o_[25][l] = Fc5_2x;
-            o_[27][l] = x3;
-            o_[32][l] = M6y_a3;
+            o_[3][l] = Fc5_2z;
+            o_[5][l] = mb2z;
+            o_[6][l] = Fc5_2x;
+            o_[7][l] = Ic3yy;
+            o_[8][l] = M6y_a3;
+            o_[10][l] = x3;
         }
+#ifdef __AVX__
+        anadyn_transpose8(o_[0], o_[1], o_[2], o_[1], o_[3], o_[1], o_[1], o_[4], out + i * 36 + 0, 36);
+        anadyn_transpose8(o_[5], o_[1], o_[6], o_[1], o_[2], o_[5], o_[7], o_[1], out + i * 36 + 8, 36);
+        anadyn_transpose8(o_[1], o_[8], o_[1], o_[1], o_[1], o_[9], o_[10], o_[1], out + i * 36 + 16, 36);
+        anadyn_transpose8(o_[3], o_[6], o_[1], o_[10], o_[11], o_[1], o_[1], o_[1], out + i * 36 + 24, 36);
+        anadyn_transpose4(o_[8], o_[1], o_[1], o_[12], out + i * 36 + 32, 36, 4);
+        anadyn_transpose4(o_[8] + 4, o_[1] + 4, o_[1] + 4, o_[12] + 4, out + i * 36 + 32 + 4 * 36, 36, 4);
+#else
         for (l = 0; l < W; ++l) {
-            o_[0][l] = m1;
-            o_[1][l] = 0.0;
-            o_[3][l] = 0.0;
-            o_[5][l] = 0.0;
-            o_[6][l] = 0.0;
-            o_[7][l] = m2;
-            o_[9][l] = 0.0;
-            o_[11][l] = 0.0;
-            o_[15][l] = 0.0;
-            o_[16][l] = 0.0;
-            o_[18][l] = 0.0;
-            o_[19][l] = 0.0;
-            o_[20][l] = 0.0;
-            o_[21][l] = m4;
-            o_[23][l] = 0.0;
-            o_[26][l] = 0.0;
-            o_[28][l] = I56z;
-            o_[29][l] = 0.0;
-            o_[30][l] = 0.0;
-            o_[31][l] = 0.0;
-            o_[33][l] = 0.0;
-            o_[34][l] = 0.0;
-            o_[35][l] = I6y;
+            out[(i + l) * 36 + 0] = o_[0][l];
+            out[(i + l) * 36 + 1] = o_[1][l];
+            out[(i + l) * 36 + 2] = o_[2][l];
+            out[(i + l) * 36 + 3] = o_[1][l];
+            out[(i + l) * 36 + 4] = o_[3][l];
+            out[(i + l) * 36 + 5] = o_[1][l];
+            out[(i + l) * 36 + 6] = o_[1][l];
+            out[(i + l) * 36 + 7] = o_[4][l];
+            out[(i + l) * 36 + 8] = o_[5][l];
+            out[(i + l) * 36 + 9] = o_[1][l];
+            out[(i + l) * 36 + 10] = o_[6][l];
+            out[(i + l) * 36 + 11] = o_[1][l];
+            out[(i + l) * 36 + 12] = o_[2][l];
+            out[(i + l) * 36 + 13] = o_[5][l];
+            out[(i + l) * 36 + 14] = o_[7][l];
+            out[(i + l) * 36 + 15] = o_[1][l];
+            out[(i + l) * 36 + 16] = o_[1][l];
+            out[(i + l) * 36 + 17] = o_[8][l];
+            out[(i + l) * 36 + 18] = o_[1][l];
+            out[(i + l) * 36 + 19] = o_[1][l];
+            out[(i + l) * 36 + 20] = o_[1][l];
+            out[(i + l) * 36 + 21] = o_[9][l];
+            out[(i + l) * 36 + 22] = o_[10][l];
+            out[(i + l) * 36 + 23] = o_[1][l];
+            out[(i + l) * 36 + 24] = o_[3][l];
+            out[(i + l) * 36 + 25] = o_[6][l];
+            out[(i + l) * 36 + 26] = o_[1][l];
+            out[(i + l) * 36 + 27] = o_[10][l];
+            out[(i + l) * 36 + 28] = o_[11][l];
+            out[(i + l) * 36 + 29] = o_[1][l];
+            out[(i + l) * 36 + 30] = o_[1][l];
+            out[(i + l) * 36 + 31] = o_[1][l];
+            out[(i + l) * 36 + 32] = o_[8][l];
+            out[(i + l) * 36 + 33] = o_[1][l];
+            out[(i + l) * 36 + 34] = o_[1][l];
+            out[(i + l) * 36 + 35] = o_[12][l];
         }
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 36; ++j) {
-                out[(i + l) * 36 + j] = o_[j][l];
-            }
-        }
+#endif
     }
     for (; i < n; ++i) {
         telegin_fig1_H(q + i * 6, out + i * 36, p);
@@ -247,7 +401,7 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
     long i, j, l;
     double q_[6][W];
     double dq_[6][W];
-    double o_[6][W];
+    double o_[6][W] __attribute__((aligned(64)));
     const double I5y = p[12];
     const double I5z = p[13];
     const double I6y = p[14];
@@ -264,6 +418,13 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
                 dq_[j][l] = dq[(i + l) * 6 + j];
             }
         }
+#ifdef __AVX__
+        if (i + 2 * W <= n) {
+            for (j = 0; j < W * 6; j += 8) {
+                __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
+            }
+        }
+#endif
 #pragma omp simd simdlen(W)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
@@ -313,11 +474,21 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
             o_[4][l] = M5zh;
             o_[5][l] = M6yh;
         }
+#ifdef __AVX__
+        anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], out + i * 6 + 0, 6, 4);
+        anadyn_transpose4(o_[0] + 4, o_[1] + 4, o_[2] + 4, o_[3] + 4, out + i * 6 + 0 + 4 * 6, 6, 4);
+        anadyn_transpose4(o_[4], o_[5], o_[5], o_[5], out + i * 6 + 4, 6, 2);
+        anadyn_transpose4(o_[4] + 4, o_[5] + 4, o_[5] + 4, o_[5] + 4, out + i * 6 + 4 + 4 * 6, 6, 2);
+#else
         for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                out[(i + l) * 6 + j] = o_[j][l];
-            }
+            out[(i + l) * 6 + 0] = o_[0][l];
+            out[(i + l) * 6 + 1] = o_[1][l];
+            out[(i + l) * 6 + 2] = o_[2][l];
+            out[(i + l) * 6 + 3] = o_[3][l];
+            out[(i + l) * 6 + 4] = o_[4][l];
+            out[(i + l) * 6 + 5] = o_[5][l];
         }
+#endif
     }
     for (; i < n; ++i) {
         telegin_fig1_h(q + i * 6, dq + i * 6, out + i * 6, p);
@@ -328,7 +499,7 @@ void telegin_fig1_G_batch(long n, const double *q, double *out, const double *p)
 {
     long i, j, l;
     double q_[6][W];
-    double o_[6][W];
+    double o_[3][W] __attribute__((aligned(64)));
     const double g = p[16];
     const double mc5 = p[21];
     const double mc6 = p[22];
@@ -337,30 +508,44 @@ void telegin_fig1_G_batch(long n, const double *q, double *out, const double *p)
     const double mo6 = p[28];
     const double mc56 = mc5 + mc6;
     const double m4 = mo6 + mo5 + mo4;
+    for (l = 0; l < W; ++l) {
+        o_[0][l] = 0.0;
+        o_[1][l] = -g*m4;
+    }
     for (i = 0; i + W <= n; i += W) {
         for (l = 0; l < W; ++l) {
             for (j = 0; j < 6; ++j) {
                 q_[j][l] = q[(i + l) * 6 + j];
             }
         }
+#ifdef __AVX__
+        if (i + 2 * W <= n) {
+            for (j = 0; j < W * 6; j += 8) {
+                __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
+            }
+        }
+#endif
 #pragma omp simd simdlen(W)
         for (l = 0; l < W; ++l) {
             const double q5 = q_[4][l];
             const double s5 = anadyn_vsin(q5);
-            o_[4][l] = g*s5*mc56;
+            o_[2][l] = g*s5*mc56;
         }
+#ifdef __AVX__
+        anadyn_transpose4(o_[0], o_[0], o_[0], o_[1], out + i * 6 + 0, 6, 4);
+        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[0] + 4, o_[1] + 4, out + i * 6 + 0 + 4 * 6, 6, 4);
+        anadyn_transpose4(o_[2], o_[0], o_[0], o_[0], out + i * 6 + 4, 6, 2);
+        anadyn_transpose4(o_[2] + 4, o_[0] + 4, o_[0] + 4, o_[0] + 4, out + i * 6 + 4 + 4 * 6, 6, 2);
+#else
         for (l = 0; l < W; ++l) {
-            o_[0][l] = 0.0;
-            o_[1][l] = 0.0;
-            o_[2][l] = 0.0;
-            o_[3][l] = -g*m4;
-            o_[5][l] = 0.0;
+            out[(i + l) * 6 + 0] = o_[0][l];
+            out[(i + l) * 6 + 1] = o_[0][l];
+            out[(i + l) * 6 + 2] = o_[0][l];
+            out[(i + l) * 6 + 3] = o_[1][l];
+            out[(i + l) * 6 + 4] = o_[2][l];
+            out[(i + l) * 6 + 5] = o_[0][l];
         }
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                out[(i + l) * 6 + j] = o_[j][l];
-            }
-        }
+#endif
     }
     for (; i < n; ++i) {
         telegin_fig1_G(q + i * 6, out + i * 6, p);
@@ -373,7 +558,7 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
     double q_[6][W];
     double dq_[6][W];
     double Q_[6][W];
-    double o_[6][W];
+    double o_[6][W] __attribute__((aligned(64)));
     const double I3y = p[7];
     const double I4y = p[10];
     const double I5y = p[12];
@@ -411,6 +596,13 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
                 Q_[j][l] = Q[(i + l) * 6 + j];
             }
         }
+#ifdef __AVX__
+        if (i + 2 * W <= n) {
+            for (j = 0; j < W * 6; j += 8) {
+                __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
+            }
+        }
+#endif
 #pragma omp simd simdlen(W)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
@@ -501,11 +693,21 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
             o_[4][l] = fd_x5;
             o_[5][l] = fd_x6;
         }
+#ifdef __AVX__
+        anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], out + i * 6 + 0, 6, 4);
+        anadyn_transpose4(o_[0] + 4, o_[1] + 4, o_[2] + 4, o_[3] + 4, out + i * 6 + 0 + 4 * 6, 6, 4);
+        anadyn_transpose4(o_[4], o_[5], o_[5], o_[5], out + i * 6 + 4, 6, 2);
+        anadyn_transpose4(o_[4] + 4, o_[5] + 4, o_[5] + 4, o_[5] + 4, out + i * 6 + 4 + 4 * 6, 6, 2);
+#else
         for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                out[(i + l) * 6 + j] = o_[j][l];
-            }
+            out[(i + l) * 6 + 0] = o_[0][l];
+            out[(i + l) * 6 + 1] = o_[1][l];
+            out[(i + l) * 6 + 2] = o_[2][l];
+            out[(i + l) * 6 + 3] = o_[3][l];
+            out[(i + l) * 6 + 4] = o_[4][l];
+            out[(i + l) * 6 + 5] = o_[5][l];
         }
+#endif
     }
     for (; i < n; ++i) {
         telegin_fig1_fd(q + i * 6, dq + i * 6, Q + i * 6, out + i * 6, p);
@@ -516,13 +718,24 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
 {
     long i, j, l;
     double q_[6][W];
-    double o_[16][W];
+    double o_[14][W] __attribute__((aligned(64)));
+    for (l = 0; l < W; ++l) {
+        o_[12][l] = 0.0;
+        o_[13][l] = 1.0;
+    }
     for (i = 0; i + W <= n; i += W) {
         for (l = 0; l < W; ++l) {
             for (j = 0; j < 6; ++j) {
                 q_[j][l] = q[(i + l) * 6 + j];
             }
         }
+#ifdef __AVX__
+        if (i + 2 * W <= n) {
+            for (j = 0; j < W * 16; j += 8) {
+                __builtin_prefetch(out + (i + W) * 16 + j, 1, 3);
+            }
+        }
+#endif
 #pragma omp simd simdlen(W)
         for (l = 0; l < W; ++l) {
             const double q1 = q_[0][l];
@@ -560,17 +773,29 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
             o_[10][l] = z6z;
             o_[11][l] = q1;
         }
+#ifdef __AVX__
+        anadyn_transpose8(o_[0], o_[1], o_[2], o_[3], o_[4], o_[5], o_[6], o_[7], out + i * 16 + 0, 16);
+        anadyn_transpose8(o_[8], o_[9], o_[10], o_[11], o_[12], o_[12], o_[12], o_[13], out + i * 16 + 8, 16);
+#else
         for (l = 0; l < W; ++l) {
-            o_[12][l] = 0.0;
-            o_[13][l] = 0.0;
-            o_[14][l] = 0.0;
-            o_[15][l] = 1.0;
+            out[(i + l) * 16 + 0] = o_[0][l];
+            out[(i + l) * 16 + 1] = o_[1][l];
+            out[(i + l) * 16 + 2] = o_[2][l];
+            out[(i + l) * 16 + 3] = o_[3][l];
+            out[(i + l) * 16 + 4] = o_[4][l];
+            out[(i + l) * 16 + 5] = o_[5][l];
+            out[(i + l) * 16 + 6] = o_[6][l];
+            out[(i + l) * 16 + 7] = o_[7][l];
+            out[(i + l) * 16 + 8] = o_[8][l];
+            out[(i + l) * 16 + 9] = o_[9][l];
+            out[(i + l) * 16 + 10] = o_[10][l];
+            out[(i + l) * 16 + 11] = o_[11][l];
+            out[(i + l) * 16 + 12] = o_[12][l];
+            out[(i + l) * 16 + 13] = o_[12][l];
+            out[(i + l) * 16 + 14] = o_[12][l];
+            out[(i + l) * 16 + 15] = o_[13][l];
         }
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 16; ++j) {
-                out[(i + l) * 16 + j] = o_[j][l];
-            }
-        }
+#endif
     }
     for (; i < n; ++i) {
         telegin_fig1_fk(q + i * 6, out + i * 16, p);
@@ -581,13 +806,25 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
 {
     long i, j, l;
     double q_[6][W];
-    double o_[36][W];
+    double o_[8][W] __attribute__((aligned(64)));
+    for (l = 0; l < W; ++l) {
+        o_[0][l] = 0.0;
+        o_[1][l] = 1.0;
+        o_[2][l] = -1.0;
+    }
     for (i = 0; i + W <= n; i += W) {
         for (l = 0; l < W; ++l) {
             for (j = 0; j < 6; ++j) {
                 q_[j][l] = q[(i + l) * 6 + j];
             }
         }
+#ifdef __AVX__
+        if (i + 2 * W <= n) {
+            for (j = 0; j < W * 36; j += 8) {
+                __builtin_prefetch(out + (i + W) * 36 + j, 1, 3);
+            }
+        }
+#endif
 #pragma omp simd simdlen(W)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
@@ -598,50 +835,59 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
             const double c5 = anadyn_vcos(q5);
             const double y5x = -s5*c3;
             const double y5z = s5*s3;
-            o_[22][l] = s3;
-            o_[23][l] = y5x;
-            o_[29][l] = c5;
-            o_[34][l] = c3;
-            o_[35][l] = y5z;
+            o_[3][l] = s3;
+            o_[4][l] = y5x;
+            o_[5][l] = c5;
+            o_[6][l] = c3;
+            o_[7][l] = y5z;
         }
+#ifdef __AVX__
+        anadyn_transpose8(o_[0], o_[1], o_[0], o_[0], o_[0], o_[0], o_[0], o_[0], out + i * 36 + 0, 36);
+        anadyn_transpose8(o_[0], o_[2], o_[0], o_[0], o_[1], o_[0], o_[0], o_[0], out + i * 36 + 8, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[0], o_[0], o_[0], o_[0], o_[3], o_[4], out + i * 36 + 16, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[0], o_[5], o_[0], o_[0], out + i * 36 + 24, 36);
+        anadyn_transpose4(o_[0], o_[0], o_[6], o_[7], out + i * 36 + 32, 36, 4);
+        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[6] + 4, o_[7] + 4, out + i * 36 + 32 + 4 * 36, 36, 4);
+#else
         for (l = 0; l < W; ++l) {
-            o_[0][l] = 0.0;
-            o_[1][l] = 1.0;
-            o_[2][l] = 0.0;
-            o_[3][l] = 0.0;
-            o_[4][l] = 0.0;
-            o_[5][l] = 0.0;
-            o_[6][l] = 0.0;
-            o_[7][l] = 0.0;
-            o_[8][l] = 0.0;
-            o_[9][l] = -1.0;
-            o_[10][l] = 0.0;
-            o_[11][l] = 0.0;
-            o_[12][l] = 1.0;
-            o_[13][l] = 0.0;
-            o_[14][l] = 0.0;
-            o_[15][l] = 0.0;
-            o_[16][l] = 0.0;
-            o_[17][l] = 0.0;
-            o_[18][l] = 0.0;
-            o_[19][l] = 0.0;
-            o_[20][l] = 0.0;
-            o_[21][l] = 0.0;
-            o_[24][l] = 0.0;
-            o_[25][l] = 0.0;
-            o_[26][l] = 1.0;
-            o_[27][l] = 0.0;
-            o_[28][l] = 0.0;
-            o_[30][l] = 0.0;
-            o_[31][l] = 0.0;
-            o_[32][l] = 0.0;
-            o_[33][l] = 0.0;
+            out[(i + l) * 36 + 0] = o_[0][l];
+            out[(i + l) * 36 + 1] = o_[1][l];
+            out[(i + l) * 36 + 2] = o_[0][l];
+            out[(i + l) * 36 + 3] = o_[0][l];
+            out[(i + l) * 36 + 4] = o_[0][l];
+            out[(i + l) * 36 + 5] = o_[0][l];
+            out[(i + l) * 36 + 6] = o_[0][l];
+            out[(i + l) * 36 + 7] = o_[0][l];
+            out[(i + l) * 36 + 8] = o_[0][l];
+            out[(i + l) * 36 + 9] = o_[2][l];
+            out[(i + l) * 36 + 10] = o_[0][l];
+            out[(i + l) * 36 + 11] = o_[0][l];
+            out[(i + l) * 36 + 12] = o_[1][l];
+            out[(i + l) * 36 + 13] = o_[0][l];
+            out[(i + l) * 36 + 14] = o_[0][l];
+            out[(i + l) * 36 + 15] = o_[0][l];
+            out[(i + l) * 36 + 16] = o_[0][l];
+            out[(i + l) * 36 + 17] = o_[0][l];
+            out[(i + l) * 36 + 18] = o_[0][l];
+            out[(i + l) * 36 + 19] = o_[0][l];
+            out[(i + l) * 36 + 20] = o_[0][l];
+            out[(i + l) * 36 + 21] = o_[0][l];
+            out[(i + l) * 36 + 22] = o_[3][l];
+            out[(i + l) * 36 + 23] = o_[4][l];
+            out[(i + l) * 36 + 24] = o_[0][l];
+            out[(i + l) * 36 + 25] = o_[0][l];
+            out[(i + l) * 36 + 26] = o_[1][l];
+            out[(i + l) * 36 + 27] = o_[0][l];
+            out[(i + l) * 36 + 28] = o_[0][l];
+            out[(i + l) * 36 + 29] = o_[5][l];
+            out[(i + l) * 36 + 30] = o_[0][l];
+            out[(i + l) * 36 + 31] = o_[0][l];
+            out[(i + l) * 36 + 32] = o_[0][l];
+            out[(i + l) * 36 + 33] = o_[0][l];
+            out[(i + l) * 36 + 34] = o_[6][l];
+            out[(i + l) * 36 + 35] = o_[7][l];
         }
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 36; ++j) {
-                out[(i + l) * 36 + j] = o_[j][l];
-            }
-        }
+#endif
     }
     for (; i < n; ++i) {
         telegin_fig1_jacobian(q + i * 6, out + i * 36, p);
@@ -652,13 +898,28 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
 {
     long i, j, l;
     double q_[6][W];
-    double o_[52][W];
+    double o_[17][W] __attribute__((aligned(64)));
+    for (l = 0; l < W; ++l) {
+        o_[12][l] = 0.0;
+        o_[13][l] = 1.0;
+        o_[14][l] = -1.0;
+    }
     for (i = 0; i + W <= n; i += W) {
         for (l = 0; l < W; ++l) {
             for (j = 0; j < 6; ++j) {
                 q_[j][l] = q[(i + l) * 6 + j];
             }
         }
+#ifdef __AVX__
+        if (i + 2 * W <= n) {
+            for (j = 0; j < W * 16; j += 8) {
+                __builtin_prefetch(T + (i + W) * 16 + j, 1, 3);
+            }
+            for (j = 0; j < W * 36; j += 8) {
+                __builtin_prefetch(J + (i + W) * 36 + j, 1, 3);
+            }
+        }
+#endif
 #pragma omp simd simdlen(W)
         for (l = 0; l < W; ++l) {
             const double q1 = q_[0][l];
@@ -695,59 +956,74 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
             o_[9][l] = y5z;
             o_[10][l] = z6z;
             o_[11][l] = q1;
-            o_[38][l] = s3;
-            o_[39][l] = y5x;
-            o_[45][l] = c5;
-            o_[50][l] = c3;
-            o_[51][l] = y5z;
+            o_[15][l] = s3;
+            o_[16][l] = c3;
         }
+#ifdef __AVX__
+        anadyn_transpose8(o_[0], o_[1], o_[2], o_[3], o_[4], o_[5], o_[6], o_[7], T + i * 16 + 0, 16);
+        anadyn_transpose8(o_[8], o_[9], o_[10], o_[11], o_[12], o_[12], o_[12], o_[13], T + i * 16 + 8, 16);
+        anadyn_transpose8(o_[12], o_[13], o_[12], o_[12], o_[12], o_[12], o_[12], o_[12], J + i * 36 + 0, 36);
+        anadyn_transpose8(o_[12], o_[14], o_[12], o_[12], o_[13], o_[12], o_[12], o_[12], J + i * 36 + 8, 36);
+        anadyn_transpose8(o_[12], o_[12], o_[12], o_[12], o_[12], o_[12], o_[15], o_[1], J + i * 36 + 16, 36);
+        anadyn_transpose8(o_[12], o_[12], o_[13], o_[12], o_[12], o_[5], o_[12], o_[12], J + i * 36 + 24, 36);
+        anadyn_transpose4(o_[12], o_[12], o_[16], o_[9], J + i * 36 + 32, 36, 4);
+        anadyn_transpose4(o_[12] + 4, o_[12] + 4, o_[16] + 4, o_[9] + 4, J + i * 36 + 32 + 4 * 36, 36, 4);
+#else
         for (l = 0; l < W; ++l) {
-            o_[12][l] = 0.0;
-            o_[13][l] = 0.0;
-            o_[14][l] = 0.0;
-            o_[15][l] = 1.0;
-            o_[16][l] = 0.0;
-            o_[17][l] = 1.0;
-            o_[18][l] = 0.0;
-            o_[19][l] = 0.0;
-            o_[20][l] = 0.0;
-            o_[21][l] = 0.0;
-            o_[22][l] = 0.0;
-            o_[23][l] = 0.0;
-            o_[24][l] = 0.0;
-            o_[25][l] = -1.0;
-            o_[26][l] = 0.0;
-            o_[27][l] = 0.0;
-            o_[28][l] = 1.0;
-            o_[29][l] = 0.0;
-            o_[30][l] = 0.0;
-            o_[31][l] = 0.0;
-            o_[32][l] = 0.0;
-            o_[33][l] = 0.0;
-            o_[34][l] = 0.0;
-            o_[35][l] = 0.0;
-            o_[36][l] = 0.0;
-            o_[37][l] = 0.0;
-            o_[40][l] = 0.0;
-            o_[41][l] = 0.0;
-            o_[42][l] = 1.0;
-            o_[43][l] = 0.0;
-            o_[44][l] = 0.0;
-            o_[46][l] = 0.0;
-            o_[47][l] = 0.0;
-            o_[48][l] = 0.0;
-            o_[49][l] = 0.0;
+            T[(i + l) * 16 + 0] = o_[0][l];
+            T[(i + l) * 16 + 1] = o_[1][l];
+            T[(i + l) * 16 + 2] = o_[2][l];
+            T[(i + l) * 16 + 3] = o_[3][l];
+            T[(i + l) * 16 + 4] = o_[4][l];
+            T[(i + l) * 16 + 5] = o_[5][l];
+            T[(i + l) * 16 + 6] = o_[6][l];
+            T[(i + l) * 16 + 7] = o_[7][l];
+            T[(i + l) * 16 + 8] = o_[8][l];
+            T[(i + l) * 16 + 9] = o_[9][l];
+            T[(i + l) * 16 + 10] = o_[10][l];
+            T[(i + l) * 16 + 11] = o_[11][l];
+            T[(i + l) * 16 + 12] = o_[12][l];
+            T[(i + l) * 16 + 13] = o_[12][l];
+            T[(i + l) * 16 + 14] = o_[12][l];
+            T[(i + l) * 16 + 15] = o_[13][l];
+            J[(i + l) * 36 + 0] = o_[12][l];
+            J[(i + l) * 36 + 1] = o_[13][l];
+            J[(i + l) * 36 + 2] = o_[12][l];
+            J[(i + l) * 36 + 3] = o_[12][l];
+            J[(i + l) * 36 + 4] = o_[12][l];
+            J[(i + l) * 36 + 5] = o_[12][l];
+            J[(i + l) * 36 + 6] = o_[12][l];
+            J[(i + l) * 36 + 7] = o_[12][l];
+            J[(i + l) * 36 + 8] = o_[12][l];
+            J[(i + l) * 36 + 9] = o_[14][l];
+            J[(i + l) * 36 + 10] = o_[12][l];
+            J[(i + l) * 36 + 11] = o_[12][l];
+            J[(i + l) * 36 + 12] = o_[13][l];
+            J[(i + l) * 36 + 13] = o_[12][l];
+            J[(i + l) * 36 + 14] = o_[12][l];
+            J[(i + l) * 36 + 15] = o_[12][l];
+            J[(i + l) * 36 + 16] = o_[12][l];
+            J[(i + l) * 36 + 17] = o_[12][l];
+            J[(i + l) * 36 + 18] = o_[12][l];
+            J[(i + l) * 36 + 19] = o_[12][l];
+            J[(i + l) * 36 + 20] = o_[12][l];
+            J[(i + l) * 36 + 21] = o_[12][l];
+            J[(i + l) * 36 + 22] = o_[15][l];
+            J[(i + l) * 36 + 23] = o_[1][l];
+            J[(i + l) * 36 + 24] = o_[12][l];
+            J[(i + l) * 36 + 25] = o_[12][l];
+            J[(i + l) * 36 + 26] = o_[13][l];
+            J[(i + l) * 36 + 27] = o_[12][l];
+            J[(i + l) * 36 + 28] = o_[12][l];
+            J[(i + l) * 36 + 29] = o_[5][l];
+            J[(i + l) * 36 + 30] = o_[12][l];
+            J[(i + l) * 36 + 31] = o_[12][l];
+            J[(i + l) * 36 + 32] = o_[12][l];
+            J[(i + l) * 36 + 33] = o_[12][l];
+            J[(i + l) * 36 + 34] = o_[16][l];
+            J[(i + l) * 36 + 35] = o_[9][l];
         }
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 16; ++j) {
-                T[(i + l) * 16 + j] = o_[j][l];
-            }
-        }
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 36; ++j) {
-                J[(i + l) * 36 + j] = o_[16 + j][l];
-            }
-        }
+#endif
     }
     for (; i < n; ++i) {
         telegin_fig1_fk_jacobian(q + i * 6, T + i * 16, J + i * 36, p);
@@ -759,7 +1035,10 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
     long i, j, l;
     double q_[6][W];
     double dq_[6][W];
-    double o_[6][W];
+    double o_[4][W] __attribute__((aligned(64)));
+    for (l = 0; l < W; ++l) {
+        o_[0][l] = 0.0;
+    }
     for (i = 0; i + W <= n; i += W) {
         for (l = 0; l < W; ++l) {
             for (j = 0; j < 6; ++j) {
@@ -767,6 +1046,13 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
                 dq_[j][l] = dq[(i + l) * 6 + j];
             }
         }
+#ifdef __AVX__
+        if (i + 2 * W <= n) {
+            for (j = 0; j < W * 6; j += 8) {
+                __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
+            }
+        }
+#endif
 #pragma omp simd simdlen(W)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
@@ -784,20 +1070,25 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
             const double dc5_dt = -s5*dq5;
             const double dy5x_dt = -s5*dc3_dt - c3*ds5_dt;
             const double dy5z_dt = s5*ds3_dt + s3*ds5_dt;
-            o_[3][l] = dq5*ds3_dt + dq6*dy5x_dt;
-            o_[4][l] = dq6*dc5_dt;
-            o_[5][l] = dq5*dc3_dt + dq6*dy5z_dt;
+            o_[1][l] = dq5*ds3_dt + dq6*dy5x_dt;
+            o_[2][l] = dq6*dc5_dt;
+            o_[3][l] = dq5*dc3_dt + dq6*dy5z_dt;
         }
+#ifdef __AVX__
+        anadyn_transpose4(o_[0], o_[0], o_[0], o_[1], out + i * 6 + 0, 6, 4);
+        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[0] + 4, o_[1] + 4, out + i * 6 + 0 + 4 * 6, 6, 4);
+        anadyn_transpose4(o_[2], o_[3], o_[3], o_[3], out + i * 6 + 4, 6, 2);
+        anadyn_transpose4(o_[2] + 4, o_[3] + 4, o_[3] + 4, o_[3] + 4, out + i * 6 + 4 + 4 * 6, 6, 2);
+#else
         for (l = 0; l < W; ++l) {
-            o_[0][l] = 0.0;
-            o_[1][l] = 0.0;
-            o_[2][l] = 0.0;
+            out[(i + l) * 6 + 0] = o_[0][l];
+            out[(i + l) * 6 + 1] = o_[0][l];
+            out[(i + l) * 6 + 2] = o_[0][l];
+            out[(i + l) * 6 + 3] = o_[1][l];
+            out[(i + l) * 6 + 4] = o_[2][l];
+            out[(i + l) * 6 + 5] = o_[3][l];
         }
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                out[(i + l) * 6 + j] = o_[j][l];
-            }
-        }
+#endif
     }
     for (; i < n; ++i) {
         telegin_fig1_Jdot_dq(q + i * 6, dq + i * 6, out + i * 6, p);
@@ -810,7 +1101,7 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
     double q_[6][W];
     double dq_[6][W];
     double ddq_[6][W];
-    double o_[72][W];
+    double o_[27][W] __attribute__((aligned(64)));
     const double I5y = p[12];
     const double I5z = p[13];
     const double I6y = p[14];
@@ -827,6 +1118,9 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
     const double x7 = mo6 + mo5 + mo4;
     const double M5y_dx1 = -x3 + x4;
     const double t1 = 2.0*x5;
+    for (l = 0; l < W; ++l) {
+        o_[0][l] = 0.0;
+    }
     for (i = 0; i + W <= n; i += W) {
         for (l = 0; l < W; ++l) {
             for (j = 0; j < 6; ++j) {
@@ -835,6 +1129,16 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
                 ddq_[j][l] = ddq[(i + l) * 6 + j];
             }
         }
+#ifdef __AVX__
+        if (i + 2 * W <= n) {
+            for (j = 0; j < W * 36; j += 8) {
+                __builtin_prefetch(dtau_dq + (i + W) * 36 + j, 1, 3);
+            }
+            for (j = 0; j < W * 36; j += 8) {
+                __builtin_prefetch(dtau_ddq + (i + W) * 36 + j, 1, 3);
+            }
+        }
+#endif
 #pragma omp simd simdlen(W)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
@@ -967,91 +1271,122 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
             const double dF2z_2_q5 = c3*dF5z_2_q5 - s3*dF4x_2_q5;
             const double dF2z_2_dq3 = c3*dF5z_2_dq3 - s3*dF4x_2_dq3;
             const double dF2z_2_dq5 = c3*dF5z_2_dq5 - s3*dF4x_2_dq5;
-            o_[2][l] = dF2z_2_q3;
-            o_[4][l] = dF2z_2_q5;
-            o_[8][l] = dF2x_2_q3;
-            o_[10][l] = dF2x_2_q5;
-            o_[14][l] = dM4y_q3;
-            o_[16][l] = dM4y_q5;
-            o_[17][l] = dM4y_q6;
-            o_[22][l] = -dF4y_2_q5;
-            o_[26][l] = dM5z_q3;
-            o_[28][l] = dM5z_q5;
-            o_[29][l] = dM5z_q6;
-            o_[34][l] = dM6y_q5;
-            o_[38][l] = dF2z_2_dq3;
-            o_[40][l] = dF2z_2_dq5;
-            o_[44][l] = dF2x_2_dq3;
-            o_[46][l] = dF2x_2_dq5;
-            o_[50][l] = dM4y_dq3;
-            o_[52][l] = dM4y_dq5;
-            o_[53][l] = dM4y_dq6;
-            o_[56][l] = -dF4y_2_dq3;
-            o_[58][l] = -dF4y_2_dq5;
-            o_[62][l] = dM5z_dq3;
-            o_[64][l] = dM5z_dq5;
-            o_[65][l] = dM5z_dq6;
-            o_[68][l] = dM6y_dq3;
-            o_[70][l] = dM6y_dq5;
+            o_[1][l] = dF2z_2_q3;
+            o_[2][l] = dF2z_2_q5;
+            o_[3][l] = dF2x_2_q3;
+            o_[4][l] = dF2x_2_q5;
+            o_[5][l] = dM4y_q3;
+            o_[6][l] = dM4y_q5;
+            o_[7][l] = dM4y_q6;
+            o_[8][l] = -dF4y_2_q5;
+            o_[9][l] = dM5z_q3;
+            o_[10][l] = dM5z_q5;
+            o_[11][l] = dM5z_q6;
+            o_[12][l] = dM6y_q5;
+            o_[13][l] = dF2z_2_dq3;
+            o_[14][l] = dF2z_2_dq5;
+            o_[15][l] = dF2x_2_dq3;
+            o_[16][l] = dF2x_2_dq5;
+            o_[17][l] = dM4y_dq3;
+            o_[18][l] = dM4y_dq5;
+            o_[19][l] = dM4y_dq6;
+            o_[20][l] = -dF4y_2_dq3;
+            o_[21][l] = -dF4y_2_dq5;
+            o_[22][l] = dM5z_dq3;
+            o_[23][l] = dM5z_dq5;
+            o_[24][l] = dM5z_dq6;
+            o_[25][l] = dM6y_dq3;
+            o_[26][l] = dM6y_dq5;
         }
+#ifdef __AVX__
+        anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[2], o_[0], o_[0], o_[0], dtau_dq + i * 36 + 0, 36);
+        anadyn_transpose8(o_[3], o_[0], o_[4], o_[0], o_[0], o_[0], o_[5], o_[0], dtau_dq + i * 36 + 8, 36);
+        anadyn_transpose8(o_[6], o_[7], o_[0], o_[0], o_[0], o_[0], o_[8], o_[0], dtau_dq + i * 36 + 16, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[9], o_[0], o_[10], o_[11], o_[0], o_[0], dtau_dq + i * 36 + 24, 36);
+        anadyn_transpose4(o_[0], o_[0], o_[12], o_[0], dtau_dq + i * 36 + 32, 36, 4);
+        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[12] + 4, o_[0] + 4, dtau_dq + i * 36 + 32 + 4 * 36, 36, 4);
+        anadyn_transpose8(o_[0], o_[0], o_[13], o_[0], o_[14], o_[0], o_[0], o_[0], dtau_ddq + i * 36 + 0, 36);
+        anadyn_transpose8(o_[15], o_[0], o_[16], o_[0], o_[0], o_[0], o_[17], o_[0], dtau_ddq + i * 36 + 8, 36);
+        anadyn_transpose8(o_[18], o_[19], o_[0], o_[0], o_[20], o_[0], o_[21], o_[0], dtau_ddq + i * 36 + 16, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[22], o_[0], o_[23], o_[24], o_[0], o_[0], dtau_ddq + i * 36 + 24, 36);
+        anadyn_transpose4(o_[25], o_[0], o_[26], o_[0], dtau_ddq + i * 36 + 32, 36, 4);
+        anadyn_transpose4(o_[25] + 4, o_[0] + 4, o_[26] + 4, o_[0] + 4, dtau_ddq + i * 36 + 32 + 4 * 36, 36, 4);
+#else
         for (l = 0; l < W; ++l) {
-            o_[0][l] = 0.0;
-            o_[1][l] = 0.0;
-            o_[3][l] = 0.0;
-            o_[5][l] = 0.0;
-            o_[6][l] = 0.0;
-            o_[7][l] = 0.0;
-            o_[9][l] = 0.0;
-            o_[11][l] = 0.0;
-            o_[12][l] = 0.0;
-            o_[13][l] = 0.0;
-            o_[15][l] = 0.0;
-            o_[18][l] = 0.0;
-            o_[19][l] = 0.0;
-            o_[20][l] = 0.0;
-            o_[21][l] = 0.0;
-            o_[23][l] = 0.0;
-            o_[24][l] = 0.0;
-            o_[25][l] = 0.0;
-            o_[27][l] = 0.0;
-            o_[30][l] = 0.0;
-            o_[31][l] = 0.0;
-            o_[32][l] = 0.0;
-            o_[33][l] = 0.0;
-            o_[35][l] = 0.0;
-            o_[36][l] = 0.0;
-            o_[37][l] = 0.0;
-            o_[39][l] = 0.0;
-            o_[41][l] = 0.0;
-            o_[42][l] = 0.0;
-            o_[43][l] = 0.0;
-            o_[45][l] = 0.0;
-            o_[47][l] = 0.0;
-            o_[48][l] = 0.0;
-            o_[49][l] = 0.0;
-            o_[51][l] = 0.0;
-            o_[54][l] = 0.0;
-            o_[55][l] = 0.0;
-            o_[57][l] = 0.0;
-            o_[59][l] = 0.0;
-            o_[60][l] = 0.0;
-            o_[61][l] = 0.0;
-            o_[63][l] = 0.0;
-            o_[66][l] = 0.0;
-            o_[67][l] = 0.0;
-            o_[69][l] = 0.0;
-            o_[71][l] = 0.0;
+            dtau_dq[(i + l) * 36 + 0] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 1] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 2] = o_[1][l];
+            dtau_dq[(i + l) * 36 + 3] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 4] = o_[2][l];
+            dtau_dq[(i + l) * 36 + 5] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 6] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 7] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 8] = o_[3][l];
+            dtau_dq[(i + l) * 36 + 9] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 10] = o_[4][l];
+            dtau_dq[(i + l) * 36 + 11] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 12] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 13] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 14] = o_[5][l];
+            dtau_dq[(i + l) * 36 + 15] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 16] = o_[6][l];
+            dtau_dq[(i + l) * 36 + 17] = o_[7][l];
+            dtau_dq[(i + l) * 36 + 18] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 19] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 20] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 21] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 22] = o_[8][l];
+            dtau_dq[(i + l) * 36 + 23] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 24] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 25] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 26] = o_[9][l];
+            dtau_dq[(i + l) * 36 + 27] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 28] = o_[10][l];
+            dtau_dq[(i + l) * 36 + 29] = o_[11][l];
+            dtau_dq[(i + l) * 36 + 30] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 31] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 32] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 33] = o_[0][l];
+            dtau_dq[(i + l) * 36 + 34] = o_[12][l];
+            dtau_dq[(i + l) * 36 + 35] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 0] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 1] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 2] = o_[13][l];
+            dtau_ddq[(i + l) * 36 + 3] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 4] = o_[14][l];
+            dtau_ddq[(i + l) * 36 + 5] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 6] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 7] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 8] = o_[15][l];
+            dtau_ddq[(i + l) * 36 + 9] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 10] = o_[16][l];
+            dtau_ddq[(i + l) * 36 + 11] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 12] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 13] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 14] = o_[17][l];
+            dtau_ddq[(i + l) * 36 + 15] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 16] = o_[18][l];
+            dtau_ddq[(i + l) * 36 + 17] = o_[19][l];
+            dtau_ddq[(i + l) * 36 + 18] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 19] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 20] = o_[20][l];
+            dtau_ddq[(i + l) * 36 + 21] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 22] = o_[21][l];
+            dtau_ddq[(i + l) * 36 + 23] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 24] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 25] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 26] = o_[22][l];
+            dtau_ddq[(i + l) * 36 + 27] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 28] = o_[23][l];
+            dtau_ddq[(i + l) * 36 + 29] = o_[24][l];
+            dtau_ddq[(i + l) * 36 + 30] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 31] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 32] = o_[25][l];
+            dtau_ddq[(i + l) * 36 + 33] = o_[0][l];
+            dtau_ddq[(i + l) * 36 + 34] = o_[26][l];
+            dtau_ddq[(i + l) * 36 + 35] = o_[0][l];
         }
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 36; ++j) {
-                dtau_dq[(i + l) * 36 + j] = o_[j][l];
-            }
-        }
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 36; ++j) {
-                dtau_ddq[(i + l) * 36 + j] = o_[36 + j][l];
-            }
-        }
+#endif
     }
     for (; i < n; ++i) {
         telegin_fig1_tau_derivatives(q + i * 6, dq + i * 6, ddq + i * 6, dtau_dq + i * 36, dtau_ddq + i * 36, p);
@@ -1064,7 +1399,7 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
     double q_[6][W];
     double dq_[6][W];
     double Q_[6][W];
-    double o_[108][W];
+    double o_[73][W] __attribute__((aligned(64)));
     const double I3y = p[7];
     const double I4y = p[10];
     const double I5y = p[12];
@@ -1096,6 +1431,9 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
     const double x13 = 1.0/m4;
     const double M5y_dx1 = x7 - x6;
     const double t1 = 2.0*x9;
+    for (l = 0; l < W; ++l) {
+        o_[0][l] = 0.0;
+    }
     for (i = 0; i + W <= n; i += W) {
         for (l = 0; l < W; ++l) {
             for (j = 0; j < 6; ++j) {
@@ -1104,6 +1442,19 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
                 Q_[j][l] = Q[(i + l) * 6 + j];
             }
         }
+#ifdef __AVX__
+        if (i + 2 * W <= n) {
+            for (j = 0; j < W * 36; j += 8) {
+                __builtin_prefetch(dddq_dq + (i + W) * 36 + j, 1, 3);
+            }
+            for (j = 0; j < W * 36; j += 8) {
+                __builtin_prefetch(dddq_ddq + (i + W) * 36 + j, 1, 3);
+            }
+            for (j = 0; j < W * 36; j += 8) {
+                __builtin_prefetch(Hinv + (i + W) * 36 + j, 1, 3);
+            }
+        }
+#endif
 #pragma omp simd simdlen(W)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
@@ -1327,132 +1678,210 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
             const double dtau_dq4_5 = -dF4y_2_q5;
             const double dtau_ddq4_3 = -dF4y_2_dq3;
             const double dtau_ddq4_5 = -dF4y_2_dq5;
-            o_[2][l] = -(dM5z_q3*dfd_x1_Q5 + dfd_x1_Q2*dF2x_2_q3 + dM4y_q3*dfd_x1_Q3 + dfd_x1_Q1*dF2z_2_q3);
-            o_[4][l] = -(dM6y_q5*dfd_x1_Q6 + dM5z_q5*dfd_x1_Q5 + dtau_dq4_5*dfd_x1_Q4 + dM4y_q5*dfd_x1_Q3 + dfd_x1_Q2*dF2x_2_q5 + dfd_x1_Q1*dF2z_2_q5);
-            o_[5][l] = -(dM5z_q6*dfd_x1_Q5 + dM4y_q6*dfd_x1_Q3);
-            o_[8][l] = -(dM5z_q3*dfd_x2_Q5 + dfd_x2_Q2*dF2x_2_q3 + dM4y_q3*dfd_x2_Q3 + dfd_x2_Q1*dF2z_2_q3);
-            o_[10][l] = -(dM6y_q5*dfd_x2_Q6 + dM5z_q5*dfd_x2_Q5 + dtau_dq4_5*dfd_x2_Q4 + dM4y_q5*dfd_x2_Q3 + dfd_x2_Q2*dF2x_2_q5 + dfd_x2_Q1*dF2z_2_q5);
-            o_[11][l] = -(dM5z_q6*dfd_x2_Q5 + dM4y_q6*dfd_x2_Q3);
-            o_[14][l] = -(dM5z_q3*dfd_x3_Q5 + dM4y_q3*dfd_x3_Q3 + dfd_x3_Q2*dF2x_2_q3 + dfd_x3_Q1*dF2z_2_q3);
-            o_[16][l] = -(dM6y_q5*dfd_x3_Q6 + dM5z_q5*dfd_x3_Q5 + dtau_dq4_5*dfd_x3_Q4 + dfd_x3_Q2*dF2x_2_q5 + dM4y_q5*dfd_x3_Q3 + dfd_x3_Q1*dF2z_2_q5);
-            o_[17][l] = -(dM5z_q6*dfd_x3_Q5 + dM4y_q6*dfd_x3_Q3);
-            o_[20][l] = -(dM5z_q3*dfd_x4_Q5 + dM4y_q3*dfd_x4_Q3 + dfd_x4_Q2*dF2x_2_q3 + dfd_x4_Q1*dF2z_2_q3);
-            o_[22][l] = -(dM6y_q5*dfd_x4_Q6 + dtau_dq4_5*dfd_x4_Q4 + dM4y_q5*dfd_x4_Q3 + dfd_x4_Q2*dF2x_2_q5 + dM5z_q5*dfd_x4_Q5 + dfd_x4_Q1*dF2z_2_q5);
-            o_[23][l] = -(dM5z_q6*dfd_x4_Q5 + dM4y_q6*dfd_x4_Q3);
-            o_[26][l] = -(dM5z_q3*dfd_x5_Q5 + dM4y_q3*dfd_x5_Q3 + dfd_x5_Q2*dF2x_2_q3 + dfd_x5_Q1*dF2z_2_q3);
-            o_[28][l] = -(dM6y_q5*dfd_x5_Q6 + dM5z_q5*dfd_x5_Q5 + dtau_dq4_5*dfd_x5_Q4 + dM4y_q5*dfd_x5_Q3 + dfd_x5_Q2*dF2x_2_q5 + dfd_x5_Q1*dF2z_2_q5);
-            o_[29][l] = -(dM5z_q6*dfd_x5_Q5 + dM4y_q6*dfd_x5_Q3);
-            o_[32][l] = -(dM5z_q3*dfd_x6_Q5 + dM4y_q3*dfd_x6_Q3 + dfd_x6_Q2*dF2x_2_q3 + dfd_x6_Q1*dF2z_2_q3);
-            o_[34][l] = -(dM5z_q5*dfd_x6_Q5 + dM6y_q5*fd_x6_dfd_y6 + dtau_dq4_5*dfd_x6_Q4 + dM4y_q5*dfd_x6_Q3 + dfd_x6_Q2*dF2x_2_q5 + dfd_x6_Q1*dF2z_2_q5);
-            o_[35][l] = -(dM5z_q6*dfd_x6_Q5 + dM4y_q6*dfd_x6_Q3);
-            o_[38][l] = -(dM6y_dq3*dfd_x1_Q6 + dM5z_dq3*dfd_x1_Q5 + dM4y_dq3*dfd_x1_Q3 + dF2x_2_dq3*dfd_x1_Q2 + dtau_ddq4_3*dfd_x1_Q4 + dF2z_2_dq3*dfd_x1_Q1);
-            o_[40][l] = -(dM6y_dq5*dfd_x1_Q6 + dtau_ddq4_5*dfd_x1_Q4 + dM5z_dq5*dfd_x1_Q5 + dM4y_dq5*dfd_x1_Q3 + dF2x_2_dq5*dfd_x1_Q2 + dF2z_2_dq5*dfd_x1_Q1);
-            o_[41][l] = -(dM5z_dq6*dfd_x1_Q5 + dM4y_dq6*dfd_x1_Q3);
-            o_[44][l] = -(dM6y_dq3*dfd_x2_Q6 + dM5z_dq3*dfd_x2_Q5 + dM4y_dq3*dfd_x2_Q3 + dtau_ddq4_3*dfd_x2_Q4 + dF2x_2_dq3*dfd_x2_Q2 + dF2z_2_dq3*dfd_x2_Q1);
-            o_[46][l] = -(dM6y_dq5*dfd_x2_Q6 + dM5z_dq5*dfd_x2_Q5 + dtau_ddq4_5*dfd_x2_Q4 + dM4y_dq5*dfd_x2_Q3 + dF2x_2_dq5*dfd_x2_Q2 + dF2z_2_dq5*dfd_x2_Q1);
-            o_[47][l] = -(dM5z_dq6*dfd_x2_Q5 + dM4y_dq6*dfd_x2_Q3);
-            o_[50][l] = -(dM6y_dq3*dfd_x3_Q6 + dtau_ddq4_3*dfd_x3_Q4 + dM4y_dq3*dfd_x3_Q3 + dF2x_2_dq3*dfd_x3_Q2 + dM5z_dq3*dfd_x3_Q5 + dF2z_2_dq3*dfd_x3_Q1);
-            o_[52][l] = -(dM5z_dq5*dfd_x3_Q5 + dM6y_dq5*dfd_x3_Q6 + dtau_ddq4_5*dfd_x3_Q4 + dM4y_dq5*dfd_x3_Q3 + dF2x_2_dq5*dfd_x3_Q2 + dF2z_2_dq5*dfd_x3_Q1);
-            o_[53][l] = -(dM5z_dq6*dfd_x3_Q5 + dM4y_dq6*dfd_x3_Q3);
-            o_[56][l] = -(dM6y_dq3*dfd_x4_Q6 + dM5z_dq3*dfd_x4_Q5 + dtau_ddq4_3*dfd_x4_Q4 + dM4y_dq3*dfd_x4_Q3 + dF2x_2_dq3*dfd_x4_Q2 + dF2z_2_dq3*dfd_x4_Q1);
-            o_[58][l] = -(dM6y_dq5*dfd_x4_Q6 + dM5z_dq5*dfd_x4_Q5 + dtau_ddq4_5*dfd_x4_Q4 + dM4y_dq5*dfd_x4_Q3 + dF2x_2_dq5*dfd_x4_Q2 + dF2z_2_dq5*dfd_x4_Q1);
-            o_[59][l] = -(dM5z_dq6*dfd_x4_Q5 + dM4y_dq6*dfd_x4_Q3);
-            o_[62][l] = -(dM6y_dq3*dfd_x5_Q6 + dtau_ddq4_3*dfd_x5_Q4 + dM5z_dq3*dfd_x5_Q5 + dM4y_dq3*dfd_x5_Q3 + dF2x_2_dq3*dfd_x5_Q2 + dF2z_2_dq3*dfd_x5_Q1);
-            o_[64][l] = -(dM6y_dq5*dfd_x5_Q6 + dM5z_dq5*dfd_x5_Q5 + dtau_ddq4_5*dfd_x5_Q4 + dM4y_dq5*dfd_x5_Q3 + dF2x_2_dq5*dfd_x5_Q2 + dF2z_2_dq5*dfd_x5_Q1);
-            o_[65][l] = -(dM5z_dq6*dfd_x5_Q5 + dM4y_dq6*dfd_x5_Q3);
-            o_[68][l] = -(dtau_ddq4_3*dfd_x6_Q4 + fd_x6_dfd_y6*dM6y_dq3 + dM5z_dq3*dfd_x6_Q5 + dM4y_dq3*dfd_x6_Q3 + dF2x_2_dq3*dfd_x6_Q2 + dF2z_2_dq3*dfd_x6_Q1);
-            o_[70][l] = -(fd_x6_dfd_y6*dM6y_dq5 + dM5z_dq5*dfd_x6_Q5 + dtau_ddq4_5*dfd_x6_Q4 + dM4y_dq5*dfd_x6_Q3 + dF2x_2_dq5*dfd_x6_Q2 + dF2z_2_dq5*dfd_x6_Q1);
-            o_[71][l] = -(dM5z_dq6*dfd_x6_Q5 + dM4y_dq6*dfd_x6_Q3);
-            o_[72][l] = dfd_x1_Q1;
-            o_[73][l] = dfd_x1_Q2;
-            o_[74][l] = dfd_x1_Q3;
-            o_[75][l] = dfd_x1_Q4;
-            o_[76][l] = dfd_x1_Q5;
-            o_[77][l] = dfd_x1_Q6;
-            o_[78][l] = dfd_x2_Q1;
-            o_[79][l] = dfd_x2_Q2;
-            o_[80][l] = dfd_x2_Q3;
-            o_[81][l] = dfd_x2_Q4;
-            o_[82][l] = dfd_x2_Q5;
-            o_[83][l] = dfd_x2_Q6;
-            o_[84][l] = dfd_x3_Q1;
-            o_[85][l] = dfd_x3_Q2;
-            o_[86][l] = dfd_x3_Q3;
-            o_[87][l] = dfd_x3_Q4;
-            o_[88][l] = dfd_x3_Q5;
-            o_[89][l] = dfd_x3_Q6;
-            o_[90][l] = dfd_x4_Q1;
-            o_[91][l] = dfd_x4_Q2;
-            o_[92][l] = dfd_x4_Q3;
-            o_[93][l] = dfd_x4_Q4;
-            o_[94][l] = dfd_x4_Q5;
-            o_[95][l] = dfd_x4_Q6;
-            o_[96][l] = dfd_x5_Q1;
-            o_[97][l] = dfd_x5_Q2;
-            o_[98][l] = dfd_x5_Q3;
-            o_[99][l] = dfd_x5_Q4;
-            o_[100][l] = dfd_x5_Q5;
-            o_[101][l] = dfd_x5_Q6;
-            o_[102][l] = dfd_x6_Q1;
-            o_[103][l] = dfd_x6_Q2;
-            o_[104][l] = dfd_x6_Q3;
-            o_[105][l] = dfd_x6_Q4;
-            o_[106][l] = dfd_x6_Q5;
-            o_[107][l] = fd_x6_dfd_y6;
+            o_[1][l] = -(dM5z_q3*dfd_x1_Q5 + dfd_x1_Q2*dF2x_2_q3 + dM4y_q3*dfd_x1_Q3 + dfd_x1_Q1*dF2z_2_q3);
+            o_[2][l] = -(dM6y_q5*dfd_x1_Q6 + dM5z_q5*dfd_x1_Q5 + dtau_dq4_5*dfd_x1_Q4 + dM4y_q5*dfd_x1_Q3 + dfd_x1_Q2*dF2x_2_q5 + dfd_x1_Q1*dF2z_2_q5);
+            o_[3][l] = -(dM5z_q6*dfd_x1_Q5 + dM4y_q6*dfd_x1_Q3);
+            o_[4][l] = -(dM5z_q3*dfd_x2_Q5 + dfd_x2_Q2*dF2x_2_q3 + dM4y_q3*dfd_x2_Q3 + dfd_x2_Q1*dF2z_2_q3);
+            o_[5][l] = -(dM6y_q5*dfd_x2_Q6 + dM5z_q5*dfd_x2_Q5 + dtau_dq4_5*dfd_x2_Q4 + dM4y_q5*dfd_x2_Q3 + dfd_x2_Q2*dF2x_2_q5 + dfd_x2_Q1*dF2z_2_q5);
+            o_[6][l] = -(dM5z_q6*dfd_x2_Q5 + dM4y_q6*dfd_x2_Q3);
+            o_[7][l] = -(dM5z_q3*dfd_x3_Q5 + dM4y_q3*dfd_x3_Q3 + dfd_x3_Q2*dF2x_2_q3 + dfd_x3_Q1*dF2z_2_q3);
+            o_[8][l] = -(dM6y_q5*dfd_x3_Q6 + dM5z_q5*dfd_x3_Q5 + dtau_dq4_5*dfd_x3_Q4 + dfd_x3_Q2*dF2x_2_q5 + dM4y_q5*dfd_x3_Q3 + dfd_x3_Q1*dF2z_2_q5);
+            o_[9][l] = -(dM5z_q6*dfd_x3_Q5 + dM4y_q6*dfd_x3_Q3);
+            o_[10][l] = -(dM5z_q3*dfd_x4_Q5 + dM4y_q3*dfd_x4_Q3 + dfd_x4_Q2*dF2x_2_q3 + dfd_x4_Q1*dF2z_2_q3);
+            o_[11][l] = -(dM6y_q5*dfd_x4_Q6 + dtau_dq4_5*dfd_x4_Q4 + dM4y_q5*dfd_x4_Q3 + dfd_x4_Q2*dF2x_2_q5 + dM5z_q5*dfd_x4_Q5 + dfd_x4_Q1*dF2z_2_q5);
+            o_[12][l] = -(dM5z_q6*dfd_x4_Q5 + dM4y_q6*dfd_x4_Q3);
+            o_[13][l] = -(dM5z_q3*dfd_x5_Q5 + dM4y_q3*dfd_x5_Q3 + dfd_x5_Q2*dF2x_2_q3 + dfd_x5_Q1*dF2z_2_q3);
+            o_[14][l] = -(dM6y_q5*dfd_x5_Q6 + dM5z_q5*dfd_x5_Q5 + dtau_dq4_5*dfd_x5_Q4 + dM4y_q5*dfd_x5_Q3 + dfd_x5_Q2*dF2x_2_q5 + dfd_x5_Q1*dF2z_2_q5);
+            o_[15][l] = -(dM5z_q6*dfd_x5_Q5 + dM4y_q6*dfd_x5_Q3);
+            o_[16][l] = -(dM5z_q3*dfd_x6_Q5 + dM4y_q3*dfd_x6_Q3 + dfd_x6_Q2*dF2x_2_q3 + dfd_x6_Q1*dF2z_2_q3);
+            o_[17][l] = -(dM5z_q5*dfd_x6_Q5 + dM6y_q5*fd_x6_dfd_y6 + dtau_dq4_5*dfd_x6_Q4 + dM4y_q5*dfd_x6_Q3 + dfd_x6_Q2*dF2x_2_q5 + dfd_x6_Q1*dF2z_2_q5);
+            o_[18][l] = -(dM5z_q6*dfd_x6_Q5 + dM4y_q6*dfd_x6_Q3);
+            o_[19][l] = -(dM6y_dq3*dfd_x1_Q6 + dM5z_dq3*dfd_x1_Q5 + dM4y_dq3*dfd_x1_Q3 + dF2x_2_dq3*dfd_x1_Q2 + dtau_ddq4_3*dfd_x1_Q4 + dF2z_2_dq3*dfd_x1_Q1);
+            o_[20][l] = -(dM6y_dq5*dfd_x1_Q6 + dtau_ddq4_5*dfd_x1_Q4 + dM5z_dq5*dfd_x1_Q5 + dM4y_dq5*dfd_x1_Q3 + dF2x_2_dq5*dfd_x1_Q2 + dF2z_2_dq5*dfd_x1_Q1);
+            o_[21][l] = -(dM5z_dq6*dfd_x1_Q5 + dM4y_dq6*dfd_x1_Q3);
+            o_[22][l] = -(dM6y_dq3*dfd_x2_Q6 + dM5z_dq3*dfd_x2_Q5 + dM4y_dq3*dfd_x2_Q3 + dtau_ddq4_3*dfd_x2_Q4 + dF2x_2_dq3*dfd_x2_Q2 + dF2z_2_dq3*dfd_x2_Q1);
+            o_[23][l] = -(dM6y_dq5*dfd_x2_Q6 + dM5z_dq5*dfd_x2_Q5 + dtau_ddq4_5*dfd_x2_Q4 + dM4y_dq5*dfd_x2_Q3 + dF2x_2_dq5*dfd_x2_Q2 + dF2z_2_dq5*dfd_x2_Q1);
+            o_[24][l] = -(dM5z_dq6*dfd_x2_Q5 + dM4y_dq6*dfd_x2_Q3);
+            o_[25][l] = -(dM6y_dq3*dfd_x3_Q6 + dtau_ddq4_3*dfd_x3_Q4 + dM4y_dq3*dfd_x3_Q3 + dF2x_2_dq3*dfd_x3_Q2 + dM5z_dq3*dfd_x3_Q5 + dF2z_2_dq3*dfd_x3_Q1);
+            o_[26][l] = -(dM5z_dq5*dfd_x3_Q5 + dM6y_dq5*dfd_x3_Q6 + dtau_ddq4_5*dfd_x3_Q4 + dM4y_dq5*dfd_x3_Q3 + dF2x_2_dq5*dfd_x3_Q2 + dF2z_2_dq5*dfd_x3_Q1);
+            o_[27][l] = -(dM5z_dq6*dfd_x3_Q5 + dM4y_dq6*dfd_x3_Q3);
+            o_[28][l] = -(dM6y_dq3*dfd_x4_Q6 + dM5z_dq3*dfd_x4_Q5 + dtau_ddq4_3*dfd_x4_Q4 + dM4y_dq3*dfd_x4_Q3 + dF2x_2_dq3*dfd_x4_Q2 + dF2z_2_dq3*dfd_x4_Q1);
+            o_[29][l] = -(dM6y_dq5*dfd_x4_Q6 + dM5z_dq5*dfd_x4_Q5 + dtau_ddq4_5*dfd_x4_Q4 + dM4y_dq5*dfd_x4_Q3 + dF2x_2_dq5*dfd_x4_Q2 + dF2z_2_dq5*dfd_x4_Q1);
+            o_[30][l] = -(dM5z_dq6*dfd_x4_Q5 + dM4y_dq6*dfd_x4_Q3);
+            o_[31][l] = -(dM6y_dq3*dfd_x5_Q6 + dtau_ddq4_3*dfd_x5_Q4 + dM5z_dq3*dfd_x5_Q5 + dM4y_dq3*dfd_x5_Q3 + dF2x_2_dq3*dfd_x5_Q2 + dF2z_2_dq3*dfd_x5_Q1);
+            o_[32][l] = -(dM6y_dq5*dfd_x5_Q6 + dM5z_dq5*dfd_x5_Q5 + dtau_ddq4_5*dfd_x5_Q4 + dM4y_dq5*dfd_x5_Q3 + dF2x_2_dq5*dfd_x5_Q2 + dF2z_2_dq5*dfd_x5_Q1);
+            o_[33][l] = -(dM5z_dq6*dfd_x5_Q5 + dM4y_dq6*dfd_x5_Q3);
+            o_[34][l] = -(dtau_ddq4_3*dfd_x6_Q4 + fd_x6_dfd_y6*dM6y_dq3 + dM5z_dq3*dfd_x6_Q5 + dM4y_dq3*dfd_x6_Q3 + dF2x_2_dq3*dfd_x6_Q2 + dF2z_2_dq3*dfd_x6_Q1);
+            o_[35][l] = -(fd_x6_dfd_y6*dM6y_dq5 + dM5z_dq5*dfd_x6_Q5 + dtau_ddq4_5*dfd_x6_Q4 + dM4y_dq5*dfd_x6_Q3 + dF2x_2_dq5*dfd_x6_Q2 + dF2z_2_dq5*dfd_x6_Q1);
+            o_[36][l] = -(dM5z_dq6*dfd_x6_Q5 + dM4y_dq6*dfd_x6_Q3);
+            o_[37][l] = dfd_x1_Q1;
+            o_[38][l] = dfd_x1_Q2;
+            o_[39][l] = dfd_x1_Q3;
+            o_[40][l] = dfd_x1_Q4;
+            o_[41][l] = dfd_x1_Q5;
+            o_[42][l] = dfd_x1_Q6;
+            o_[43][l] = dfd_x2_Q1;
+            o_[44][l] = dfd_x2_Q2;
+            o_[45][l] = dfd_x2_Q3;
+            o_[46][l] = dfd_x2_Q4;
+            o_[47][l] = dfd_x2_Q5;
+            o_[48][l] = dfd_x2_Q6;
+            o_[49][l] = dfd_x3_Q1;
+            o_[50][l] = dfd_x3_Q2;
+            o_[51][l] = dfd_x3_Q3;
+            o_[52][l] = dfd_x3_Q4;
+            o_[53][l] = dfd_x3_Q5;
+            o_[54][l] = dfd_x3_Q6;
+            o_[55][l] = dfd_x4_Q1;
+            o_[56][l] = dfd_x4_Q2;
+            o_[57][l] = dfd_x4_Q3;
+            o_[58][l] = dfd_x4_Q4;
+            o_[59][l] = dfd_x4_Q5;
+            o_[60][l] = dfd_x4_Q6;
+            o_[61][l] = dfd_x5_Q1;
+            o_[62][l] = dfd_x5_Q2;
+            o_[63][l] = dfd_x5_Q3;
+            o_[64][l] = dfd_x5_Q4;
+            o_[65][l] = dfd_x5_Q5;
+            o_[66][l] = dfd_x5_Q6;
+            o_[67][l] = dfd_x6_Q1;
+            o_[68][l] = dfd_x6_Q2;
+            o_[69][l] = dfd_x6_Q3;
+            o_[70][l] = dfd_x6_Q4;
+            o_[71][l] = dfd_x6_Q5;
+            o_[72][l] = fd_x6_dfd_y6;
         }
+#ifdef __AVX__
+        anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[2], o_[3], o_[0], o_[0], dddq_dq + i * 36 + 0, 36);
+        anadyn_transpose8(o_[4], o_[0], o_[5], o_[6], o_[0], o_[0], o_[7], o_[0], dddq_dq + i * 36 + 8, 36);
+        anadyn_transpose8(o_[8], o_[9], o_[0], o_[0], o_[10], o_[0], o_[11], o_[12], dddq_dq + i * 36 + 16, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[13], o_[0], o_[14], o_[15], o_[0], o_[0], dddq_dq + i * 36 + 24, 36);
+        anadyn_transpose4(o_[16], o_[0], o_[17], o_[18], dddq_dq + i * 36 + 32, 36, 4);
+        anadyn_transpose4(o_[16] + 4, o_[0] + 4, o_[17] + 4, o_[18] + 4, dddq_dq + i * 36 + 32 + 4 * 36, 36, 4);
+        anadyn_transpose8(o_[0], o_[0], o_[19], o_[0], o_[20], o_[21], o_[0], o_[0], dddq_ddq + i * 36 + 0, 36);
+        anadyn_transpose8(o_[22], o_[0], o_[23], o_[24], o_[0], o_[0], o_[25], o_[0], dddq_ddq + i * 36 + 8, 36);
+        anadyn_transpose8(o_[26], o_[27], o_[0], o_[0], o_[28], o_[0], o_[29], o_[30], dddq_ddq + i * 36 + 16, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[31], o_[0], o_[32], o_[33], o_[0], o_[0], dddq_ddq + i * 36 + 24, 36);
+        anadyn_transpose4(o_[34], o_[0], o_[35], o_[36], dddq_ddq + i * 36 + 32, 36, 4);
+        anadyn_transpose4(o_[34] + 4, o_[0] + 4, o_[35] + 4, o_[36] + 4, dddq_ddq + i * 36 + 32 + 4 * 36, 36, 4);
+        anadyn_transpose8(o_[37], o_[38], o_[39], o_[40], o_[41], o_[42], o_[43], o_[44], Hinv + i * 36 + 0, 36);
+        anadyn_transpose8(o_[45], o_[46], o_[47], o_[48], o_[49], o_[50], o_[51], o_[52], Hinv + i * 36 + 8, 36);
+        anadyn_transpose8(o_[53], o_[54], o_[55], o_[56], o_[57], o_[58], o_[59], o_[60], Hinv + i * 36 + 16, 36);
+        anadyn_transpose8(o_[61], o_[62], o_[63], o_[64], o_[65], o_[66], o_[67], o_[68], Hinv + i * 36 + 24, 36);
+        anadyn_transpose4(o_[69], o_[70], o_[71], o_[72], Hinv + i * 36 + 32, 36, 4);
+        anadyn_transpose4(o_[69] + 4, o_[70] + 4, o_[71] + 4, o_[72] + 4, Hinv + i * 36 + 32 + 4 * 36, 36, 4);
+#else
         for (l = 0; l < W; ++l) {
-            o_[0][l] = 0.0;
-            o_[1][l] = 0.0;
-            o_[3][l] = 0.0;
-            o_[6][l] = 0.0;
-            o_[7][l] = 0.0;
-            o_[9][l] = 0.0;
-            o_[12][l] = 0.0;
-            o_[13][l] = 0.0;
-            o_[15][l] = 0.0;
-            o_[18][l] = 0.0;
-            o_[19][l] = 0.0;
-            o_[21][l] = 0.0;
-            o_[24][l] = 0.0;
-            o_[25][l] = 0.0;
-            o_[27][l] = 0.0;
-            o_[30][l] = 0.0;
-            o_[31][l] = 0.0;
-            o_[33][l] = 0.0;
-            o_[36][l] = 0.0;
-            o_[37][l] = 0.0;
-            o_[39][l] = 0.0;
-            o_[42][l] = 0.0;
-            o_[43][l] = 0.0;
-            o_[45][l] = 0.0;
-            o_[48][l] = 0.0;
-            o_[49][l] = 0.0;
-            o_[51][l] = 0.0;
-            o_[54][l] = 0.0;
-            o_[55][l] = 0.0;
-            o_[57][l] = 0.0;
-            o_[60][l] = 0.0;
-            o_[61][l] = 0.0;
-            o_[63][l] = 0.0;
-            o_[66][l] = 0.0;
-            o_[67][l] = 0.0;
-            o_[69][l] = 0.0;
+            dddq_dq[(i + l) * 36 + 0] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 1] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 2] = o_[1][l];
+            dddq_dq[(i + l) * 36 + 3] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 4] = o_[2][l];
+            dddq_dq[(i + l) * 36 + 5] = o_[3][l];
+            dddq_dq[(i + l) * 36 + 6] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 7] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 8] = o_[4][l];
+            dddq_dq[(i + l) * 36 + 9] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 10] = o_[5][l];
+            dddq_dq[(i + l) * 36 + 11] = o_[6][l];
+            dddq_dq[(i + l) * 36 + 12] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 13] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 14] = o_[7][l];
+            dddq_dq[(i + l) * 36 + 15] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 16] = o_[8][l];
+            dddq_dq[(i + l) * 36 + 17] = o_[9][l];
+            dddq_dq[(i + l) * 36 + 18] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 19] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 20] = o_[10][l];
+            dddq_dq[(i + l) * 36 + 21] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 22] = o_[11][l];
+            dddq_dq[(i + l) * 36 + 23] = o_[12][l];
+            dddq_dq[(i + l) * 36 + 24] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 25] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 26] = o_[13][l];
+            dddq_dq[(i + l) * 36 + 27] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 28] = o_[14][l];
+            dddq_dq[(i + l) * 36 + 29] = o_[15][l];
+            dddq_dq[(i + l) * 36 + 30] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 31] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 32] = o_[16][l];
+            dddq_dq[(i + l) * 36 + 33] = o_[0][l];
+            dddq_dq[(i + l) * 36 + 34] = o_[17][l];
+            dddq_dq[(i + l) * 36 + 35] = o_[18][l];
+            dddq_ddq[(i + l) * 36 + 0] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 1] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 2] = o_[19][l];
+            dddq_ddq[(i + l) * 36 + 3] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 4] = o_[20][l];
+            dddq_ddq[(i + l) * 36 + 5] = o_[21][l];
+            dddq_ddq[(i + l) * 36 + 6] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 7] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 8] = o_[22][l];
+            dddq_ddq[(i + l) * 36 + 9] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 10] = o_[23][l];
+            dddq_ddq[(i + l) * 36 + 11] = o_[24][l];
+            dddq_ddq[(i + l) * 36 + 12] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 13] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 14] = o_[25][l];
+            dddq_ddq[(i + l) * 36 + 15] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 16] = o_[26][l];
+            dddq_ddq[(i + l) * 36 + 17] = o_[27][l];
+            dddq_ddq[(i + l) * 36 + 18] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 19] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 20] = o_[28][l];
+            dddq_ddq[(i + l) * 36 + 21] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 22] = o_[29][l];
+            dddq_ddq[(i + l) * 36 + 23] = o_[30][l];
+            dddq_ddq[(i + l) * 36 + 24] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 25] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 26] = o_[31][l];
+            dddq_ddq[(i + l) * 36 + 27] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 28] = o_[32][l];
+            dddq_ddq[(i + l) * 36 + 29] = o_[33][l];
+            dddq_ddq[(i + l) * 36 + 30] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 31] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 32] = o_[34][l];
+            dddq_ddq[(i + l) * 36 + 33] = o_[0][l];
+            dddq_ddq[(i + l) * 36 + 34] = o_[35][l];
+            dddq_ddq[(i + l) * 36 + 35] = o_[36][l];
+            Hinv[(i + l) * 36 + 0] = o_[37][l];
+            Hinv[(i + l) * 36 + 1] = o_[38][l];
+            Hinv[(i + l) * 36 + 2] = o_[39][l];
+            Hinv[(i + l) * 36 + 3] = o_[40][l];
+            Hinv[(i + l) * 36 + 4] = o_[41][l];
+            Hinv[(i + l) * 36 + 5] = o_[42][l];
+            Hinv[(i + l) * 36 + 6] = o_[43][l];
+            Hinv[(i + l) * 36 + 7] = o_[44][l];
+            Hinv[(i + l) * 36 + 8] = o_[45][l];
+            Hinv[(i + l) * 36 + 9] = o_[46][l];
+            Hinv[(i + l) * 36 + 10] = o_[47][l];
+            Hinv[(i + l) * 36 + 11] = o_[48][l];
+            Hinv[(i + l) * 36 + 12] = o_[49][l];
+            Hinv[(i + l) * 36 + 13] = o_[50][l];
+            Hinv[(i + l) * 36 + 14] = o_[51][l];
+            Hinv[(i + l) * 36 + 15] = o_[52][l];
+            Hinv[(i + l) * 36 + 16] = o_[53][l];
+            Hinv[(i + l) * 36 + 17] = o_[54][l];
+            Hinv[(i + l) * 36 + 18] = o_[55][l];
+            Hinv[(i + l) * 36 + 19] = o_[56][l];
+            Hinv[(i + l) * 36 + 20] = o_[57][l];
+            Hinv[(i + l) * 36 + 21] = o_[58][l];
+            Hinv[(i + l) * 36 + 22] = o_[59][l];
+            Hinv[(i + l) * 36 + 23] = o_[60][l];
+            Hinv[(i + l) * 36 + 24] = o_[61][l];
+            Hinv[(i + l) * 36 + 25] = o_[62][l];
+            Hinv[(i + l) * 36 + 26] = o_[63][l];
+            Hinv[(i + l) * 36 + 27] = o_[64][l];
+            Hinv[(i + l) * 36 + 28] = o_[65][l];
+            Hinv[(i + l) * 36 + 29] = o_[66][l];
+            Hinv[(i + l) * 36 + 30] = o_[67][l];
+            Hinv[(i + l) * 36 + 31] = o_[68][l];
+            Hinv[(i + l) * 36 + 32] = o_[69][l];
+            Hinv[(i + l) * 36 + 33] = o_[70][l];
+            Hinv[(i + l) * 36 + 34] = o_[71][l];
+            Hinv[(i + l) * 36 + 35] = o_[72][l];
         }
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 36; ++j) {
-                dddq_dq[(i + l) * 36 + j] = o_[j][l];
-            }
-        }
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 36; ++j) {
-                dddq_ddq[(i + l) * 36 + j] = o_[36 + j][l];
-            }
-        }
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 36; ++j) {
-                Hinv[(i + l) * 36 + j] = o_[72 + j][l];
-            }
-        }
+#endif
     }
     for (; i < n; ++i) {
         telegin_fig1_fd_derivatives(q + i * 6, dq + i * 6, Q + i * 6, dddq_dq + i * 36, dddq_ddq + i * 36, Hinv + i * 36, p);
