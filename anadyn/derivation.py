@@ -322,14 +322,15 @@ def _written_forms(st: Stages, step) -> dict:
                 h_written=h_written, form3=Form3(c, power, gyro))
 
 
-def _programs(st: Stages, reuse, step) -> tuple:
+def _programs(st: Stages, reuse, step) -> tuple[tuple, tuple]:
     """Stage 5: every standard function as the cheapest program of ``st``, of the regrouped
     model (same τ, fewer parameters) with and without the spin tensors W_j in its recursion
     (:func:`_with_spin`) and, where sliding the poles along the axes zeroes offset components,
     of the regrouped slid model with them (:func:`~anadyn.dynamics.regroup.shift_poles`, same
     τ), compared by :func:`~anadyn.symbolic.program.weight` (the first of equals); the winner of
     each function of :data:`FACTORED` is built again with equal numeric factors taken together,
-    and that kept where cheaper."""
+    and that kept where cheaper.  Returns (the programs, the regrouped recursions: the regrouped
+    model's and, where there is one, the regrouped slid model's)."""
     from anadyn.dynamics.functions import standard_functions
     from anadyn.dynamics.regroup import regroup, shift_poles
     from anadyn.symbolic.program import build, weight
@@ -362,7 +363,7 @@ def _programs(st: Stages, reuse, step) -> tuple:
             b = build(cand, g, params=st.params, factor=True)
             prog = b if weight(b) < weight(prog) else prog
         out.append(prog)
-    return tuple(out)
+    return tuple(out), (alt,) + ((cands[-1],) if shifted is not st.model else ())
 
 
 #: the functions whose programs are also built with equal numeric factors taken together
@@ -385,14 +386,30 @@ def _kinematic_programs(st: Stages, tip: Tip) -> tuple:
     return fk, jac, both, jdot
 
 
-def _derivative_programs(st: Stages, programs) -> tuple:
+def _derivative_programs(st: Stages, programs, recursions=()) -> tuple:
     """``tau_derivatives`` and ``fd_derivatives`` (:mod:`anadyn.dynamics.derivatives`) from the
-    chosen programs of τ and q̈."""
+    chosen programs of τ and q̈: ∂τ/∂q, ∂τ/∂q̇ the cheapest (by
+    :func:`~anadyn.symbolic.program.weight`, the first of equals) of the derivative of the
+    program of τ and the adjoint of each recursion of ``recursions``
+    (:mod:`anadyn.dynamics.recursive_derivatives`; from TWIN_ONLY_FROM bodies on, of the last
+    one only: the regrouped slid model's, else the regrouped one's, the cheaper of the two on
+    random chains of 8, 12 and 20 bodies); ∂q̈ the cheaper of those built on the chosen ∂τ and
+    on the program's derivative (below TWIN_ONLY_FROM bodies)."""
     from anadyn.dynamics.derivatives import fd_derivatives, tau_derivatives
+    from anadyn.dynamics.recursive_derivatives import recursive_tau_derivatives
+    from anadyn.symbolic.program import build, weight
 
     by = {p.name: p for p in programs}
-    dtau = tau_derivatives(by["tau"])
-    return dtau, fd_derivatives(by["fd"], dtau, st.ddq)
+    ad = dtau = tau_derivatives(by["tau"])
+    for rec in recursions if st.N < TWIN_ONLY_FROM else recursions[-1:]:
+        b = build(rec, recursive_tau_derivatives(rec), params=st.params)
+        if weight(b) < weight(dtau):
+            dtau = b
+    fd = fd_derivatives(by["fd"], dtau, st.ddq)
+    if dtau is not ad and st.N < TWIN_ONLY_FROM:    # q̈'s derivatives may share more with ad
+        other = fd_derivatives(by["fd"], ad, st.ddq)
+        fd = other if weight(other) < weight(fd) else fd
+    return dtau, fd
 
 
 def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = None,
@@ -408,12 +425,12 @@ def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = N
     written = _written_forms(st, step)
     st = dataclasses.replace(st, H_rows=written.pop("H_rows"), c_raw=written.pop("c_raw"))
     st = _with_code_parts(st)
-    programs = _programs(st, reuse, step)
+    programs, recursions = _programs(st, reuse, step)
     step("kinematics")
     tip = tip_kinematics(st.model, st.frames, st.defs)
     programs += _kinematic_programs(st, tip)
     step("derivatives")
-    programs += _derivative_programs(st, programs)
+    programs += _derivative_programs(st, programs, recursions)
     st.defs.memo = st.defs.simplify_cache = None
     st.defs.seal()
     dyn = Dynamics(**{f.name: getattr(st, f.name) for f in dataclasses.fields(Stages)},
