@@ -2,9 +2,11 @@
 
 Inverse dynamics τ(q, q̇, q̈) = H(q) q̈ + h(q, q̇) + G(q) + F(q̇):
 
-    ∂τ/∂q, ∂τ/∂q̇        forward accumulation through the program of τ (form 1, every named
-                          quantity of the recursion differentiated once:
-                          :mod:`anadyn.symbolic.tangent`);  ∂τ/∂q̈ = H.
+    ∂τ/∂q, ∂τ/∂q̇        forward or reverse accumulation through the program of τ (form 1,
+                          every named quantity of the recursion differentiated once:
+                          :mod:`anadyn.symbolic.tangent`);  ∂τ/∂q̈ = H.  The derivation
+                          compares this program with the adjoint of the recursion
+                          (:mod:`anadyn.dynamics.recursive_derivatives`) and keeps the cheaper.
 
 Forward dynamics q̈ = H⁻¹ (Q − h − G − F): differentiating H q̈ = Q − h − G − F at fixed Q gives
 H ∂q̈/∂x + ∂τ/∂x |_{q̈} = 0, so
