@@ -44,6 +44,7 @@ from anadyn.dynamics.joint_forces import backward
 from anadyn.kinematics.quasi import forward
 from anadyn.symbolic.algebra import PlainAlgebra
 from anadyn.symbolic.notation import AXES
+from anadyn.symbolic.tangent import _Namer
 
 ZERO = se.Integer(0)
 Z3 = (ZERO, ZERO, ZERO)
@@ -100,11 +101,13 @@ def _matrix(names, base, A):
 
 
 class _Names:
-    """The assignments of the adjoints, in order: ``name(base, v)`` names each component of v that
-    is not an atom (or a number times an atom) ``{base}{x|y|z}``."""
+    """The assignments of the adjoints, in order: :meth:`scalar` names an expression that is not
+    an atom (or a number times an atom) ``base`` (``base_2``, … on a clash: tangent's
+    ``_Namer``), an expression already named by its first name; :meth:`vec` names the components
+    of a vector ``{base}x``, ``{base}y``, ``{base}z``."""
 
     def __init__(self, taken):
-        self.taken = set(taken)
+        self.fresh = _Namer(taken)
         self.assignments: list = []
         self.by_expr: dict = {}
 
@@ -113,17 +116,10 @@ class _Names:
                          and e.args[1].is_Atom):
             return e
         have = self.by_expr.get(e)
-        if have is not None:
-            return have
-        name, k = base, 2
-        while name in self.taken:
-            name = f"{base}_{k}"
-            k += 1
-        self.taken.add(name)
-        s = se.Symbol(name)
-        self.assignments.append((s, e))
-        self.by_expr[e] = s
-        return s
+        if have is None:
+            have = self.by_expr[e] = self.fresh(base)
+            self.assignments.append((have, e))
+        return have
 
     def vec(self, base: str, v):
         return tuple(self.scalar(f"{base}{AXES[r]}", x) for r, x in enumerate(v))
