@@ -2,9 +2,10 @@
 
 Inverse dynamics τ(q, q̇, q̈) = H(q) q̈ + h(q, q̇) + G(q) + F(q̇):
 
-    ∂τ/∂q, ∂τ/∂q̇        forward accumulation through the program of τ (form 1, every named
-                          quantity of the recursion differentiated once:
-                          :mod:`anadyn.symbolic.tangent`);  ∂τ/∂q̈ = H.
+    ∂τ/∂q, ∂τ/∂q̇        the chain rule through the program of τ (form 1, every named quantity
+                          of the recursion differentiated once), the Jacobian accumulated in the
+                          cheapest of forward, reverse and cross-country orders (vertex
+                          elimination: :mod:`anadyn.symbolic.tangent`);  ∂τ/∂q̈ = H.
 
 Forward dynamics q̈ = H⁻¹ (Q − h − G − F): differentiating H q̈ = Q − h − G − F at fixed Q gives
 H ∂q̈/∂x + ∂τ/∂x |_{q̈} = 0, so
@@ -31,7 +32,7 @@ FD_PARTS = ("dddq_dq", "dddq_ddq", "Hinv")    # ∂q̈/∂q, ∂q̈/∂q̇, ∂q
 
 def tau_derivatives(tau: Program) -> Program:
     """The program ``tau_derivatives(q, dq, ddq)`` → (∂τ/∂q, ∂τ/∂q̇), each N×N row-major
-    (module docstring), by forward accumulation through the program ``tau``."""
+    (module docstring), accumulated through the program ``tau``."""
     return differentiate(tau, ("q", "dq"), name="tau_derivatives", parts=TAU_PARTS,
                          doc="Derivatives of inverse dynamics: dtau_dq[i,k] = d tau_i / d q_k, "
                              "dtau_ddq[i,k] = d tau_i / d dq_k (d tau / d ddq = H; Coulomb "

@@ -1,5 +1,5 @@
-"""Derivatives of straight-line programs by forward or reverse accumulation (the chain rule,
-assignment by assignment), keeping every shared subexpression shared.
+"""Derivatives of straight-line programs by forward, reverse or cross-country accumulation (the
+chain rule, assignment by assignment), keeping every shared subexpression shared.
 
 A :class:`~anadyn.symbolic.program.Program` is a list of assignments ``s = e(a, b, …)`` whose
 arguments are earlier assignments or inputs.  Given *seeds* — the tangent ``ẋ_d`` of some inputs
@@ -16,7 +16,9 @@ joint k).  The derivatives of sin q_j and cos q_j are the program's own c_j and 
 
 :func:`adjoints` is the reverse accumulation: the partials once, then one backward sweep per
 output (s̄ = ∂y/∂s, ā += ∂e/∂a · s̄); for N outputs and 2N variables (∂τ/∂q, ∂τ/∂q̇) it is
-often cheaper, and :func:`differentiate` keeps whichever of the two programs costs less.
+often cheaper.  :func:`eliminated` accumulates the Jacobian by vertex elimination on the graph
+of the partials in a greedy order (Markowitz's criterion with the fill-in), of which forward
+and reverse are two particular orders; :func:`differentiate` keeps the cheapest of them all.
 
 The sign function (Coulomb friction) has derivative zero away from its jump, and is treated so:
 ``sign(x)`` is held constant.  Cost: a tangent costs at most a few times the operations of the
@@ -188,6 +190,218 @@ def adjoints(assignments, outputs, wrt, taken) -> tuple:
     return new, rows
 
 
+def _neg(t):
+    """−t of a term of a sum, written as SymEngine writes the terms of sums (−1 · t, not −(t))."""
+    return se.Mul(se.Integer(-1), t)
+
+
+def _arith(e) -> int:
+    """The arithmetic operations of ``e`` (divisions weighted as in ``weight``)."""
+    from anadyn.symbolic.ops import count_ops
+
+    o = count_ops(e)
+    return o.mul + o.add + 4 * o.div
+
+
+class _Sums:
+    """The named sums s = a₁ + … + a_m of a program, indexed by their terms, so that a new sum
+    P can be written ±s + (P ∓ s) where that costs fewer operations (:meth:`written`)."""
+
+    def __init__(self, assignments=()):
+        self.by_term: dict = {}
+        self.rhs: dict = {}
+        for s, e in assignments:
+            self.add(s, e)
+
+    def add(self, s, e) -> None:
+        """Index the assignment s = e (if e is a sum)."""
+        if e.is_Add:
+            self.rhs[s] = e
+            for t in e.args:
+                self.by_term.setdefault(t, []).append(s)
+
+    def written(self, p):
+        """``p`` as σ s + (p − σ s), σ = ±1 and s the named sum that shares the most terms with
+        ``p`` (more than half of its own; the first by name of equals), repeatedly while that
+        costs fewer operations; ``p`` itself where it does not."""
+        best = _arith(p)
+        done = p
+        while done.is_Add:
+            count: dict = {}
+            for t in done.args:
+                for s in self.by_term.get(t, ()):
+                    count[(s, 1)] = count.get((s, 1), 0) + 1
+                for s in self.by_term.get(_neg(t), ()):
+                    count[(s, -1)] = count.get((s, -1), 0) + 1
+            if not count:
+                break
+            (s, sign), n = min(count.items(), key=lambda kv: (-kv[1], str(kv[0][0]), -kv[0][1]))
+            if 2 * n <= len(self.rhs[s].args):
+                break
+            rest = se.Add(*done.args, *[_neg(t) if sign == 1 else t for t in self.rhs[s].args])
+            cand = rest + (s if sign == 1 else -s)
+            if _arith(cand) >= best:
+                break
+            best, done = _arith(cand), cand
+        return done
+
+
+#: the vertex eliminations of :func:`eliminated`: {name: λ, the weight of the fill-in}
+ELIMINATIONS = {"markowitz": 0, "markowitz-fill": 1, "markowitz-fill2": 2}
+
+
+def eliminated(assignments, outputs, wrt, taken, order: str = "markowitz-fill") -> tuple:
+    """Cross-country accumulation of the Jacobian of ``outputs`` with respect to the symbols
+    ``wrt`` by vertex elimination on the linearised computational graph (Griewank & Walther,
+    *Evaluating Derivatives*, ch. 10; Naumann, *Optimal Jacobian accumulation*): (the new
+    assignments, in order; the Jacobian, one row of ``len(wrt)`` expressions per output).
+
+    The vertices are the inputs ``wrt``, the active assignments s = e and the outputs; the edge
+    a → s carries the local partial c_{a,s} = ∂e/∂a (named once unless it is an atom or a
+    number times one).  The sine and cosine of an input x are no vertices: an assignment that
+    reads them has the one edge x → s of ∂e/∂s_x · c_x − ∂e/∂c_x · s_x (+ ∂e/∂x), and that
+    partial, like every sum that gets named, is written ±(a named sum) + the rest where that
+    is cheaper (:class:`_Sums`: the derivative of a vector rotated by x is the rotated vector
+    turned by 90°).  Eliminating an intermediate vertex v replaces each path u → v → w by
+
+        c_{u,w} ← c_{u,w} + c_{u,v} · c_{v,w}      (every predecessor u, successor w of v),
+
+    a label that serves as a factor named first unless trivial; when no intermediate vertex is
+    left, c_{x_k, y_i} = ∂y_i/∂x_k (eliminating in program order would be forward
+    accumulation, in reverse order reverse accumulation).  ``order``: a name of
+    :data:`ELIMINATIONS`, optionally with
+    ``-reverse``: always the vertex v of the least
+
+        m + λ (m − e − |pred(v)| − |succ(v)|),     m = |pred(v)|·|succ(v)|,
+
+    m the products its elimination costs (Markowitz's criterion), e the edges pred(v) → succ(v)
+    already there, so that the bracket counts the edges it adds net (the fill-in), the
+    earliest in program order of equals (with ``-reverse``: the latest).  Each elimination
+    costs O(|pred|·|succ|) and the criteria of its neighbours O(|pred| + |succ|) set
+    intersections each, with a heap whose entries are checked (and pushed again) when popped.
+    """
+    import heapq
+
+    kind, rev, _ = order.partition("-reverse")
+    lam = ELIMINATIONS[kind]
+    name = _Namer(taken)
+    trig = _trig_names(assignments)
+    new: list = []
+    index = {x: k for k, x in enumerate(wrt)}       # vertices 0 … n−1: the inputs
+    pred: list = [{} for _ in wrt]                  # pred[v] = {u: c_{u,v}}
+    succ: list = [{} for _ in wrt]                  # succ[u] = {v: c_{u,v}}
+    alias = {}                                      # {s_x: (x, c_x), c_x: (x, −s_x)}
+    for e, s in trig.items():
+        x = e.args[0]
+        if x in index:
+            other = trig.get((se.cos if type(e).__name__ == "sin" else se.sin)(x))
+            if other is not None:
+                alias[s] = (x, other if type(e).__name__ == "sin" else -other)
+    sums = _Sums(assignments)
+
+    def vertex(e, base):
+        v = len(pred)
+        pred.append({})
+        succ.append({})
+        signs = None
+        labels: dict = {}
+        for a in sorted(e.free_symbols, key=str):
+            x, d = alias.get(a, (a, None))
+            u = index.get(x)
+            if u is None:
+                continue
+            if signs is None:
+                signs = _signs(e) if "sign" in str(e) else set()
+            c = partial(e, a, trig, signs)
+            if c == 0:
+                continue
+            c = c if d is None else c * d
+            labels[u] = c if u not in labels else labels[u] + c
+        for u, c in labels.items():
+            if c == 0:
+                continue
+            if not _trivial(c):
+                c = sums.written(c)
+            if not _trivial(c):
+                t = name(f"{base}_d{wrt[u] if u < len(wrt) else u}")
+                new.append((t, c))
+                sums.add(t, c)
+                c = t
+            pred[v][u] = succ[u][v] = c
+        return v
+
+    inner = []
+    for s, e in assignments:
+        if s in alias:
+            continue
+        v = vertex(e, str(s))
+        if pred[v]:
+            index[s] = v
+            inner.append(v)
+    outs = [vertex(se.sympify(e), f"out{i}") for i, e in enumerate(outputs)]
+
+    def factor(u, v):
+        # the label c_{u,v} as a factor: named once unless trivial
+        c = pred[v][u]
+        if _trivial(c):
+            return c
+        c = sums.written(c)
+        if not _trivial(c):
+            t = name(f"c{u}_{v}")
+            new.append((t, c))
+            sums.add(t, c)
+            c = t
+        pred[v][u] = succ[u][v] = c
+        return c
+
+    def eliminate(v):
+        P, S = pred[v], succ[v]
+        for u in list(P):
+            a = factor(u, v)
+            su = succ[u]
+            for w in list(S):
+                x = a * factor(v, w)
+                old = su.get(w)
+                su[w] = pred[w][u] = x if old is None else old + x
+            del su[v]
+        for w in S:
+            del pred[w][v]
+        pred[v] = succ[v] = None
+
+    def degree(v):
+        P, S = pred[v], succ[v]
+        m = len(P) * len(S)
+        if not lam:
+            return m
+        keys = S.keys()
+        have = sum(len(succ[u].keys() & keys) for u in P)
+        return m + lam * (m - have - len(P) - len(S))
+
+    sign = -1 if rev else 1
+    heap = [(degree(v), sign * v, v) for v in inner]
+    heapq.heapify(heap)
+    live = set(inner)
+    while heap:
+        deg, tie, v = heapq.heappop(heap)
+        if v not in live:
+            continue
+        now = degree(v)
+        if now != deg:                  # its neighbourhood changed since it was pushed
+            heapq.heappush(heap, (now, tie, v))
+            continue
+        near = [u for u in pred[v] if u in live] + [w for w in succ[v] if w in live]
+        eliminate(v)
+        live.discard(v)
+        for x in near:
+            heapq.heappush(heap, (degree(x), sign * x, x))
+    n = len(wrt)
+    return new, [[pred[o].get(k, ZERO) for k in range(n)] for o in outs]
+
+
+#: the accumulations of a Jacobian that :func:`differentiate` compares in mode ``"auto"``
+MODES = ("forward", "reverse") + tuple(k + r for k in ELIMINATIONS for r in ("", "-reverse"))
+
+
 def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
                   directional: dict | None = None, mode: str = "auto") -> Program:
     """The program of the derivatives of ``prog``'s outputs.
@@ -198,69 +412,66 @@ def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
     {input name: tangent symbols} — one direction (e.g. {"q": q̇} for d/dt at q̈ = 0); the
     output is then the vector ẏ.  The original assignments stay (the derivatives read them);
     the new ones are CSE'd and appended; inputs are ``prog.inputs`` plus those the tangents read.
-    ``mode``: ``"forward"`` (:func:`tangents`), ``"reverse"`` (:func:`adjoints`) or ``"auto"``,
-    the program of the two with the smaller :func:`~anadyn.symbolic.program.weight` (forward
-    on a tie); a directional derivative is always forward.
-    """
-    if directional is None and mode == "auto":
-        from anadyn.symbolic.program import weight
 
-        options = [differentiate(prog, wrt, name=name, doc=doc, parts=parts, mode=m)
-                   for m in ("forward", "reverse")]
-        return min(options, key=weight)              # the first of the cheapest
-    index = {(a, i): s for s, a, i in prog.reads}
-    by_arg: dict = {}
-    for s, a, i in prog.reads:
-        by_arg.setdefault(a, {})[i] = s
-    seeds: dict = {}
-    if directional is None:
-        n_out = len(prog.outputs)
-        blocks = []
-        off = 0
-        for a in wrt:
-            n = prog.n_joints
-            for k in range(n):
-                s = index.get((a, k))
-                if s is not None:
-                    seeds[s] = {off + k: ONE}
-            blocks.append((a, off, n))
-            off += n
-        n_dirs = off
-        names = {off_ + k: f"{a}{k + 1}" for a, off_, n in blocks for k in range(n)}
-        suffix = names.get
-    else:
-        n_dirs = 1
-        for a, tang in directional.items():
-            for k, s in by_arg.get(a, {}).items():
-                if tang[k] != 0:
-                    seeds[s] = {0: tang[k]}
-        suffix = lambda d: "dt"  # noqa: E731
+    ``mode``: how the Jacobian is accumulated, one of :data:`MODES` — ``"forward"``
+    (:func:`tangents`), ``"reverse"`` (:func:`adjoints`) or a vertex elimination
+    (:func:`eliminated`) — or ``"auto"``: every one of :data:`MODES`, and the program of the
+    one whose new assignments and outputs have the fewest operations before CSE (the first of
+    equals; the ranking that CSE leaves, to within a few operations) CSE'd.  A directional
+    derivative is always forward.
+    """
     taken = {str(s) for s, _ in prog.assignments} | {str(s) for s, _, _ in prog.reads}
-    if directional is None and mode == "reverse":
-        order = sorted(seeds, key=lambda x: next(iter(seeds[x])))
+    if directional is not None:
+        seeds: dict = {}
+        for s, a, k in prog.reads:
+            if a in directional and directional[a][k] != 0:
+                seeds[s] = {0: directional[a][k]}
+        new, outs = tangents(prog.assignments, prog.outputs, seeds, 1, taken, lambda d: "dt")
+        return _finished(prog, name, doc, new, [o[0] for o in outs], prog.shape, (),
+                         dict(directional), taken)
+    index = {(a, i): s for s, a, i in prog.reads}
+    N, n_out = prog.n_joints, len(prog.outputs)
+    seeds = {index[(a, k)]: {b * N + k: ONE} for b, a in enumerate(wrt) for k in range(N)
+             if (a, k) in index}
+    suffix = {b * N + k: f"{a}{k + 1}" for b, a in enumerate(wrt) for k in range(N)}.get
+    if mode == "auto":
+        options = [_accumulated(prog, seeds, len(wrt) * N, suffix, taken, m) for m in MODES]
+        costs = [_cost(*o) for o in options]
+        new, outs = options[costs.index(min(costs))]
+    else:
+        new, outs = _accumulated(prog, seeds, len(wrt) * N, suffix, taken, mode)
+    flat = [outs[i][b * N + k] for b in range(len(wrt)) for i in range(n_out) for k in range(N)]
+    names = parts or tuple(f"d{prog.name}_d{a}" for a in wrt)
+    return _finished(prog, name, doc, new, flat, (len(flat),),
+                     tuple((pn, (n_out, N)) for pn in names), {}, taken)
+
+
+def _accumulated(prog, seeds, n_dirs, suffix, taken, mode) -> tuple:
+    """(new assignments, the outputs' derivatives: one list of ``n_dirs`` per output) of the
+    Jacobian columns ``seeds`` ({input symbol: {column: 1}}) accumulated in ``mode``."""
+    if mode == "forward":
+        return tangents(prog.assignments, prog.outputs, seeds, n_dirs, taken, suffix)
+    order = sorted(seeds, key=lambda x: next(iter(seeds[x])))
+    if mode == "reverse":
         new, rows = adjoints(prog.assignments, prog.outputs, order, taken)
-        col = {next(iter(seeds[x])): c for c, x in enumerate(order)}
-        outs = [[row[col[d]] if d in col else ZERO for d in range(n_dirs)] for row in rows]
     else:
-        new, outs = tangents(prog.assignments, prog.outputs, seeds, n_dirs, taken, suffix)
-    if directional is None:
-        flat, shape_parts = [], []
-        for a, off, n in blocks:
-            flat += [outs[i][off + k] for i in range(n_out) for k in range(n)]
-            shape_parts.append((a, (n_out, n)))
-        part_names = parts or tuple(f"d{prog.name}_d{a}" for a, _ in shape_parts)
-        parts_t = tuple((pn, sh) for pn, (_, sh) in zip(part_names, shape_parts))
-        shape = (len(flat),)
-    else:
-        flat = [o[0] for o in outs]
-        parts_t = ()
-        shape = prog.shape
-    taken |= {str(s) for s, _ in new}
+        new, rows = eliminated(prog.assignments, prog.outputs, order, taken, mode)
+    col = {next(iter(seeds[x])): c for c, x in enumerate(order)}
+    return new, [[row[col[d]] if d in col else ZERO for d in range(n_dirs)] for row in rows]
+
+
+def _cost(new, outs) -> int:
+    """The operations of new assignments and outputs before CSE (to rank accumulations)."""
+    return sum(_arith(e) for _, e in new) + sum(_arith(se.sympify(x)) for o in outs for x in o)
+
+
+def _finished(prog, name, doc, new, flat, shape, parts_t, extra_inputs, taken) -> Program:
+    """The program of ``prog``'s assignments, then ``new`` CSE'd, with outputs ``flat``."""
+    taken = taken | {str(s) for s, _ in new}
     temps, reduced = eliminate_common([e for _, e in new] + flat, taken)
     rhs, flat = reduced[:len(new)], reduced[len(new):]
     tail = _order(temps, list(zip([s for s, _ in new], rhs)), flat)
     assignments = _live(list(prog.assignments) + tail, flat)
-    extra_inputs = {a: tang for a, tang in (directional or {}).items()}
     return _assemble(prog, name, doc, assignments, flat, shape, parts_t, extra_inputs)
 
 
