@@ -1,0 +1,117 @@
+"""The accumulations of a Jacobian (anadyn.symbolic.tangent): every vertex elimination against
+forward accumulation — an independent computation, itself checked against differences and
+Pinocchio in tests/dynamics/test_derivatives.py — on random straight-line programs and on the
+programs of τ of robots, exactly (1e-12 relative)."""
+import numpy as np
+import pytest
+import symengine as se
+
+from anadyn import derive
+from anadyn.symbolic.program import Program, weight
+from anadyn.symbolic.tangent import ELIMINATIONS, MODES, _Sums, differentiate, eliminated
+from anadyn.verify.random_robots import random_model
+from tests.conftest import derived
+
+
+def _values(prog: Program, point: dict) -> np.ndarray:
+    """The outputs of ``prog`` at ``point`` ({input symbol: float}), assignment by assignment."""
+    env = {s: se.RealDouble(v) for s, v in point.items()}
+    for s, e in prog.assignments:
+        env[s] = se.RealDouble(float(e.xreplace({x: env[x] for x in e.free_symbols})))
+    return np.array([float(se.sympify(e).xreplace({x: env[x] for x in se.sympify(e).free_symbols}))
+                     for e in prog.outputs])
+
+
+def _random_program(rng, n: int = 3, length: int = 40) -> Program:
+    """A program over q, dq (n each) in the shape of a recursion: sines and cosines, rotations of
+    pairs by a joint angle, products, squares, numbers, a sign(…), and n outputs that are sums
+    of late assignments."""
+    q = [se.Symbol(f"q{k + 1}") for k in range(n)]
+    dq = [se.Symbol(f"dq{k + 1}") for k in range(n)]
+    A, pool = [], list(dq)
+    for k in range(n):
+        A += [(se.Symbol(f"s{k + 1}"), se.sin(q[k])), (se.Symbol(f"c{k + 1}"), se.cos(q[k]))]
+    pool.append(q[0])
+    for i in range(length):
+        k = int(rng.integers(n))
+        s, c = A[2 * k][0], A[2 * k + 1][0]
+        a, b, d = (pool[int(j)] for j in rng.integers(len(pool), size=3))
+        num = se.Rational(int(rng.integers(1, 9)), int(rng.integers(1, 9)))
+        kind = i % 6
+        if kind == 0:                  # a rotation of (a, b) by q_k: two assignments
+            x, y = se.Symbol(f"x{i}"), se.Symbol(f"y{i}")
+            A += [(x, c * a + s * b), (y, c * b - s * a)]
+            pool += [x, y]
+            continue
+        e = [a * b + num * d, a ** 2 - num * b, c * a - s * d + b, num * a + b * d,
+             a * d + se.sign(b) * num][kind - 1]
+        t = se.Symbol(f"t{i}")
+        A.append((t, e))
+        pool.append(t)
+    outs = [se.Add(*pool[-1 - 2 * j: -4 - 2 * j: -1]) for j in range(n)]
+    reads = tuple((x, "q", k) for k, x in enumerate(q)) + tuple((x, "dq", k)
+                                                                 for k, x in enumerate(dq))
+    return Program("f", ("q", "dq"), reads, tuple(A), tuple(outs), (n,), "", n_joints=n)
+
+
+def _agree(prog: Program, rng, modes=MODES, states: int = 3) -> dict:
+    """Each mode's derivative program against forward accumulation at random points:
+    {mode: weight}."""
+    ref = differentiate(prog, ("q", "dq"), name="d", doc="", mode="forward")
+    progs = {m: differentiate(prog, ("q", "dq"), name="d", doc="", mode=m) for m in modes}
+    for _ in range(states):
+        point = {s: float(rng.normal()) for s, _, _ in ref.reads}
+        want = _values(ref, point)
+        scale = max(1.0, np.abs(want).max())
+        for m, p in progs.items():
+            got = _values(p, {s: point[s] for s, _, _ in p.reads})
+            assert np.abs(got - want).max() <= 1e-12 * scale, m
+    return {m: weight(p) for m, p in progs.items()}
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_every_elimination_agrees_with_forward_on_random_programs(seed):
+    rng = np.random.default_rng(40 + seed)
+    _agree(_random_program(rng, n=2 + seed % 3), rng)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_every_elimination_agrees_with_forward_on_random_robots(seed):
+    rng = np.random.default_rng(90 + seed)
+    tau = derive(random_model(rng, 3 + seed)).program("tau")
+    _agree(tau, rng, states=2)
+
+
+def test_elimination_is_cheaper_than_forward_and_reverse_on_the_puma():
+    """The PUMA 560's τ: every vertex elimination agrees with forward accumulation, and the one
+    that ``auto`` keeps costs fewer operations than forward or reverse accumulation."""
+    rng = np.random.default_rng(5)
+    w = _agree(derived("puma560").program("tau"), rng, modes=MODES + ("auto",), states=2)
+    assert w["auto"] == min(w[m] for m in MODES if m not in ("forward", "reverse"))
+    assert w["auto"] < 0.9 * min(w["forward"], w["reverse"])
+
+
+def test_every_intermediate_vertex_is_eliminated():
+    """Whatever the order, only input → output edges are left: the Jacobian of a chain
+    y = x·x·…·x (each vertex with one predecessor and one successor) is n·xⁿ⁻¹."""
+    x = se.Symbol("x")
+    A = [(se.Symbol("v1"), x * x)] + [(se.Symbol(f"v{i + 1}"), se.Symbol(f"v{i}") * x)
+                                      for i in range(1, 6)]
+    for kind in ELIMINATIONS:
+        for order in (kind, kind + "-reverse"):
+            new, rows = eliminated(A, [se.Symbol("v6")], [x], set(), order)
+            env = {x: se.RealDouble(1.5)}
+            for s, e in A + new:
+                env[s] = se.RealDouble(float(e.xreplace(env)))
+            assert abs(float(rows[0][0].xreplace(env)) - 7 * 1.5 ** 6) < 1e-12, order
+
+
+def test_a_sum_is_written_with_a_named_sum_where_cheaper():
+    """c·b − s·a is the named y = c·b − s·a; c·b − s·a + 3·d is y + 3·d; a sum sharing only one
+    of y's terms stays as it is."""
+    a, b, c, s, d, y = se.symbols("a b c s d y")
+    sums = _Sums([(y, c * b - s * a)])
+    assert sums.written(c * b - s * a) == y
+    assert sums.written(-c * b + s * a) == -y
+    assert sums.written(c * b - s * a + 3 * d) == y + 3 * d
+    assert sums.written(c * b + s * d) == c * b + s * d
