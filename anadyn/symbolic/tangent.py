@@ -44,6 +44,9 @@ class _Namer:
     def __init__(self, taken):
         self.taken = set(taken)
 
+    def copy(self) -> "_Namer":
+        return _Namer(self.taken)
+
     def __call__(self, base: str) -> se.Symbol:
         name, k = base, 2
         while name in self.taken:
@@ -213,26 +216,31 @@ class _Sums:
         for s, e in assignments:
             self.add(s, e)
 
+    def copy(self) -> "_Sums":
+        out = _Sums()
+        out.by_term = {t: list(ss) for t, ss in self.by_term.items()}
+        out.rhs = dict(self.rhs)
+        return out
+
     def add(self, s, e) -> None:
         """Index the assignment s = e (if e is a sum)."""
         if e.is_Add:
             self.rhs[s] = e
             for t in e.args:
-                self.by_term.setdefault(t, []).append(s)
+                self.by_term.setdefault(t, []).append((s, 1))
+                self.by_term.setdefault(_neg(t), []).append((s, -1))
 
     def written(self, p):
         """``p`` as σ s + (p − σ s), σ = ±1 and s the named sum that shares the most terms with
         ``p`` (more than half of its own; the first by name of equals), repeatedly while that
         costs fewer operations; ``p`` itself where it does not."""
-        best = _arith(p)
+        best = None
         done = p
         while done.is_Add:
             count: dict = {}
             for t in done.args:
-                for s in self.by_term.get(t, ()):
-                    count[(s, 1)] = count.get((s, 1), 0) + 1
-                for s in self.by_term.get(_neg(t), ()):
-                    count[(s, -1)] = count.get((s, -1), 0) + 1
+                for key in self.by_term.get(t, ()):
+                    count[key] = count.get(key, 0) + 1
             if not count:
                 break
             (s, sign), n = min(count.items(), key=lambda kv: (-kv[1], str(kv[0][0]), -kv[0][1]))
@@ -240,6 +248,7 @@ class _Sums:
                 break
             rest = se.Add(*done.args, *[_neg(t) if sign == 1 else t for t in self.rhs[s].args])
             cand = rest + (s if sign == 1 else -s)
+            best = _arith(p) if best is None else best
             if _arith(cand) >= best:
                 break
             best, done = _arith(cand), cand
@@ -250,7 +259,7 @@ class _Sums:
 ELIMINATIONS = {"markowitz": 0, "markowitz-fill": 1, "markowitz-fill2": 2}
 
 
-def eliminated(assignments, outputs, wrt, taken, order: str = "markowitz-fill") -> tuple:
+def eliminated(assignments, outputs, wrt, taken, order="markowitz-fill"):
     """Cross-country accumulation of the Jacobian of ``outputs`` with respect to the symbols
     ``wrt`` by vertex elimination on the linearised computational graph (Griewank & Walther,
     *Evaluating Derivatives*, ch. 10; Naumann, *Optimal Jacobian accumulation*): (the new
@@ -276,14 +285,11 @@ def eliminated(assignments, outputs, wrt, taken, order: str = "markowitz-fill") 
 
     m the products its elimination costs (Markowitz's criterion), e the edges pred(v) → succ(v)
     already there, so that the bracket counts the edges it adds net (the fill-in), the
-    earliest in program order of equals (with ``-reverse``: the latest).  Each elimination
-    costs O(|pred|·|succ|) and the criteria of its neighbours O(|pred| + |succ|) set
-    intersections each, with a heap whose entries are checked (and pushed again) when popped.
+    earliest in program order of equals (with ``-reverse``: the latest); a tuple of such
+    names: the list of the results of each, the graph built once.  Each elimination costs
+    O(|pred|·|succ|) and the criteria of its neighbours O(|pred| + |succ|) set intersections
+    each, with a heap whose entries are checked (and pushed again) when popped.
     """
-    import heapq
-
-    kind, rev, _ = order.partition("-reverse")
-    lam = ELIMINATIONS[kind]
     name = _Namer(taken)
     trig = _trig_names(assignments)
     new: list = []
@@ -340,6 +346,23 @@ def eliminated(assignments, outputs, wrt, taken, order: str = "markowitz-fill") 
             inner.append(v)
     outs = [vertex(se.sympify(e), f"out{i}") for i, e in enumerate(outputs)]
 
+    base = (pred, succ, new, name, sums)
+    if isinstance(order, str):
+        return _eliminate(base, inner, outs, len(wrt), order)
+    return [_eliminate(base, inner, outs, len(wrt), o) for o in order]
+
+
+def _eliminate(base, inner, outs, n, order) -> tuple:
+    """The vertex elimination of :func:`eliminated` in ``order`` on a copy of the graph
+    ``base`` = (pred, succ, new assignments, namer, sums): (new assignments, Jacobian rows)."""
+    import heapq
+
+    kind, rev, _ = order.partition("-reverse")
+    lam = ELIMINATIONS[kind]
+    pred = [d if d is None else dict(d) for d in base[0]]
+    succ = [d if d is None else dict(d) for d in base[1]]
+    new, name, sums = list(base[2]), base[3].copy(), base[4].copy()
+
     def factor(u, v):
         # the label c_{u,v} as a factor: named once unless trivial
         c = pred[v][u]
@@ -394,7 +417,6 @@ def eliminated(assignments, outputs, wrt, taken, order: str = "markowitz-fill") 
         live.discard(v)
         for x in near:
             heapq.heappush(heap, (degree(x), sign * x, x))
-    n = len(wrt)
     return new, [[pred[o].get(k, ZERO) for k in range(n)] for o in outs]
 
 
@@ -435,8 +457,10 @@ def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
              if (a, k) in index}
     suffix = {b * N + k: f"{a}{k + 1}" for b, a in enumerate(wrt) for k in range(N)}.get
     if mode == "auto":
-        options = [_accumulated(prog, seeds, len(wrt) * N, suffix, taken, m) for m in MODES]
-        costs = [_cost(*o) for o in options]
+        options = [_accumulated(prog, seeds, len(wrt) * N, suffix, taken, m) for m in MODES[:2]]
+        options += _accumulated(prog, seeds, len(wrt) * N, suffix, taken, MODES[2:])
+        memo: dict = {}
+        costs = [_cost(*o, memo) for o in options]
         new, outs = options[costs.index(min(costs))]
     else:
         new, outs = _accumulated(prog, seeds, len(wrt) * N, suffix, taken, mode)
@@ -448,21 +472,32 @@ def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
 
 def _accumulated(prog, seeds, n_dirs, suffix, taken, mode) -> tuple:
     """(new assignments, the outputs' derivatives: one list of ``n_dirs`` per output) of the
-    Jacobian columns ``seeds`` ({input symbol: {column: 1}}) accumulated in ``mode``."""
+    Jacobian columns ``seeds`` ({input symbol: {column: 1}}) accumulated in ``mode``; for a
+    tuple of vertex eliminations, the list of those pairs, one per elimination."""
     if mode == "forward":
         return tangents(prog.assignments, prog.outputs, seeds, n_dirs, taken, suffix)
     order = sorted(seeds, key=lambda x: next(iter(seeds[x])))
-    if mode == "reverse":
-        new, rows = adjoints(prog.assignments, prog.outputs, order, taken)
-    else:
-        new, rows = eliminated(prog.assignments, prog.outputs, order, taken, mode)
     col = {next(iter(seeds[x])): c for c, x in enumerate(order)}
-    return new, [[row[col[d]] if d in col else ZERO for d in range(n_dirs)] for row in rows]
+
+    def spread(new, rows):
+        return new, [[row[col[d]] if d in col else ZERO for d in range(n_dirs)] for row in rows]
+
+    if mode == "reverse":
+        return spread(*adjoints(prog.assignments, prog.outputs, order, taken))
+    got = eliminated(prog.assignments, prog.outputs, order, taken, mode)
+    return spread(*got) if isinstance(mode, str) else [spread(*g) for g in got]
 
 
-def _cost(new, outs) -> int:
-    """The operations of new assignments and outputs before CSE (to rank accumulations)."""
-    return sum(_arith(e) for _, e in new) + sum(_arith(se.sympify(x)) for o in outs for x in o)
+def _cost(new, outs, memo: dict) -> int:
+    """The operations of new assignments and outputs before CSE (to rank accumulations);
+    ``memo``: {expression: its operations}, shared by the accumulations compared."""
+    total = 0
+    for e in [e for _, e in new] + [x for o in outs for x in o]:
+        c = memo.get(e)
+        if c is None:
+            c = memo[e] = _arith(se.sympify(e))
+        total += c
+    return total
 
 
 def _finished(prog, name, doc, new, flat, shape, parts_t, extra_inputs, taken) -> Program:
