@@ -39,8 +39,8 @@
  *   jacobian           15      4      0      4      0
  *   fk_jacobian        27      8      0      6      0
  *   Jdot_dq            50     29      0      4      0
- *   tau_derivatives   191    116      0      4      0
- *   fd_derivatives    268    153      6      4      0
+ *   tau_derivatives   185    105      0      4      0
+ *   fd_derivatives    260    142      6      4      0
  *
  * C99, libm only; no allocation, no global state.  H is row-major N x N.
  */
