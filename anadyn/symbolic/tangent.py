@@ -256,7 +256,7 @@ class _Sums:
 
 
 #: the vertex eliminations of :func:`eliminated`: {name: λ, the weight of the fill-in}
-ELIMINATIONS = {"markowitz": 0, "markowitz-fill": 1, "markowitz-fill2": 2}
+ELIMINATIONS = {"markowitz": 0, "markowitz-fill": 1, "markowitz-fill2": 2, "markowitz-fill4": 4}
 
 
 def eliminated(assignments, outputs, wrt, taken, order="markowitz-fill"):
