@@ -45,6 +45,7 @@ class _Namer:
         self.taken = set(taken)
 
     def copy(self) -> "_Namer":
+        """A namer that avoids the same names and takes its new ones apart from this one."""
         return _Namer(self.taken)
 
     def __call__(self, base: str) -> se.Symbol:
@@ -217,6 +218,7 @@ class _Sums:
             self.add(s, e)
 
     def copy(self) -> "_Sums":
+        """An independent copy (for one of several eliminations of one graph)."""
         out = _Sums()
         out.by_term = {t: list(ss) for t, ss in self.by_term.items()}
         out.rhs = dict(self.rhs)
