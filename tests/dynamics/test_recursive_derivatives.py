@@ -120,8 +120,9 @@ def test_random_robots_of_every_joint_type(seed, types):
 
 def test_the_derivation_keeps_the_cheaper_program():
     """``tau_derivatives`` weighs no more than the derivative of the program of τ, and no more
-    than the adjoint of the model's own recursion; on the PUMA 560 the adjoint is the cheaper."""
-    dyn = derived("puma560")
+    than the adjoint of the model's own recursion; on the RX-90 the adjoint is the cheaper (on
+    the PUMA 560 the vertex elimination of the program ties with it)."""
+    dyn = derived("rx90")
     kept = weight(dyn.program("tau_derivatives"))
     ad = weight(tau_derivatives(dyn.program("tau")))
     st = _recursion(dyn.model)
