@@ -331,7 +331,7 @@ def _programs(st: Stages, reuse, step) -> tuple:
     each function of :data:`FACTORED` is built again with equal numeric factors taken together,
     and that kept where cheaper."""
     from anadyn.dynamics.functions import standard_functions
-    from anadyn.dynamics.regroup import regroup, shift_poles
+    from anadyn.dynamics.regroup import reframe, regroup, shift_poles
     from anadyn.symbolic.program import build, weight
 
     step("code")
@@ -345,6 +345,9 @@ def _programs(st: Stages, reuse, step) -> tuple:
     cands = [alt, _with_spin(alt)]
     if shifted is not st.model:
         cands.append(_with_spin(_with_code_parts(_recursion(regroup(shifted), reuse, cache))))
+    framed = reframe(st.model)
+    if framed is not st.model:      # (the store's subsystem keys know no turned frames)
+        cands.append(_with_spin(_with_code_parts(_recursion(regroup(framed), None, cache))))
     for i, cand in enumerate(cands):
         # form 3's long programs (O(N³)) from the first twin only: the spin tensors and the
         # slid poles change the recursion of τ and h, not the coefficients of form 3

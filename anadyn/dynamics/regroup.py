@@ -23,6 +23,8 @@ Pinocchio on the original model).
 from __future__ import annotations
 
 import dataclasses
+import math
+from fractions import Fraction
 
 import symengine as se
 
@@ -68,6 +70,13 @@ def regroup(model: Model) -> Model:
                 give_s = tuple(mu * a[r] for r in range(3))
         if j == 0:
             continue                              # the base takes it
+        if b.turn is not None:                    # to frame j−1: B P Bᵀ, B μa (turned body)
+            B = tuple(tuple(se.sympify(x) for x in row) for row in b.turn)
+            give_I = tuple(tuple(se.expand(sum(B[r][u] * give_I[u][v] * B[c][v]
+                                               for u in range(3) for v in range(3)))
+                                 for c in range(3)) for r in range(3))
+            give_s = tuple(se.expand(sum(B[r][u] * give_s[u] for u in range(3)))
+                           for r in range(3))
         R = tuple(se.sympify(x) for x in b.offset)
         RR = sum(x * x for x in R)
         Rb = sum(R[r] * give_s[r] for r in range(3))
@@ -88,7 +97,9 @@ def _slides(model: Model) -> list:
     docstring of that function)."""
     N = model.N
     R = [None] + [[se.sympify(x) for x in b.offset] for b in model.bodies] + [[ZERO] * 3]
-    k = [None] + [_aligned(tuple(se.sympify(x) for x in b.joint.axis)) for b in model.bodies]
+    k = [None] + [None if b.turn is not None else _aligned(tuple(se.sympify(x)
+                                                                for x in b.joint.axis))
+                  for b in model.bodies]
     sign = [None] + [None if k[j] is None else int(se.sympify(model.bodies[j - 1].joint.axis[k[j]]))
                      for j in range(1, N + 1)]
     t = [ZERO] * (N + 1)
@@ -178,3 +189,157 @@ def shift_poles(model: Model) -> Model:
         out = dataclasses.replace(out, tool=(tuple(se.expand(se.sympify(tt[r]) - t[N] * a[r])
                                                    for r in range(3)), Rt))
     return out
+
+
+def _fraction(x) -> Fraction | None:
+    """The exact value of a SymEngine number (a float by its binary value); None if not one."""
+    x = se.sympify(x)
+    if not x.is_Number:
+        return None
+    if isinstance(x, (se.Integer, se.Rational)):
+        return Fraction(str(x))
+    return Fraction(float(x))
+
+
+def _number(num: Fraction, den2: Fraction):
+    """num/√den2 as a SymEngine number: exact where √den2 is rational, a float otherwise."""
+    if num == 0:
+        return ZERO
+    r = (_isqrt(den2.numerator), _isqrt(den2.denominator))
+    if None not in r:
+        v = num * Fraction(r[1], r[0])
+        return se.Rational(v.numerator, v.denominator)
+    return se.Float(float(num) / math.sqrt(den2))
+
+
+def _isqrt(n: int) -> int | None:
+    k = math.isqrt(n)
+    return k if k * k == n else None
+
+
+def _dotf(u, v) -> Fraction:
+    return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+
+
+def _crossf(u, v) -> tuple:
+    return (u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0])
+
+
+def _foot(P1, a1, P2, a2):
+    """(t, u): the feet P1 + t a1, P2 + u a2 of the common normal of two skew or intersecting
+    lines (unit directions, not parallel)."""
+    w = tuple(x - y for x, y in zip(P1, P2))
+    b, d, e = _dotf(a1, a2), _dotf(a1, w), _dotf(a2, w)
+    den = 1 - b * b
+    return (b * e - d) / den, (e - b * d) / den
+
+
+def reframe(model: Model) -> Model:
+    """The same chain in modified Denavit–Hartenberg frames (same τ, :class:`Body` ``turn``):
+    every rotating joint's axis becomes the z axis of its body's frame, that frame's x axis the
+    common normal with the next rotating axis, and the poles slide along the axes to the feet
+    of the common normals, so that D_j = B_j Rot(e_z, q_j + θ_j) with B_j = Rx(α_j) where the
+    previous frame has an axis perpendicular to a_j (4 products for D_j, against a Rodrigues
+    matrix for an oblique axis), a_j·M_j = M_j^z and the offsets R_j = a x + d z.
+
+    With C_j the constant rotation from frame j' to frame j (C_j = C_{j−1} for a prismatic
+    joint, C_0 = E), a body's quantities are re-expressed: a_j' = C_jᵀ a_j, R_j' = C_{j−1}ᵀ R_j,
+    s_j' = C_jᵀ s_j, I_j' = C_jᵀ I_j C_j, after the pole slide O_j' = O_j + t_j a_j of
+    :func:`shift_poles` (R_j += t_j a_j, R_{j+1} −= t_j a_j, s −= m p, I about the new pole);
+    then D_j' = C_{j−1}ᵀ D_j C_j = C_{j−1}ᵀ C_j Rot(e_z, q_j).  O_j goes to the foot on axis j
+    of the common normal with axis j − 1 (both rotating; the projection of O_{j−1}' for
+    parallel axes), else with axis j + 1.  Exact arithmetic decides which entries are 0; the
+    others are exact where rational, floats otherwise.
+
+    ``model`` itself where it has no oblique rotating axis, or is not all numbers (exact unit
+    axes)."""
+    N = model.N
+    bodies = model.bodies
+    vals = [[_fraction(x) for x in (*b.joint.axis, *b.offset, b.mass, *b.first_moment,
+                                    *(y for row in b.inertia for y in row))]
+            for b in bodies]
+    if any(v is None for row in vals for v in row) or any(b.turn is not None for b in bodies):
+        return model
+    a = [None] + [tuple(v[0:3]) for v in vals]
+    off = [None] + [tuple(v[3:6]) for v in vals]
+    rot = [None] + [b.joint.type.rotates for b in bodies]
+    if any(_dotf(a[j], a[j]) != 1 for j in range(1, N + 1)) or \
+            all(_aligned(a[j]) is not None for j in range(1, N + 1) if rot[j]):
+        return model
+    P = [(Fraction(0),) * 3]                     # the poles at q = 0, base frame
+    for j in range(1, N + 1):
+        P.append(tuple(x + y for x, y in zip(P[-1], off[j])))
+    t = [Fraction(0)] * (N + 2)                  # the slides O_j' = O_j + t_j a_j
+    O = list(P)
+    for j in range(1, N + 1):
+        if not rot[j]:
+            continue
+        if j > 1 and rot[j - 1]:
+            n = _crossf(a[j - 1], a[j])
+            if any(n):
+                t[j] = _foot(O[j - 1], a[j - 1], P[j], a[j])[1]
+            else:
+                t[j] = _dotf(a[j], tuple(x - y for x, y in zip(O[j - 1], P[j])))
+        elif j < N and rot[j + 1] and any(_crossf(a[j], a[j + 1])):
+            t[j] = _foot(P[j], a[j], P[j + 1], a[j + 1])[0]
+        O[j] = tuple(x + t[j] * y for x, y in zip(P[j], a[j]))
+    # the frames: columns (vector, squared norm), x along the common normals
+    E3 = [((Fraction(1), Fraction(0), Fraction(0)), Fraction(1)),
+          ((Fraction(0), Fraction(1), Fraction(0)), Fraction(1)),
+          ((Fraction(0), Fraction(0), Fraction(1)), Fraction(1))]
+    C = [E3]
+    x_prev = None
+    for j in range(1, N + 1):
+        if not rot[j]:
+            C.append(C[-1])
+            continue
+        k = next((i for i in range(j + 1, N + 1) if rot[i]), None)
+        n = _crossf(a[j], a[k]) if k is not None else (0, 0, 0)
+        if not any(n) and k == j + 1:
+            v = tuple(x - y for x, y in zip(O[k], O[j]))
+            n = tuple(x - _dotf(v, a[j]) * y for x, y in zip(v, a[j]))
+        if not any(n):
+            if x_prev is not None:
+                n = x_prev[0]
+            else:
+                e = next((e for e, _ in E3 if _dotf(e, a[j]) == 0), None)
+                n = e if e is not None else _crossf(a[j], E3[min(range(3),
+                                                                  key=lambda i: abs(a[j][i]))][0])
+        x = (tuple(n), _dotf(n, n))
+        x_prev = x
+        C.append([x, (_crossf(a[j], x[0]), x[1]), (a[j], Fraction(1))])
+
+    def comps(frame, v):
+        return tuple(_number(_dotf(c, v), n2) for c, n2 in frame)
+
+    out = []
+    for j, b in enumerate(bodies, start=1):
+        Cp, Cj = C[j - 1], C[j]
+        R = tuple(off[j][r] + t[j] * a[j][r] - (t[j - 1] * a[j - 1][r] if j > 1 else 0)
+                  for r in range(3))
+        v = vals[j - 1]
+        m, s = v[6], tuple(v[7:10])
+        I = [v[10:13], v[13:16], v[16:19]]
+        p = tuple(t[j] * x for x in a[j])
+        sp, pp = _dotf(s, p), _dotf(p, p)
+        I2 = [[I[r][c] - 2 * sp * (r == c) + s[r] * p[c] + p[r] * s[c]
+               + m * (pp * (r == c) - p[r] * p[c]) for c in range(3)] for r in range(3)]
+        s2 = tuple(s[r] - m * p[r] for r in range(3))
+        It = tuple(tuple(_number(_dotf(cu, tuple(_dotf(I2[r], cv) for r in range(3))), nu * nv)
+                         for cv, nv in Cj) for cu, nu in Cj)
+        fields = dict(offset=comps(Cp, R), first_moment=comps(Cj, s2), inertia=It)
+        if rot[j]:
+            # C̃_j = [c, a_j × c, a_j] with c the first axis of frame j−1 perpendicular to a_j:
+            # B_j = C_{j−1}ᵀ C̃_j (row of c: e_xᵀ), θ_j the angle from c to x_j about a_j
+            c = next((cn for cn in Cp if _dotf(cn[0], a[j]) == 0), Cj[0])
+            Ct = [c, (_crossf(a[j], c[0]), c[1]), (a[j], Fraction(1))]
+            B = tuple(tuple(_number(_dotf(u, w), nu * nw) for w, nw in Ct) for u, nu in Cp)
+            xj, nx = Cj[0]
+            phase = (_number(_dotf(c[0], xj), c[1] * nx),
+                     _number(_dotf(_crossf(c[0], xj), a[j]), c[1] * nx))
+            fields.update(turn=B, phase=phase, joint=dataclasses.replace(
+                b.joint, axis=(ZERO, ZERO, se.Integer(1))))
+        else:
+            fields.update(joint=dataclasses.replace(b.joint, axis=comps(Cp, a[j])))
+        out.append(dataclasses.replace(b, **fields))
+    return dataclasses.replace(model, bodies=tuple(out), tool=None)

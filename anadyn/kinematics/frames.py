@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import symengine as se
 
 from anadyn.model.model import Model
+from anadyn.symbolic.algebra import Factored
 from anadyn.symbolic.compact import _powers
 from anadyn.symbolic.defs import CONFIG, Defs
 from anadyn.symbolic.notation import AXES, q
@@ -32,12 +33,13 @@ class Frames:
     """Configuration-level kinematics of a chain (index 0 = base, 1..N bodies; 0 unused)."""
 
     D: tuple            # D[j]: frame j → frame j−1 rotation (3×3 tuples)
-    axis: tuple         # a_j, frame j−1 (= frame j)
+    axis: tuple         # a_j, frame j (= frame j−1 unless the body is turned)
     rho: tuple          # ρ_j (0, 1, h/2π)
     R: tuple            # R_j = offset_j + ρ_j q_j a_j, frame j−1 (R[N+1] = 0)
     pairs: tuple        # ((s_j, c_j), …) of rotating joints
     gravity: tuple      # g expressed in frame j, j = 0..N
     angle_sums: tuple = ()   # ((S, C, s_j, c_j, S', C'), …): S' = sin(θ + q_j) for parallel axes
+    axis_up: tuple = ()      # a_j in frame j−1, D_j a_j (= axis[j] unless body j is turned)
 
 
 def _is_axis_aligned(a):
@@ -66,7 +68,7 @@ def build_frames(model: Model, defs: Defs) -> Frames:
       cosines x_j^η, y_j^η, z_j^η);
     * the sines and cosines of sums of angles of consecutive parallel axes (Table 2)."""
     N = model.N
-    D, axis, rho, R, pairs = [EYE], [None], [ZERO], [None], []
+    D, axis, up, rho, R, pairs = [EYE], [None], [None], [ZERO], [None], []
     for j, b in enumerate(model.bodies, start=1):
         a = tuple(se.sympify(x) for x in b.joint.axis)
         axis.append(a)
@@ -78,16 +80,24 @@ def build_frames(model: Model, defs: Defs) -> Frames:
             s = defs.define(f"s{j}", se.sin(q(j)), kind="trig", latex=f"s_{{{j}}}")
             c = defs.define(f"c{j}", se.cos(q(j)), kind="trig", latex=f"c_{{{j}}}")
             pairs.append((s, c))
-            M = rotation(a, s, c)
-            if not _is_axis_aligned(a):
-                M = tuple(tuple(defs.define(f"{AXES[k]}{j}{j - 1}{AXES[r_]}", M[r_][k], kind="dc",
-                                            latex=f"{AXES[k]}_{{{j}{j - 1}}}^{{{AXES[r_]}}}")
-                                for k in range(3)) for r_ in range(3))
+            if b.turn is not None:
+                M = _turned(defs, j, b, a, s, c)
+            else:
+                M = rotation(a, s, c)
+                if not _is_axis_aligned(a):
+                    M = tuple(tuple(defs.define(f"{AXES[k]}{j}{j - 1}{AXES[r_]}", M[r_][k],
+                                                kind="dc",
+                                                latex=f"{AXES[k]}_{{{j}{j - 1}}}^{{{AXES[r_]}}}")
+                                    for k in range(3)) for r_ in range(3))
             D.append(M)
         else:
-            D.append(EYE)
+            D.append(EYE if b.turn is None else
+                     tuple(tuple(se.sympify(x) for x in row) for row in b.turn))
+        up.append(a if b.turn is None else
+                  tuple(se.expand(sum(se.sympify(b.turn[r_][k]) * a[k] for k in range(3)))
+                        for r_ in range(3)))
         off = tuple(se.sympify(x) for x in b.offset)
-        R.append(tuple(off[k] + r * q(j) * a[k] for k in range(3)))
+        R.append(tuple(off[k] + r * q(j) * up[j][k] for k in range(3)))
     R.append((ZERO, ZERO, ZERO))
     D.append(EYE)
 
@@ -121,7 +131,20 @@ def build_frames(model: Model, defs: Defs) -> Frames:
                       for k, v in enumerate(_matT(D[j], g)))
             grav.append(g)
     return Frames(tuple(D), tuple(axis), tuple(rho), tuple(R), tuple(pairs), tuple(grav),
-                  _angle_sums(model, defs, pairs))
+                  _angle_sums(model, defs, pairs), tuple(up))
+
+
+def _turned(defs: Defs, j: int, b, a, s, c):
+    """D_j = B_j Rot(a_j, q_j + θ_j) of a turned body (:class:`~anadyn.model.model.Body`), with
+    sin(q_j + θ_j) = s_j cos θ_j + c_j sin θ_j and cos(q_j + θ_j) = c_j cos θ_j − s_j sin θ_j
+    named ``st{j}``, ``ct{j}`` where θ_j is not a multiple of π/2."""
+    ct, st = (se.sympify(x) for x in (b.phase or (1, 0)))
+    s2, c2 = se.expand(s * ct + c * st), se.expand(c * ct - s * st)
+    if ct != 0 and st != 0:
+        s2 = defs.define(f"st{j}", s2, kind="trig", latex=f"s_{{{j}}}'")
+        c2 = defs.define(f"ct{j}", c2, kind="trig", latex=f"c_{{{j}}}'")
+    B = tuple(tuple(se.sympify(x) for x in row) for row in b.turn)
+    return Factored(B, rotation(a, s2, c2))
 
 
 def _angle_sums(model: Model, defs: Defs, pairs) -> tuple:
@@ -138,7 +161,7 @@ def _angle_sums(model: Model, defs: Defs, pairs) -> tuple:
     runs, cur = [], []
     for j in range(1, model.N + 1):
         b = model.bodies[j - 1]
-        if j in trig and cur and tuple(se.sympify(x) for x in b.joint.axis) == \
+        if j in trig and cur and b.turn is None and tuple(se.sympify(x) for x in b.joint.axis) == \
                 tuple(se.sympify(x) for x in model.bodies[cur[-1] - 1].joint.axis):
             cur.append(j)
         else:

@@ -75,15 +75,16 @@ def forward(model: Model, fr: Frames, alg, *, accelerations: bool = True,
     ddr = [alg.const(tuple(-x for x in fr.gravity[0])) if gravity else alg.zero()]
     for i, b in enumerate(model.bodies, start=1):
         a, D, R, rho = fr.axis[i], fr.D[i], fr.R[i], fr.rho[i]
+        up = fr.axis_up[i] if fr.axis_up else a          # a_i in frame i−1
         wp, dwp = w[-1], dw[-1]
         if spin:
             acc = alg.add(ddr[-1], alg.mat(W[-1], R))
         else:
             acc = alg.add(ddr[-1], alg.crossc(dwp, R), alg.cross(wp, alg.crossc(wp, R)))
         if rho != 0:
-            extra = [alg.scale(alg.mulvar(alg.crossc(wp, a), dq(i)), 2 * rho)]
+            extra = [alg.scale(alg.mulvar(alg.crossc(wp, up), dq(i)), 2 * rho)]
             if accelerations:
-                extra.append(alg.scale(alg.var(a, ddq(i)), rho))
+                extra.append(alg.scale(alg.var(up, ddq(i)), rho))
             acc = alg.add(acc, *extra)
         ddr.append(alg.name(alg.matT(D, acc), f"ddr{i}", "acc"))
         if b.joint.type.rotates:

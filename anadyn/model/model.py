@@ -120,6 +120,13 @@ class Body:
     mass: se.Basic          # m_oi
     first_moment: Vec3      # m_oi · O_iC_i  (= m_ci c_i), frame i
     inertia: Mat3           # tensor about O_i, frame i (off-diagonals −I^{xy}, …)
+    #: for anadyn's re-expressed models only (code generation, :func:`~anadyn.dynamics.regroup.
+    #: reframe`): frame i is turned against the convention, D_i = B_i Rot(a_i, q_i + θ_i) with
+    #: ``turn`` = B_i (numbers) and ``phase`` = (cos θ_i, sin θ_i); a_i is then in frame i (in
+    #: frame i−1 it is B_i a_i); offsets, first moments and tensors are in the turned frames.  None:
+    #: the convention (B_i = E, θ_i = 0, frames parallel at q = 0)
+    turn: Mat3 | None = None
+    phase: tuple | None = None
 
     @property
     def com(self) -> Vec3:

@@ -33,11 +33,32 @@ def _cross(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
+class Factored(tuple):
+    """A 3×3 matrix M = A·B (its rows, the entries of the product) that keeps its factors:
+    M v = A (B v) and Mᵀ v = Bᵀ (Aᵀ v) are written with them (the rotation B_j Rz(q_j + θ_j)
+    of a turned frame, :func:`~anadyn.kinematics.frames.build_frames`: 8 products, not 12)."""
+
+    factors: tuple
+
+    def __new__(cls, A, B):
+        rows = tuple(tuple(se.expand(sum(A[r][m] * B[m][k] for m in range(3))) for k in range(3))
+                     for r in range(3))
+        self = super().__new__(cls, rows)
+        self.factors = (A, B)
+        return self
+
+
 def _mat(M, v):
+    if isinstance(M, Factored):
+        A, B = M.factors
+        return _mat(A, _mat(B, v))
     return tuple(M[r][0] * v[0] + M[r][1] * v[1] + M[r][2] * v[2] for r in range(3))
 
 
 def _matT(M, v):
+    if isinstance(M, Factored):
+        A, B = M.factors
+        return _matT(B, _matT(A, v))
     return tuple(M[0][r] * v[0] + M[1][r] * v[1] + M[2][r] * v[2] for r in range(3))
 
 
