@@ -1,0 +1,91 @@
+"""The code candidate in modified Denavit–Hartenberg frames (:func:`~anadyn.dynamics.regroup.
+reframe`): the same τ, H, h, G as the reference Newton–Euler on the original model and as the
+untransformed model's programs, at random states of random chains of every joint type."""
+import numpy as np
+import pytest
+import symengine as se
+
+from anadyn.derivation import _recursion, _with_code_parts, _with_spin
+from anadyn.dynamics.functions import standard_functions
+from anadyn.dynamics.regroup import reframe, regroup
+from anadyn.numeric.closure import compile_program
+from anadyn.numeric.reference import bias, gravity_forces, mass_matrix, rnea
+from anadyn.symbolic.program import build
+from anadyn.verify.checks import random_states, rel_error
+from anadyn.verify.random_robots import random_model
+
+SEEDS = (10, 11, 12, 60, 61)
+
+
+def _model(seed):
+    return random_model(np.random.default_rng(seed), 5 if seed >= 60 else 6)
+
+
+def _programs(model, names=("tau", "H", "h", "G")):
+    st = _with_spin(_with_code_parts(_recursion(model, None, {})))
+    return {f.name: compile_program(build(st, f), []) for f in standard_functions(st, names)}
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_reframed_model_keeps_the_dynamics(seed):
+    """τ, H, h, G of the reframed (and the reframed regrouped) model's programs against the
+    reference Newton–Euler on the original model and against the original model's programs,
+    to 1e-12 relative."""
+    model = _model(seed)
+    framed = reframe(model)
+    assert framed is not model
+    nm = model.numeric()
+    plain = _programs(model)
+    q, dq, ddq = random_states(model.N, 6, seed=seed)
+    for cand in (framed, regroup(framed)):
+        fs = _programs(cand)
+        for k in range(6):
+            args = {"tau": (q[k], dq[k], ddq[k]), "H": (q[k],), "h": (q[k], dq[k]),
+                    "G": (q[k],)}
+            ref = {"tau": rnea(nm, q[k], dq[k], ddq[k]),
+                   "H": mass_matrix(nm, q[k]).ravel(), "h": bias(nm, q[k], dq[k]),
+                   "G": gravity_forces(nm, q[k])}
+            for name, fn in fs.items():
+                got = np.ravel(fn(*args[name]))
+                assert rel_error(got, ref[name]) < 1e-12, name
+                assert rel_error(got, np.ravel(plain[name](*args[name]))) < 1e-12, name
+
+
+def test_reframed_frames_have_the_structure():
+    """Every rotating axis is e_z of its frame; a body after a rotating one is turned by
+    B = Rx(α) (first row e_x, B[0][2] = 0 exactly); the offsets after the first have a zero y
+    component between two rotating joints; prismatic bodies are not turned."""
+    for seed in SEEDS:
+        model = _model(seed)
+        framed = reframe(model)
+        for j, (b, f) in enumerate(zip(model.bodies, framed.bodies)):
+            if not b.joint.type.rotates:
+                assert f.turn is None
+                continue
+            assert tuple(se.sympify(x) for x in f.joint.axis) == (0, 0, 1)
+            prev = model.bodies[j - 1].joint.type.rotates if j else False
+            if prev:
+                assert tuple(se.sympify(x) for x in f.turn[0]) == (1, 0, 0)
+                assert f.offset[1] == 0
+
+
+def test_reframe_leaves_aligned_and_symbolic_models():
+    """Nothing to gain without an oblique rotating axis, nothing exact with symbols: the model
+    itself."""
+    import dataclasses
+
+    aligned = random_model(np.random.default_rng(3), 5, aligned_axes_prob=1.0)
+    assert reframe(aligned) is aligned
+    model = _model(10)
+    b = dataclasses.replace(model.bodies[2], mass=se.Symbol("m3"))
+    symbolic = dataclasses.replace(model, bodies=model.bodies[:2] + (b,) + model.bodies[3:])
+    assert reframe(model) is not model and reframe(symbolic) is symbolic
+
+
+def test_reframe_is_deterministic():
+    """The same model twice: equal reframed models (entries compared as text)."""
+    model = _model(10)
+    a, b = reframe(model), reframe(model)
+    text = lambda m: repr([(x.offset, x.first_moment, x.inertia, x.turn, x.phase)  # noqa: E731
+                           for x in m.bodies])
+    assert text(a) == text(b)
