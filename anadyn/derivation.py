@@ -18,7 +18,9 @@ was printed before.  The order is
    derivation, of the regrouped model's (:mod:`anadyn.dynamics.regroup`) and of the regrouped
    model's with its poles slid along the axes (:func:`~anadyn.dynamics.regroup.shift_poles`),
    the last two with and without the spin tensors W_j
-   (:func:`~anadyn.kinematics.quasi.spin_tensor`);
+   (:func:`~anadyn.kinematics.quasi.spin_tensor`) — for a chain with oblique rotating axes,
+   of the regrouped model in Denavit–Hartenberg frames (:func:`~anadyn.dynamics.regroup.reframe`)
+   with and without W_j instead;
 
 then the definitions are sealed.  Extras (energy, power, joint reactions) are computed by their
 own functions into a child layer of the definitions and returned as their own result objects.
@@ -327,7 +329,9 @@ def _programs(st: Stages, reuse, step) -> tuple:
     model (same τ, fewer parameters) with and without the spin tensors W_j in its recursion
     (:func:`_with_spin`) and, where sliding the poles along the axes zeroes offset components,
     of the regrouped slid model with them (:func:`~anadyn.dynamics.regroup.shift_poles`, same
-    τ), compared by :func:`~anadyn.symbolic.program.weight` (the first of equals); the winner of
+    τ) — for a chain with oblique rotating axes, of the regrouped model in Denavit–Hartenberg
+    frames (:func:`~anadyn.dynamics.regroup.reframe`) with and without W_j instead — compared
+    by :func:`~anadyn.symbolic.program.weight` (the first of equals); the winner of
     each function of :data:`FACTORED` is built again with equal numeric factors taken together,
     and that kept where cheaper."""
     from anadyn.dynamics.functions import standard_functions
@@ -340,14 +344,20 @@ def _programs(st: Stages, reuse, step) -> tuple:
     best = {f.name: (None if f.name in twin_only else build(st, f), st, f) for f in fs}
     step("regrouped code")
     cache = st.defs.simplify_cache
-    alt = _with_code_parts(_recursion(regroup(st.model), reuse, cache))
-    shifted = shift_poles(st.model)
-    cands = [alt, _with_spin(alt)]
-    if shifted is not st.model:
-        cands.append(_with_spin(_with_code_parts(_recursion(regroup(shifted), reuse, cache))))
     framed = reframe(st.model)
-    if framed is not st.model:      # (the store's subsystem keys know no turned frames)
-        cands.append(_with_spin(_with_code_parts(_recursion(regroup(framed), None, cache))))
+    if framed is not st.model:
+        # oblique rotating axes: the twin in Denavit–Hartenberg frames, which was the cheaper
+        # in every function against the regrouped and the slid twins on random chains (the
+        # store's subsystem keys know no turned frames: no reuse)
+        alt = _with_code_parts(_recursion(regroup(framed), None, cache))
+        cands = [alt, _with_spin(alt)]
+    else:
+        alt = _with_code_parts(_recursion(regroup(st.model), reuse, cache))
+        shifted = shift_poles(st.model)
+        cands = [alt, _with_spin(alt)]
+        if shifted is not st.model:
+            cands.append(_with_spin(_with_code_parts(_recursion(regroup(shifted), reuse,
+                                                                cache))))
     for i, cand in enumerate(cands):
         # form 3's long programs (O(N³)) from the first twin only: the spin tensors and the
         # slid poles change the recursion of τ and h, not the coefficients of form 3

@@ -208,12 +208,27 @@ SINCOS_X, SINCOS_S, SINCOS_C = "anadyn_sc_x", "anadyn_sc_s", "anadyn_sc_c"
 
 def trig_defs(prog: Program) -> dict:
     """{symbol: ("sin" | "cos", x)} of the assignments ``s = sin(x)``, ``c = cos(x)`` of a
-    program whose x is one of its joint variables (``s_j = sin q_j``, ``c_j = cos q_j``)."""
+    program whose x is one of its joint variables (``s_j = sin q_j``, ``c_j = cos q_j``) or one
+    plus a number (sin(q_j + θ_j) of a frame turned by θ_j, :mod:`anadyn.dynamics.regroup`)."""
     reads = {s for s, _, _ in prog.reads}
+    assigned = dict(prog.assignments)
+
+    def angle(x):
+        """x itself, its expression where x is a temporary q_j + θ_j; None if not an angle."""
+        if x in reads:
+            return x
+        x = assigned.get(x, x)
+        if x.is_Add and len(x.args) == 2 and sum(1 for a in x.args if a in reads) == 1 \
+                and any(a.is_Number for a in x.args):
+            return x
+        return None
+
     out = {}
     for s, e in prog.assignments:
-        if e.is_Function and type(e).__name__.lower() in ("sin", "cos") and e.args[0] in reads:
-            out[s] = (type(e).__name__.lower(), e.args[0])
+        if e.is_Function and type(e).__name__.lower() in ("sin", "cos"):
+            x = angle(e.args[0])
+            if x is not None:
+                out[s] = (type(e).__name__.lower(), x)
     return out
 
 
@@ -225,7 +240,16 @@ def _sincos_pairs(prog: Program):
     for _, (_, x) in td.items():
         if x not in angles:
             angles.append(x)
-    return angles, [(s, e) for s, e in prog.assignments if s not in td]
+    # a temporary q_j + θ_j read by its sine and cosine only is written into the angles
+    args = {e.args[0] for s, e in prog.assignments if s in td}
+    used = set()
+    for s, e in prog.assignments:
+        if s not in td:
+            used |= e.free_symbols
+    for e in prog.outputs:
+        used |= e.free_symbols
+    return angles, [(s, e) for s, e in prog.assignments
+                    if s not in td and not (s in args and s not in used)]
 
 
 def programs(dyn, extras=False, names=EMITTED) -> list[Program]:

@@ -13,6 +13,7 @@ s_j, c_j (:func:`relative_rotation`, :func:`product_cosines`).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import symengine as se
@@ -77,12 +78,13 @@ def build_frames(model: Model, defs: Defs) -> Frames:
             r = defs.define(f"rho{j}", r, kind="param", latex=f"\\rho_{{{j}}}")
         rho.append(r)
         if b.joint.type.rotates:
-            s = defs.define(f"s{j}", se.sin(q(j)), kind="trig", latex=f"s_{{{j}}}")
-            c = defs.define(f"c{j}", se.cos(q(j)), kind="trig", latex=f"c_{{{j}}}")
-            pairs.append((s, c))
             if b.turn is not None:
-                M = _turned(defs, j, b, a, s, c)
+                M, s, c = _turned(defs, j, b, a)
+                pairs.append((s, c))
             else:
+                s = defs.define(f"s{j}", se.sin(q(j)), kind="trig", latex=f"s_{{{j}}}")
+                c = defs.define(f"c{j}", se.cos(q(j)), kind="trig", latex=f"c_{{{j}}}")
+                pairs.append((s, c))
                 M = rotation(a, s, c)
                 if not _is_axis_aligned(a):
                     M = tuple(tuple(defs.define(f"{AXES[k]}{j}{j - 1}{AXES[r_]}", M[r_][k],
@@ -134,17 +136,23 @@ def build_frames(model: Model, defs: Defs) -> Frames:
                   _angle_sums(model, defs, pairs), tuple(up))
 
 
-def _turned(defs: Defs, j: int, b, a, s, c):
-    """D_j = B_j Rot(a_j, q_j + θ_j) of a turned body (:class:`~anadyn.model.model.Body`), with
-    sin(q_j + θ_j) = s_j cos θ_j + c_j sin θ_j and cos(q_j + θ_j) = c_j cos θ_j − s_j sin θ_j
-    named ``st{j}``, ``ct{j}`` where θ_j is not a multiple of π/2."""
+def _turned(defs: Defs, j: int, b, a):
+    """(D_j = B_j Rot(a_j, q_j + θ_j), sin(q_j + θ_j), cos(q_j + θ_j)) of a turned body
+    (:class:`~anadyn.model.model.Body`): where θ_j is a multiple of π/2, ± s_j, c_j (s_j = sin q_j
+    named ``s{j}``, …), otherwise sin(q_j + θ_j) and cos(q_j + θ_j) themselves, named ``st{j}``,
+    ``ct{j}`` (one addition in the argument, no products)."""
     ct, st = (se.sympify(x) for x in (b.phase or (1, 0)))
-    s2, c2 = se.expand(s * ct + c * st), se.expand(c * ct - s * st)
     if ct != 0 and st != 0:
-        s2 = defs.define(f"st{j}", s2, kind="trig", latex=f"s_{{{j}}}'")
-        c2 = defs.define(f"ct{j}", c2, kind="trig", latex=f"c_{{{j}}}'")
+        x = q(j) + se.Float(math.atan2(float(st), float(ct)) % (2 * math.pi))   # θ_j > 0:
+        # sin(q_j + θ_j) stays itself (not −sin(−θ_j − q_j))
+        s2 = defs.define(f"st{j}", se.sin(x), kind="trig", latex=f"s_{{{j}}}'")
+        c2 = defs.define(f"ct{j}", se.cos(x), kind="trig", latex=f"c_{{{j}}}'")
+    else:
+        s = defs.define(f"s{j}", se.sin(q(j)), kind="trig", latex=f"s_{{{j}}}")
+        c = defs.define(f"c{j}", se.cos(q(j)), kind="trig", latex=f"c_{{{j}}}")
+        s2, c2 = se.expand(s * ct + c * st), se.expand(c * ct - s * st)
     B = tuple(tuple(se.sympify(x) for x in row) for row in b.turn)
-    return Factored(B, rotation(a, s2, c2))
+    return Factored(B, rotation(a, s2, c2)), s2, c2
 
 
 def _angle_sums(model: Model, defs: Defs, pairs) -> tuple:

@@ -17,7 +17,7 @@ from anadyn.codegen import c_backend
 from anadyn.numeric.evaluate import Evaluator
 from anadyn.numeric.reference import friction_forces
 from anadyn.verify.checks import random_states, rel_error
-from anadyn.verify.random_robots import random_model
+from anadyn.verify.random_robots import random_model, with_random_drives
 
 GOLDEN = Path(__file__).parent / "golden"
 PAPER = ["telegin-fig1", "telegin-fig2", "telegin-fig3"]
@@ -34,6 +34,9 @@ def _robots():
         rng = np.random.default_rng(300 + seed)
         out.append((f"random{seed}", random_model(rng, 3 + 2 * seed, exact=False,
                                                   name=f"random-{seed}")))
+    # exact oblique axes: the code candidate in Denavit–Hartenberg frames (regroup.reframe)
+    rng = np.random.default_rng(12)
+    out.append(("oblique", with_random_drives(random_model(rng, 6, name="oblique"), rng)))
     return out
 
 
