@@ -18,9 +18,9 @@ was printed before.  The order is
    derivation, of the regrouped model's (:mod:`anadyn.dynamics.regroup`) and of the regrouped
    model's with its poles slid along the axes (:func:`~anadyn.dynamics.regroup.shift_poles`),
    the last two with and without the spin tensors W_j
-   (:func:`~anadyn.kinematics.quasi.spin_tensor`) — for a chain with oblique rotating axes,
-   of the regrouped model in Denavit–Hartenberg frames (:func:`~anadyn.dynamics.regroup.reframe`)
-   with and without W_j instead;
+   (:func:`~anadyn.kinematics.quasi.spin_tensor`), and of the regrouped model in
+   Denavit–Hartenberg frames with them (numeric models, :func:`~anadyn.dynamics.regroup.reframe`)
+   — for a chain with oblique rotating axes, of the latter with and without W_j instead;
 
 then the definitions are sealed.  Extras (energy, power, joint reactions) are computed by their
 own functions into a child layer of the definitions and returned as their own result objects.
@@ -329,13 +329,14 @@ def _programs(st: Stages, reuse, step) -> tuple:
     model (same τ, fewer parameters) with and without the spin tensors W_j in its recursion
     (:func:`_with_spin`) and, where sliding the poles along the axes zeroes offset components,
     of the regrouped slid model with them (:func:`~anadyn.dynamics.regroup.shift_poles`, same
-    τ) — for a chain with oblique rotating axes, of the regrouped model in Denavit–Hartenberg
-    frames (:func:`~anadyn.dynamics.regroup.reframe`) with and without W_j instead — compared
+    τ) and of the regrouped model in Denavit–Hartenberg frames with them (a numeric model,
+    :func:`~anadyn.dynamics.regroup.reframe`) — for a chain with oblique rotating axes, of the
+    latter with and without W_j instead — compared
     by :func:`~anadyn.symbolic.program.weight` (the first of equals); the winner of
     each function of :data:`FACTORED` is built again with equal numeric factors taken together,
     and that kept where cheaper."""
     from anadyn.dynamics.functions import standard_functions
-    from anadyn.dynamics.regroup import reframe, regroup, shift_poles
+    from anadyn.dynamics.regroup import has_oblique_axes, reframe, regroup, shift_poles
     from anadyn.symbolic.program import build, weight
 
     step("code")
@@ -344,11 +345,12 @@ def _programs(st: Stages, reuse, step) -> tuple:
     best = {f.name: (None if f.name in twin_only else build(st, f), st, f) for f in fs}
     step("regrouped code")
     cache = st.defs.simplify_cache
+    # the twin in Denavit–Hartenberg frames (numeric models; the store's subsystem keys know
+    # no turned frames: no reuse)
     framed = reframe(st.model)
-    if framed is not st.model:
-        # oblique rotating axes: the twin in Denavit–Hartenberg frames, which was the cheaper
-        # in every function against the regrouped and the slid twins on random chains (the
-        # store's subsystem keys know no turned frames: no reuse)
+    if framed is not st.model and has_oblique_axes(st.model):
+        # it was the cheaper in every function against the regrouped and the slid twins on
+        # random chains with oblique axes: they are left out
         alt = _with_code_parts(_recursion(regroup(framed), None, cache))
         cands = [alt, _with_spin(alt)]
     else:
@@ -357,6 +359,9 @@ def _programs(st: Stages, reuse, step) -> tuple:
         cands = [alt, _with_spin(alt)]
         if shifted is not st.model:
             cands.append(_with_spin(_with_code_parts(_recursion(regroup(shifted), reuse,
+                                                                cache))))
+        if framed is not st.model:
+            cands.append(_with_spin(_with_code_parts(_recursion(regroup(framed), None,
                                                                 cache))))
     for i, cand in enumerate(cands):
         # form 3's long programs (O(N³)) from the first twin only: the spin tensors and the

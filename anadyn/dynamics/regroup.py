@@ -235,7 +235,8 @@ def _foot(P1, a1, P2, a2):
 
 
 def reframe(model: Model) -> Model:
-    """The same chain in modified Denavit–Hartenberg frames (same τ, :class:`Body` ``turn``):
+    """The same chain in modified Denavit–Hartenberg frames (same τ; :class:`~anadyn.model.
+    model.Body` ``turn``, a code candidate of :mod:`anadyn.derivation`):
     every rotating joint's axis becomes the z axis of its body's frame, that frame's x axis the
     common normal with the next rotating axis, and the poles slide along the axes to the feet
     of the common normals, so that D_j = B_j Rot(e_z, q_j + θ_j) with B_j = Rx(α_j) where the
@@ -251,8 +252,7 @@ def reframe(model: Model) -> Model:
     parallel axes), else with axis j + 1.  Exact arithmetic decides which entries are 0; the
     others are exact where rational, floats otherwise.
 
-    ``model`` itself where it has no oblique rotating axis, or is not all numbers (exact unit
-    axes)."""
+    ``model`` itself where it is not all numbers (exact unit axes) or has no rotating joint."""
     N = model.N
     bodies = model.bodies
     vals = [[_fraction(x) for x in (*b.joint.axis, *b.offset, b.mass, *b.first_moment,
@@ -263,8 +263,7 @@ def reframe(model: Model) -> Model:
     a = [None] + [tuple(v[0:3]) for v in vals]
     off = [None] + [tuple(v[3:6]) for v in vals]
     rot = [None] + [b.joint.type.rotates for b in bodies]
-    if any(_dotf(a[j], a[j]) != 1 for j in range(1, N + 1)) or \
-            all(_aligned(a[j]) is not None for j in range(1, N + 1) if rot[j]):
+    if any(_dotf(a[j], a[j]) != 1 for j in range(1, N + 1)) or not any(rot[1:]):
         return model
     P = [(Fraction(0),) * 3]                     # the poles at q = 0, base frame
     for j in range(1, N + 1):
@@ -343,3 +342,9 @@ def reframe(model: Model) -> Model:
             fields.update(joint=dataclasses.replace(b.joint, axis=comps(Cp, a[j])))
         out.append(dataclasses.replace(b, **fields))
     return dataclasses.replace(model, bodies=tuple(out), tool=None)
+
+
+def has_oblique_axes(model: Model) -> bool:
+    """Whether some rotating joint's axis is not ±x, ±y or ±z."""
+    return any(b.joint.type.rotates and _aligned(tuple(se.sympify(x) for x in b.joint.axis)) is None
+               for b in model.bodies)

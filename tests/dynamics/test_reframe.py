@@ -14,10 +14,15 @@ from anadyn.symbolic.program import build
 from anadyn.verify.checks import random_states, rel_error
 from anadyn.verify.random_robots import random_model
 
-SEEDS = (10, 11, 12, 60, 61)
+SEEDS = (10, 11, 12, 60, 61, 0, 5)
 
 
 def _model(seed):
+    """General chains (half the axes oblique), two with 5 bodies; seeds < 10: frame-aligned
+    revolute chains (the turns are then signed permutations)."""
+    if seed < 10:
+        return random_model(np.random.default_rng(seed), 6, aligned_axes_prob=1.0,
+                            joint_types=("revolute",))
     return random_model(np.random.default_rng(seed), 5 if seed >= 60 else 6)
 
 
@@ -69,13 +74,12 @@ def test_reframed_frames_have_the_structure():
                 assert f.offset[1] == 0
 
 
-def test_reframe_leaves_aligned_and_symbolic_models():
-    """Nothing to gain without an oblique rotating axis, nothing exact with symbols: the model
-    itself."""
+def test_reframe_leaves_symbolic_and_translating_models():
+    """Nothing exact with symbols, nothing to turn without a rotating joint: the model itself."""
     import dataclasses
 
-    aligned = random_model(np.random.default_rng(3), 5, aligned_axes_prob=1.0)
-    assert reframe(aligned) is aligned
+    sliding = random_model(np.random.default_rng(3), 4, joint_types=("prismatic",))
+    assert reframe(sliding) is sliding
     model = _model(10)
     b = dataclasses.replace(model.bodies[2], mass=se.Symbol("m3"))
     symbolic = dataclasses.replace(model, bodies=model.bodies[:2] + (b,) + model.bodies[3:])
