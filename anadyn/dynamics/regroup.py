@@ -287,7 +287,6 @@ def reframe(model: Model) -> Model:
           ((Fraction(0), Fraction(1), Fraction(0)), Fraction(1)),
           ((Fraction(0), Fraction(0), Fraction(1)), Fraction(1))]
     C = [E3]
-    x_prev = None
     for j in range(1, N + 1):
         if not rot[j]:
             C.append(C[-1])
@@ -295,17 +294,19 @@ def reframe(model: Model) -> Model:
         k = next((i for i in range(j + 1, N + 1) if rot[i]), None)
         n = _crossf(a[j], a[k]) if k is not None else (0, 0, 0)
         if not any(n) and k == j + 1:
+            # parallel axes: x along the perpendicular between them where that turns frame j
+            # by a multiple of π/2 (a phase sin(q_j + θ_j) cost more time than the offset
+            # component it saves)
             v = tuple(x - y for x, y in zip(O[k], O[j]))
             n = tuple(x - _dotf(v, a[j]) * y for x, y in zip(v, a[j]))
+            c = next((c for c, _ in C[-1] if _dotf(c, a[j]) == 0), None)
+            if c is not None and _dotf(n, c) != 0 and any(_crossf(n, c)):
+                n = (0, 0, 0)
         if not any(n):
-            if x_prev is not None:
-                n = x_prev[0]
-            else:
-                e = next((e for e, _ in E3 if _dotf(e, a[j]) == 0), None)
-                n = e if e is not None else _crossf(a[j], E3[min(range(3),
-                                                                  key=lambda i: abs(a[j][i]))][0])
+            c = next((c for c, _ in C[-1] if _dotf(c, a[j]) == 0), None)
+            n = c if c is not None else _crossf(a[j], E3[min(range(3),
+                                                             key=lambda i: abs(a[j][i]))][0])
         x = (tuple(n), _dotf(n, n))
-        x_prev = x
         C.append([x, (_crossf(a[j], x[0]), x[1]), (a[j], Fraction(1))])
 
     def comps(frame, v):
