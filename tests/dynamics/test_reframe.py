@@ -58,8 +58,9 @@ def test_reframed_model_keeps_the_dynamics(seed):
 
 def test_reframed_frames_have_the_structure():
     """Every rotating axis is e_z of its frame; a body after a rotating one is turned by
-    B = Rx(α) (first row e_x, B[0][2] = 0 exactly); the offsets after the first have a zero y
-    component between two rotating joints; prismatic bodies are not turned."""
+    B = Rx(α) (first row e_x, B[0][2] = 0 exactly); the offset between two rotating joints of
+    axes that are not parallel has a zero y component (R = a x + d z); prismatic bodies are not
+    turned."""
     for seed in SEEDS:
         model = _model(seed)
         framed = reframe(model)
@@ -71,7 +72,10 @@ def test_reframed_frames_have_the_structure():
             prev = model.bodies[j - 1].joint.type.rotates if j else False
             if prev:
                 assert tuple(se.sympify(x) for x in f.turn[0]) == (1, 0, 0)
-                assert f.offset[1] == 0
+                a, b_ = (np.array([float(x) for x in c.joint.axis])
+                         for c in (model.bodies[j - 1], b))
+                if np.linalg.norm(np.cross(a, b_)) > 1e-9:
+                    assert f.offset[1] == 0
 
 
 def test_reframe_leaves_symbolic_and_translating_models():
