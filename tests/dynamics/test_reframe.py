@@ -97,3 +97,32 @@ def test_reframe_is_deterministic():
     text = lambda m: repr([(x.offset, x.first_moment, x.inertia, x.turn, x.phase)  # noqa: E731
                            for x in m.bodies])
     assert text(a) == text(b)
+
+
+RENDER = r"""
+import sys
+import numpy as np
+from anadyn import derive
+from anadyn.codegen import c_backend
+from anadyn.verify.random_robots import random_model
+model = random_model(np.random.default_rng(int(sys.argv[1])), 6, name="oblique")
+sys.stdout.write("\x00".join(c_backend.render(derive(model))[1:]))
+"""
+
+
+def test_generated_c_of_a_reframed_chain_is_byte_identical_across_processes():
+    """The C of a chain whose code comes from the turned frames (phases, floats, sincos of
+    q_j + θ_j), rendered in two processes with different hash seeds: the same bytes."""
+    import os
+    import re
+    import subprocess
+    import sys
+
+    out = []
+    for seed in ("1", "2"):
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        p = subprocess.run([sys.executable, "-c", RENDER, "11"], capture_output=True, text=True,
+                           env=env, timeout=600)
+        assert p.returncode == 0, p.stderr
+        out.append(p.stdout)
+    assert out[0] == out[1] and re.search(r"\bst\d = ", out[0])
