@@ -334,7 +334,9 @@ def _programs(st: Stages, reuse, step) -> tuple:
     latter with and without W_j instead — compared
     by :func:`~anadyn.symbolic.program.weight` (the first of equals); the winner of
     each function of :data:`FACTORED` is built again with equal numeric factors taken together,
-    and that kept where cheaper."""
+    and that kept where cheaper.  Returns (the programs, τ's best without the Denavit–Hartenberg
+    twin where that twin won τ as the extra candidate of a chain without oblique axes, else
+    None: for :func:`_derivative_programs`)."""
     from anadyn.dynamics.functions import standard_functions
     from anadyn.dynamics.regroup import has_oblique_axes, reframe, regroup, shift_poles
     from anadyn.symbolic.program import build, weight
@@ -363,6 +365,8 @@ def _programs(st: Stages, reuse, step) -> tuple:
         if framed is not st.model:
             cands.append(_with_spin(_with_code_parts(_recursion(regroup(framed), None,
                                                                 cache))))
+    extra = cands[-1] if framed is not st.model and not has_oblique_axes(st.model) else None
+    runner = best["tau"]            # τ's best without ``extra``
     for i, cand in enumerate(cands):
         # form 3's long programs (O(N³)) from the first twin only: the spin tensors and the
         # slid poles change the recursion of τ and h, not the coefficients of form 3
@@ -373,14 +377,20 @@ def _programs(st: Stages, reuse, step) -> tuple:
             a = best[g.name][0]
             if a is None or weight(b) < weight(a):
                 best[g.name] = (b, cand, g)
-    out = []
-    for f in fs:
-        prog, cand, g = best[f.name]
-        if f.name in FACTORED:
+            if g.name == "tau" and cand is not extra and \
+                    (runner[0] is None or weight(b) < weight(runner[0])):
+                runner = (b, cand, g)
+
+    def chosen(name, entry):
+        prog, cand, g = entry
+        if name in FACTORED:
             b = build(cand, g, params=st.params, factor=True)
             prog = b if weight(b) < weight(prog) else prog
-        out.append(prog)
-    return tuple(out)
+        return prog
+
+    out = tuple(chosen(f.name, best[f.name]) for f in fs)
+    second = chosen("tau", runner) if best["tau"][1] is extra is not None else None
+    return out, second
 
 
 #: the functions whose programs are also built with equal numeric factors taken together
@@ -403,14 +413,23 @@ def _kinematic_programs(st: Stages, tip: Tip) -> tuple:
     return fk, jac, both, jdot
 
 
-def _derivative_programs(st: Stages, programs) -> tuple:
+def _derivative_programs(st: Stages, programs, second=None) -> tuple:
     """``tau_derivatives`` and ``fd_derivatives`` (:mod:`anadyn.dynamics.derivatives`) from the
-    chosen programs of τ and q̈."""
+    chosen programs of τ and q̈; where ``second`` (τ's best program without the
+    Denavit–Hartenberg twin of a chain without oblique axes, which won τ) is given, each of the
+    two also from it, the cheaper kept (a cheaper τ does not always differentiate cheaper)."""
     from anadyn.dynamics.derivatives import fd_derivatives, tau_derivatives
+    from anadyn.symbolic.program import weight
 
     by = {p.name: p for p in programs}
     dtau = tau_derivatives(by["tau"])
-    return dtau, fd_derivatives(by["fd"], dtau, st.ddq)
+    dfd = fd_derivatives(by["fd"], dtau, st.ddq)
+    if second is not None:
+        dtau2 = tau_derivatives(second)
+        dfd2 = fd_derivatives(by["fd"], dtau2, st.ddq)
+        dtau = dtau2 if weight(dtau2) < weight(dtau) else dtau
+        dfd = dfd2 if weight(dfd2) < weight(dfd) else dfd
+    return dtau, dfd
 
 
 def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = None,
@@ -426,12 +445,12 @@ def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = N
     written = _written_forms(st, step)
     st = dataclasses.replace(st, H_rows=written.pop("H_rows"), c_raw=written.pop("c_raw"))
     st = _with_code_parts(st)
-    programs = _programs(st, reuse, step)
+    programs, second = _programs(st, reuse, step)
     step("kinematics")
     tip = tip_kinematics(st.model, st.frames, st.defs)
     programs += _kinematic_programs(st, tip)
     step("derivatives")
-    programs += _derivative_programs(st, programs)
+    programs += _derivative_programs(st, programs, second)
     st.defs.memo = st.defs.simplify_cache = None
     st.defs.seal()
     dyn = Dynamics(**{f.name: getattr(st, f.name) for f in dataclasses.fields(Stages)},
