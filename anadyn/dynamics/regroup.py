@@ -252,7 +252,8 @@ def reframe(model: Model) -> Model:
     parallel axes), else with axis j + 1.  Exact arithmetic decides which entries are 0; the
     others are exact where rational, floats otherwise.
 
-    ``model`` itself where it is not all numbers (exact unit axes) or has no rotating joint."""
+    The tip transform is dropped (the twin serves the joint-space functions only).  ``model``
+    itself where it is not all numbers (exact unit axes) or has no rotating joint."""
     N = model.N
     bodies = model.bodies
     vals = [[_fraction(x) for x in (*b.joint.axis, *b.offset, b.mass, *b.first_moment,

@@ -60,7 +60,9 @@ def build_frames(model: Model, defs: Defs) -> Frames:
     in ``defs``:
 
     * s_j = sin q_j, c_j = cos q_j of every rotating joint, and D_j = Rot(a_j, q_j) (E for a
-      prismatic joint; an oblique axis's entries named x_{j,j−1}^y, …); D_{N+1} = E;
+      prismatic joint; an oblique axis's entries named x_{j,j−1}^y, …); D_{N+1} = E; for a
+      turned body (``Body.turn``) D_j = B_j Rot(a_j, q_j + θ_j), a
+      :class:`~anadyn.symbolic.algebra.Factored` product (:func:`_turned`);
     * ρ_j (named ``rho{j}`` when symbolic) and R_j = offset_j + ρ_j q_j a_j (frame j−1),
       R_{N+1} = 0;
     * the direction cosines ξ_j^η = (D_1 ⋯ D_j)_{ηξ} with the base axes of every frame j that

@@ -11,7 +11,9 @@ r̈_i = r̈_{i−1} + R̈_i with R_i = offset_i + ρ_i q_i a_i fixed in frame i�
     r̈_i = D_iᵀ [ r̈_{i−1} + ω̇_{i−1} × R_i + ω_{i−1} × (ω_{i−1} × R_i)
                  + ρ_i (2 q̇_i ω_{i−1} × a_i + q̈_i a_i) ]
 
-Gravity enters as r̈_0 = −g (d'Alembert), so that the same recursion gives G.
+Gravity enters as r̈_0 = −g (d'Alembert), so that the same recursion gives G.  Inside the
+bracket a_i has its frame-(i−1) components (``Frames.axis_up``: D_i a_i, the same numbers as
+in frame i unless body i is turned, :func:`~anadyn.dynamics.regroup.reframe`).
 """
 from __future__ import annotations
 
