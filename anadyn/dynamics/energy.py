@@ -132,7 +132,7 @@ def _energy(dyn, frame: str, defs) -> Energy:
     V_total_parts = []
     gr = ZERO        # g·r_j, accumulated
     for j, b in enumerate(model.bodies, start=1):
-        a, R, rho = fr.axis[j], fr.R[j], fr.rho[j]
+        a, R, rho = fr.axis_up[j] if fr.axis_up else fr.axis[j], fr.R[j], fr.rho[j]  # frame j−1
         dq = dyn.dq[j - 1]
         if frame == "base":
             a0 = tuple(alg.simp(x) for x in _mat(A[j - 1], a))

@@ -81,7 +81,7 @@ def tip_kinematics(model: Model, frames: Frames, defs: Defs) -> Tip:
     cols, z = [], []
     for j in range(1, N + 1):
         b = model.bodies[j - 1]
-        zj = _mat(A[j - 1], frames.axis[j])
+        zj = _mat(A[j - 1], frames.axis_up[j] if frames.axis_up else frames.axis[j])
         z.append(zj)
         rho = frames.rho[j]
         if b.joint.type.rotates:
