@@ -230,25 +230,30 @@ def _recursion(model: Model, reuse=None, cache: dict | None = None) -> Stages:
                   form1, h)
 
 
-def _plain_passes(model: Model, fr, defs: Defs, dq, ddq, spin: bool = False):
+def _plain_passes(model: Model, fr, defs: Defs, dq, ddq, spin: bool = False,
+                  moment: bool = False):
     """(form 1, h of form 2) by the plain algebra's recursion over ``defs``; ``spin``: with the
-    spin tensors W_j (:func:`~anadyn.kinematics.quasi.spin_tensor`), for code only."""
+    spin tensors W_j (:func:`~anadyn.kinematics.quasi.spin_tensor`), for code only; ``moment``:
+    with them in K̇_j too (:func:`~anadyn.dynamics.joint_forces.backward`)."""
     plain = PlainAlgebra(defs, fr.pairs)
-    f1 = backward(model, fr, forward(model, fr, plain, spin=spin), plain)
+    f1 = backward(model, fr, forward(model, fr, plain, spin=spin), plain, moment=moment)
     hpass = PlainAlgebra(defs, fr.pairs, tag="h")
     fh = backward(model, fr, forward(model, fr, hpass, accelerations=False, gravity=False,
                                      spin=spin), hpass,
-                  name_prefix=("F", "M", "h"))
+                  name_prefix=("F", "M", "h"), moment=moment)
     h = tuple(hpass.simp(e) for e in fh.Q[1:])
     links = tuple(plain.simp(e) for e in f1.Q[1:])
     drive = drive_terms(model, dq, ddq)
     return Form1(tuple(_plus(e, d) for e, d in zip(links, drive)), links), h
 
 
-def _with_spin(st: Stages) -> Stages:
+def _with_spin(st: Stages, moment: bool = False) -> Stages:
     """``st`` with form 1 and h recomputed with the spin tensors W_j, in ``st``'s own
-    definitions (equal quantities keep their names; the channels and H are shared)."""
-    form1, h = _plain_passes(st.model, st.frames, st.defs, st.dq, st.ddq, spin=True)
+    definitions (equal quantities keep their names; the channels and H are shared);
+    ``moment``: K̇_j = vex(W_j J_j − J_j W_jᵀ) where the tensor has two or more products of
+    inertia (the Denavit–Hartenberg twins)."""
+    form1, h = _plain_passes(st.model, st.frames, st.defs, st.dq, st.ddq, spin=True,
+                             moment=moment)
     return dataclasses.replace(st, form1=form1, h_quasi=h)
 
 
@@ -354,7 +359,7 @@ def _programs(st: Stages, reuse, step) -> tuple:
         # it was the cheaper in every function against the regrouped and the slid twins on
         # random chains with oblique axes: they are left out
         alt = _with_code_parts(_recursion(regroup(framed), None, cache))
-        cands = [alt, _with_spin(alt)]
+        cands = [alt, _with_spin(alt, moment=True)]
     else:
         alt = _with_code_parts(_recursion(regroup(st.model), reuse, cache))
         shifted = shift_poles(st.model)
@@ -364,7 +369,7 @@ def _programs(st: Stages, reuse, step) -> tuple:
                                                                 cache))))
         if framed is not st.model:
             cands.append(_with_spin(_with_code_parts(_recursion(regroup(framed), None,
-                                                                cache))))
+                                                                cache)), moment=True))
     extra = cands[-1] if framed is not st.model and not has_oblique_axes(st.model) else None
     runner = best["tau"]            # τ's best without ``extra``
     for i, cand in enumerate(cands):

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import symengine as se
+
 from anadyn.kinematics.frames import Frames
 from anadyn.kinematics.quasi import Motion
 from anadyn.model.model import Model
@@ -34,7 +36,7 @@ class JointForces:
 
 
 def backward(model: Model, fr: Frames, mo: Motion, alg, *,
-             name_prefix=("F", "M", "Q")) -> JointForces:
+             name_prefix=("F", "M", "Q"), moment: bool = False) -> JointForces:
     """The inward recursion (module docstring), j = N..1, with F_{N+1} = M_{N+1} = 0:
 
         F_j = m_oj r̈_j + ω̇_j × m_cj c_j + ω_j × (ω_j × m_cj c_j) + D_{j+1} F_{j+1}
@@ -43,8 +45,9 @@ def backward(model: Model, fr: Frames, mo: Motion, alg, *,
         Q_j = [rotating] a_j·M_j + ρ_j a_j·F_j          (``JointType.drive``)
 
     (ω̇_j × m_cj c_j + ω_j × (ω_j × m_cj c_j) as W_j m_cj c_j when ``mo`` carries the spin
-    tensors W_j) over the kinematics ``mo`` of :func:`~anadyn.kinematics.quasi.forward` and the
-    algebra ``alg``;
+    tensors W_j; with ``moment`` also K̇_j as vex(W_j J_j − J_j W_jᵀ) for a tensor with two or
+    more products of inertia, :func:`_spin_moment`) over the kinematics ``mo`` of
+    :func:`~anadyn.kinematics.quasi.forward` and the algebra ``alg``;
     F_j, M_j are named ``{F}{j}``, ``{M}{j}`` after the first two prefixes of ``name_prefix`` (the
     third is not used: Q_j is returned unnamed)."""
     N = model.N
@@ -65,8 +68,31 @@ def backward(model: Model, fr: Frames, mo: Motion, alg, *,
             Fb = alg.add(alg.scale(ddr, mass), alg.crossc(dw, ms),
                          alg.cross(w, alg.crossc(w, ms)), Fn)
         F[j] = alg.name(Fb, f"{pf}{j}", "force")
-        K = alg.add(alg.mat(I, dw), alg.cross(w, alg.mat(I, w)))
+        if moment and mo.spin and _full(I):   # I ω̇ + ω × I ω = vex(W J − J Wᵀ)
+            K = _spin_moment(mo.spin[j], I)
+        else:
+            K = alg.add(alg.mat(I, dw), alg.cross(w, alg.mat(I, w)))
         M[j] = alg.name(alg.add(K, alg.ccross(ms, ddr), Mn, alg.ccross(fr.R[j + 1], Fn)),
                         f"{pm}{j}", "moment")
         Q[j] = b.joint.type.drive(fr.axis[j], F[j], M[j], fr.rho[j], alg)
     return JointForces(tuple(F[:N + 1]), tuple(M[:N + 1]), tuple(Q))
+
+
+def _full(I) -> bool:
+    """Whether the tensor has two or more non-zero products of inertia (with fewer,
+    I ω̇ + ω × (I ω) is short already, and would not need every entry of W)."""
+    return sum(1 for r, c in ((0, 1), (0, 2), (1, 2)) if se.sympify(I[r][c]) != 0) >= 2
+
+
+def _spin_moment(W, I):
+    """K̇ = I ω̇ + ω × (I ω) through the spin tensor W = [ω̇]ₓ + [ω]ₓ² (plain algebra):
+    K̇ = ∫ r × (W r) dm = vex(X − Xᵀ), X = W J, with J = ∫ r rᵀ dm = ½ tr(I) E − I the second
+    moments about the pole — 18 products for a full tensor, against 24."""
+    I = [[se.sympify(x) for x in row] for row in I]
+    tr = (I[0][0] + I[1][1] + I[2][2]) / 2
+    J = [[se.expand((tr if r == c else 0) - I[r][c]) for c in range(3)] for r in range(3)]
+
+    def X(r, c):
+        return se.Add(*[W[r][k] * J[k][c] for k in range(3)])
+
+    return (X(2, 1) - X(1, 2), X(0, 2) - X(2, 0), X(1, 0) - X(0, 1))
