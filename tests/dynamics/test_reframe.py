@@ -26,16 +26,16 @@ def _model(seed):
     return random_model(np.random.default_rng(seed), 5 if seed >= 60 else 6)
 
 
-def _programs(model, names=("tau", "H", "h", "G")):
-    st = _with_spin(_with_code_parts(_recursion(model, None, {})))
+def _programs(model, names=("tau", "H", "h", "G"), moment=False):
+    st = _with_spin(_with_code_parts(_recursion(model, None, {})), moment=moment)
     return {f.name: compile_program(build(st, f), []) for f in standard_functions(st, names)}
 
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_reframed_model_keeps_the_dynamics(seed):
-    """τ, H, h, G of the reframed (and the reframed regrouped) model's programs against the
-    reference Newton–Euler on the original model and against the original model's programs,
-    to 1e-12 relative."""
+    """τ, H, h, G of the reframed (and the reframed regrouped) model's programs, with the spin
+    tensors in the moments too (K̇ = vex(W J − J Wᵀ)), against the reference Newton–Euler on the
+    original model and against the original model's programs, to 1e-12 relative."""
     model = _model(seed)
     framed = reframe(model)
     assert framed is not model
@@ -43,7 +43,7 @@ def test_reframed_model_keeps_the_dynamics(seed):
     plain = _programs(model)
     q, dq, ddq = random_states(model.N, 6, seed=seed)
     for cand in (framed, regroup(framed)):
-        fs = _programs(cand)
+        fs = _programs(cand, moment=True)
         for k in range(6):
             args = {"tau": (q[k], dq[k], ddq[k]), "H": (q[k],), "h": (q[k], dq[k]),
                     "G": (q[k],)}
@@ -126,3 +126,21 @@ def test_generated_c_of_a_reframed_chain_is_byte_identical_across_processes():
         assert p.returncode == 0, p.stderr
         out.append(p.stdout)
     assert out[0] == out[1] and re.search(r"\bst\d = ", out[0])
+
+
+def test_spin_moment_is_the_rate_of_angular_momentum():
+    """vex(W J − J Wᵀ), J = ½ tr(I) E − I, W = [ω̇]ₓ + [ω]ₓ²: I ω̇ + ω × (I ω) for random
+    symmetric I, ω, ω̇."""
+    from anadyn.dynamics.joint_forces import _spin_moment
+
+    rng = np.random.default_rng(4)
+    for _ in range(10):
+        w, dw = rng.normal(size=(2, 3))
+        A = rng.normal(size=(3, 3))
+        I = A @ A.T
+        sk = lambda v: np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])  # noqa: E731
+        W = sk(dw) + sk(w) @ sk(w)
+        K = _spin_moment([[se.Float(x) for x in row] for row in W],
+                         [[se.Float(x) for x in row] for row in I])
+        want = I @ dw + np.cross(w, I @ w)
+        assert np.allclose([float(x) for x in K], want, rtol=1e-12, atol=1e-12)
