@@ -18,7 +18,9 @@ was printed before.  The order is
    derivation, of the regrouped model's (:mod:`anadyn.dynamics.regroup`) and of the regrouped
    model's with its poles slid along the axes (:func:`~anadyn.dynamics.regroup.shift_poles`),
    the last two with and without the spin tensors W_j
-   (:func:`~anadyn.kinematics.quasi.spin_tensor`);
+   (:func:`~anadyn.kinematics.quasi.spin_tensor`), and of the regrouped model in
+   Denavit–Hartenberg frames with them (numeric models, :func:`~anadyn.dynamics.regroup.reframe`)
+   — for a chain with oblique rotating axes, of the latter with and without W_j instead;
 
 then the definitions are sealed.  Extras (energy, power, joint reactions) are computed by their
 own functions into a child layer of the definitions and returned as their own result objects.
@@ -229,25 +231,30 @@ def _recursion(model: Model, reuse=None, cache: dict | None = None) -> Stages:
                   form1, h)
 
 
-def _plain_passes(model: Model, fr, defs: Defs, dq, ddq, spin: bool = False):
+def _plain_passes(model: Model, fr, defs: Defs, dq, ddq, spin: bool = False,
+                  moment: bool = False):
     """(form 1, h of form 2) by the plain algebra's recursion over ``defs``; ``spin``: with the
-    spin tensors W_j (:func:`~anadyn.kinematics.quasi.spin_tensor`), for code only."""
+    spin tensors W_j (:func:`~anadyn.kinematics.quasi.spin_tensor`), for code only; ``moment``:
+    with them in K̇_j too (:func:`~anadyn.dynamics.joint_forces.backward`)."""
     plain = PlainAlgebra(defs, fr.pairs)
-    f1 = backward(model, fr, forward(model, fr, plain, spin=spin), plain)
+    f1 = backward(model, fr, forward(model, fr, plain, spin=spin), plain, moment=moment)
     hpass = PlainAlgebra(defs, fr.pairs, tag="h")
     fh = backward(model, fr, forward(model, fr, hpass, accelerations=False, gravity=False,
                                      spin=spin), hpass,
-                  name_prefix=("F", "M", "h"))
+                  name_prefix=("F", "M", "h"), moment=moment)
     h = tuple(hpass.simp(e) for e in fh.Q[1:])
     links = tuple(plain.simp(e) for e in f1.Q[1:])
     drive = drive_terms(model, dq, ddq)
     return Form1(tuple(_plus(e, d) for e, d in zip(links, drive)), links), h
 
 
-def _with_spin(st: Stages) -> Stages:
+def _with_spin(st: Stages, moment: bool = False) -> Stages:
     """``st`` with form 1 and h recomputed with the spin tensors W_j, in ``st``'s own
-    definitions (equal quantities keep their names; the channels and H are shared)."""
-    form1, h = _plain_passes(st.model, st.frames, st.defs, st.dq, st.ddq, spin=True)
+    definitions (equal quantities keep their names; the channels and H are shared);
+    ``moment``: K̇_j = vex(W_j J_j − J_j W_jᵀ) where the tensor has two or more products of
+    inertia (the Denavit–Hartenberg twins)."""
+    form1, h = _plain_passes(st.model, st.frames, st.defs, st.dq, st.ddq, spin=True,
+                             moment=moment)
     return dataclasses.replace(st, form1=form1, h_quasi=h)
 
 
@@ -328,17 +335,24 @@ def _written_forms(st: Stages, step) -> dict:
                 h_written=h_written, form3=Form3(c, power, gyro))
 
 
-def _programs(st: Stages, reuse, step) -> tuple[tuple, tuple]:
+def _programs(st: Stages, reuse, step) -> tuple:
     """Stage 5: every standard function as the cheapest program of ``st``, of the regrouped
     model (same τ, fewer parameters) with and without the spin tensors W_j in its recursion
     (:func:`_with_spin`) and, where sliding the poles along the axes zeroes offset components,
     of the regrouped slid model with them (:func:`~anadyn.dynamics.regroup.shift_poles`, same
-    τ), compared by :func:`~anadyn.symbolic.program.weight` (the first of equals); the winner of
+    τ) and of the regrouped model in Denavit–Hartenberg frames with them (a numeric model,
+    :func:`~anadyn.dynamics.regroup.reframe`) — for a chain with oblique rotating axes, of the
+    latter with and without W_j instead — compared
+    by :func:`~anadyn.symbolic.program.weight` (the first of equals); the winner of
     each function of :data:`FACTORED` is built again with equal numeric factors taken together,
-    and that kept where cheaper.  Returns (the programs, the regrouped recursions: the regrouped
-    model's and, where there is one, the regrouped slid model's)."""
+    and that kept where cheaper.  Returns (the programs, the regrouped recursions whose adjoint
+    :func:`_derivative_programs` compares: the regrouped model's and, where there is one, the
+    regrouped slid model's (none for a chain with oblique axes: the adjoint of the recursion,
+    :mod:`~anadyn.dynamics.recursive_derivatives`, is written for unturned body frames), τ's
+    best without the Denavit–Hartenberg twin where that twin won τ as the extra candidate of a
+    chain without oblique axes, else None)."""
     from anadyn.dynamics.functions import standard_functions
-    from anadyn.dynamics.regroup import regroup, shift_poles
+    from anadyn.dynamics.regroup import has_oblique_axes, reframe, regroup, shift_poles
     from anadyn.symbolic.program import build, build_together, weight
 
     step("code")
@@ -347,12 +361,29 @@ def _programs(st: Stages, reuse, step) -> tuple[tuple, tuple]:
     best = {f.name: (None if f.name in twin_only else build(st, f), st, f) for f in fs}
     step("regrouped code")
     cache = st.defs.simplify_cache
-    alt = _with_code_parts(_recursion(regroup(st.model), reuse, cache))
-    shifted = shift_poles(st.model)
-    cands = [alt, _with_spin(alt)]
-    if shifted is not st.model:
-        cands.append(_with_spin(_with_code_parts(_recursion(regroup(shifted), reuse, cache),
-                                                   form3=False)))
+    # the twin in Denavit–Hartenberg frames (numeric models; the store's subsystem keys know
+    # no turned frames: no reuse)
+    framed = reframe(st.model)
+    if framed is not st.model and has_oblique_axes(st.model):
+        # it was the cheaper in every function against the regrouped and the slid twins on
+        # random chains with oblique axes: they are left out
+        alt = _with_code_parts(_recursion(regroup(framed), None, cache))
+        cands = [alt, _with_spin(alt, moment=True)]
+        recursions = ()     # the adjoint of the recursion is written for unturned frames only
+    else:
+        alt = _with_code_parts(_recursion(regroup(st.model), reuse, cache))
+        shifted = shift_poles(st.model)
+        cands = [alt, _with_spin(alt)]
+        recursions = (alt,)
+        if shifted is not st.model:
+            cands.append(_with_spin(_with_code_parts(_recursion(regroup(shifted), reuse, cache),
+                                                       form3=False)))
+            recursions += (cands[-1],)
+        if framed is not st.model:
+            cands.append(_with_spin(_with_code_parts(_recursion(regroup(framed), None, cache),
+                                                       form3=False), moment=True))
+    extra = cands[-1] if framed is not st.model and not has_oblique_axes(st.model) else None
+    runner = best["tau"]            # τ's best without ``extra``
     for i, cand in enumerate(cands):
         # form 3's long programs (O(N³)) from the first twin only: the spin tensors and the
         # slid poles change the recursion of τ and h, not the coefficients of form 3
@@ -366,14 +397,20 @@ def _programs(st: Stages, reuse, step) -> tuple[tuple, tuple]:
             a = best[g.name][0]
             if a is None or weight(b) < weight(a):
                 best[g.name] = (b, cand, g)
-    out = []
-    for f in fs:
-        prog, cand, g = best[f.name]
-        if f.name in FACTORED:
+            if g.name == "tau" and cand is not extra and \
+                    (runner[0] is None or weight(b) < weight(runner[0])):
+                runner = (b, cand, g)
+
+    def chosen(name, entry):
+        prog, cand, g = entry
+        if name in FACTORED:
             b = build(cand, g, params=st.params, factor=True)
             prog = b if weight(b) < weight(prog) else prog
-        out.append(prog)
-    return tuple(out), (alt,) + ((cands[-1],) if shifted is not st.model else ())
+        return prog
+
+    out = tuple(chosen(f.name, best[f.name]) for f in fs)
+    second = chosen("tau", runner) if best["tau"][1] is extra is not None else None
+    return out, recursions, second
 
 
 #: the functions whose programs are also built with equal numeric factors taken together
@@ -396,30 +433,34 @@ def _kinematic_programs(st: Stages, tip: Tip) -> tuple:
     return fk, jac, both, jdot
 
 
-def _derivative_programs(st: Stages, programs, recursions=()) -> tuple:
+def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tuple:
     """``tau_derivatives`` and ``fd_derivatives`` (:mod:`anadyn.dynamics.derivatives`) from the
     chosen programs of τ and q̈: ∂τ/∂q, ∂τ/∂q̇ the cheapest (by
     :func:`~anadyn.symbolic.program.weight`, the first of equals) of the derivative of the
-    program of τ and the adjoint of each recursion of ``recursions``
+    program of τ, of the derivative of ``second`` where given (τ's best program without the
+    Denavit–Hartenberg twin of a chain without oblique axes, which won τ: a cheaper τ does not
+    always differentiate cheaper) and of the adjoint of each recursion of ``recursions``
     (:mod:`anadyn.dynamics.recursive_derivatives`; from TWIN_ONLY_FROM bodies on, of the last
     one only: the regrouped slid model's, else the regrouped one's, the cheaper of the two on
-    random chains of 8, 12 and 20 bodies); ∂q̈ the cheaper of those built on the chosen ∂τ and
-    on the program's derivative (below TWIN_ONLY_FROM bodies)."""
+    random chains of 8, 12 and 20 bodies); ∂q̈ the cheapest of those built on each derivative
+    of a program of τ and on the chosen ∂τ (below TWIN_ONLY_FROM bodies, on the chosen one
+    only from there on)."""
     from anadyn.dynamics.derivatives import fd_derivatives, tau_derivatives
     from anadyn.dynamics.recursive_derivatives import recursive_tau_derivatives
     from anadyn.symbolic.program import build, weight
 
     by = {p.name: p for p in programs}
-    ad = dtau = tau_derivatives(by["tau"])
+    ads = [tau_derivatives(by["tau"])]
+    if second is not None:
+        ads.append(tau_derivatives(second))
+    dtau = min(ads, key=weight)                    # the first of the cheapest
     for rec in recursions if st.N < TWIN_ONLY_FROM else recursions[-1:]:
         b = build(rec, recursive_tau_derivatives(rec), params=st.params)
         if weight(b) < weight(dtau):
             dtau = b
-    fd = fd_derivatives(by["fd"], dtau, st.ddq)
-    if dtau is not ad and st.N < TWIN_ONLY_FROM:    # q̈'s derivatives may share more with ad
-        other = fd_derivatives(by["fd"], ad, st.ddq)
-        fd = other if weight(other) < weight(fd) else fd
-    return dtau, fd
+    bases = [dtau] + ([a for a in ads if a is not dtau] if st.N < TWIN_ONLY_FROM else [])
+    fds = [fd_derivatives(by["fd"], d, st.ddq) for d in bases]
+    return dtau, min(fds, key=weight)
 
 
 def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = None,
@@ -435,12 +476,12 @@ def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = N
     written = _written_forms(st, step)
     st = dataclasses.replace(st, H_rows=written.pop("H_rows"), c_raw=written.pop("c_raw"))
     st = _with_code_parts(st)
-    programs, recursions = _programs(st, reuse, step)
+    programs, recursions, second = _programs(st, reuse, step)
     step("kinematics")
     tip = tip_kinematics(st.model, st.frames, st.defs)
     programs += _kinematic_programs(st, tip)
     step("derivatives")
-    programs += _derivative_programs(st, programs, recursions)
+    programs += _derivative_programs(st, programs, recursions, second)
     st.defs.memo = st.defs.simplify_cache = None
     st.defs.seal()
     dyn = Dynamics(**{f.name: getattr(st, f.name) for f in dataclasses.fields(Stages)},

@@ -131,6 +131,9 @@ def recursive_tau_derivatives(st) -> Function:
     over ``st``'s definitions: the recursion is run again over the plain algebra (equal
     quantities keep their names), the adjoints are the function's ``extra`` assignments."""
     model, fr, defs, N = st.model, st.frames, st.defs, st.N
+    if any(b.turn is not None for b in model.bodies):
+        raise ValueError("recursive_tau_derivatives: written for unturned body frames "
+                         "(Body.turn is set: a Denavit–Hartenberg twin)")
     plain = PlainAlgebra(defs, fr.pairs)
     mo = forward(model, fr, plain)
     jf = backward(model, fr, mo, plain)

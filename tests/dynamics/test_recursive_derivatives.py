@@ -129,3 +129,15 @@ def test_the_derivation_keeps_the_cheaper_program():
     own = weight(build(st, recursive_tau_derivatives(st), params=dyn.params))
     assert kept <= min(ad, own)
     assert kept < ad
+
+
+def test_turned_frames_are_refused():
+    """The adjoint is written for unturned body frames; a Denavit–Hartenberg twin (turned
+    bodies) is refused rather than differentiated wrongly."""
+    from anadyn.dynamics.regroup import reframe
+
+    model = derived("puma560").model
+    framed = reframe(model)
+    assert framed is not model and any(b.turn is not None for b in framed.bodies)
+    with pytest.raises(ValueError, match="unturned"):
+        recursive_tau_derivatives(_recursion(regroup(framed)))
