@@ -261,6 +261,21 @@ class _Sums:
 ELIMINATIONS = {"markowitz": 0, "markowitz-fill": 1, "markowitz-fill2": 2, "markowitz-fill4": 4}
 
 
+def _label(c, base: str, sums, name, new):
+    """The edge label ``c`` as it is used: itself if trivial, else ± a named sum + the rest where
+    that is cheaper (:meth:`_Sums.written`), named ``base`` (appended to ``new``, known to
+    ``sums``) unless what is left is trivial."""
+    if _trivial(c):
+        return c
+    c = sums.written(c)
+    if not _trivial(c):
+        t = name(base)
+        new.append((t, c))
+        sums.add(t, c)
+        c = t
+    return c
+
+
 def eliminated(assignments, outputs, wrt, taken, order="markowitz-fill"):
     """Cross-country accumulation of the Jacobian of ``outputs`` with respect to the symbols
     ``wrt`` by vertex elimination on the linearised computational graph (Griewank & Walther,
@@ -328,13 +343,7 @@ def eliminated(assignments, outputs, wrt, taken, order="markowitz-fill"):
         for u, c in labels.items():
             if c == 0:
                 continue
-            if not _trivial(c):
-                c = sums.written(c)
-            if not _trivial(c):
-                t = name(f"{base}_d{wrt[u] if u < len(wrt) else u}")
-                new.append((t, c))
-                sums.add(t, c)
-                c = t
+            c = _label(c, f"{base}_d{wrt[u] if u < len(wrt) else u}", sums, name, new)
             pred[v][u] = succ[u][v] = c
         return v
 
@@ -370,13 +379,7 @@ def _eliminate(base, inner, outs, n, order) -> tuple:
         c = pred[v][u]
         if _trivial(c):
             return c
-        c = sums.written(c)
-        if not _trivial(c):
-            t = name(f"c{u}_{v}")
-            new.append((t, c))
-            sums.add(t, c)
-            c = t
-        pred[v][u] = succ[u][v] = c
+        c = pred[v][u] = succ[u][v] = _label(c, f"c{u}_{v}", sums, name, new)
         return c
 
     def eliminate(v):
