@@ -21,6 +21,12 @@ was printed before.  The order is
    (:func:`~anadyn.kinematics.quasi.spin_tensor`), and of the regrouped model in
    Denavit–Hartenberg frames with them (numeric models, :func:`~anadyn.dynamics.regroup.reframe`)
    — for a chain with oblique rotating axes, of the latter with and without W_j instead;
+6. the kinematics of the tip frame: T, J, both in one program, J̇ q̇
+   (:mod:`anadyn.kinematics.tip`);
+7. the derivatives: ∂τ/∂q, ∂τ/∂q̇ the cheapest of the derivatives of the programs of τ (the
+   Jacobian accumulated by forward, reverse or vertex elimination, :mod:`anadyn.symbolic.tangent`)
+   and the adjoints of the unturned recursions (:mod:`anadyn.dynamics.recursive_derivatives`);
+   ∂q̈/∂q, ∂q̈/∂q̇ and H⁻¹ from them and the program of q̈ (:mod:`anadyn.dynamics.derivatives`);
 
 then the definitions are sealed.  Extras (energy, power, joint reactions) are computed by their
 own functions into a child layer of the definitions and returned as their own result objects.
