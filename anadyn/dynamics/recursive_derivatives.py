@@ -42,32 +42,13 @@ from anadyn.dynamics.derivatives import TAU_PARTS
 from anadyn.dynamics.functions import Function
 from anadyn.dynamics.joint_forces import backward
 from anadyn.kinematics.quasi import forward
-from anadyn.symbolic.algebra import PlainAlgebra
+from anadyn.symbolic.algebra import PlainAlgebra, _cross, _dot, _mat, _matT
+from anadyn.symbolic.algebra import _vadd as _add
 from anadyn.symbolic.notation import AXES
 from anadyn.symbolic.tangent import _Namer
 
 ZERO = se.Integer(0)
 Z3 = (ZERO, ZERO, ZERO)
-
-
-def _cross(a, b):
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def _dot(a, b):
-    return se.Add(*[x * y for x, y in zip(a, b)])
-
-
-def _mat(M, v):
-    return tuple(se.Add(*[M[r][k] * v[k] for k in range(3)]) for r in range(3))
-
-
-def _matT(M, v):
-    return tuple(se.Add(*[M[k][r] * v[k] for k in range(3)]) for r in range(3))
-
-
-def _add(*vs):
-    return tuple(se.Add(*[v[r] for v in vs]) for r in range(3))
 
 
 def _scale(v, e):
