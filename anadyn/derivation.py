@@ -25,7 +25,7 @@ was printed before.  The order is
    (:mod:`anadyn.kinematics.tip`);
 7. the derivatives: ∂τ/∂q, ∂τ/∂q̇ the cheapest of the derivatives of the programs of τ (the
    Jacobian accumulated by forward, reverse or vertex elimination, :mod:`anadyn.symbolic.tangent`)
-   and the adjoints of the unturned recursions (:mod:`anadyn.dynamics.recursive_derivatives`);
+   and the adjoints of the twins' recursions (:mod:`anadyn.dynamics.recursive_derivatives`);
    ∂q̈/∂q, ∂q̈/∂q̇ and H⁻¹ from them and the program of q̈ (:mod:`anadyn.dynamics.derivatives`);
 
 then the definitions are sealed.  Extras (energy, power, joint reactions) are computed by their
@@ -353,10 +353,9 @@ def _programs(st: Stages, reuse, step) -> tuple:
     each function of :data:`FACTORED` is built again with equal numeric factors taken together,
     and that kept where cheaper.  Returns (the programs, the regrouped recursions whose adjoint
     :func:`_derivative_programs` compares: the regrouped model's and, where there is one, the
-    regrouped slid model's (none for a chain with oblique axes: the adjoint of the recursion,
-    :mod:`~anadyn.dynamics.recursive_derivatives`, is written for unturned body frames), τ's
-    best without the Denavit–Hartenberg twin where that twin won τ as the extra candidate of a
-    chain without oblique axes, else None)."""
+    regrouped slid model's, led by the Denavit–Hartenberg twin's where there is one (for a chain
+    with oblique axes that twin's alone); τ's best without the Denavit–Hartenberg twin where
+    that twin won τ as the extra candidate of a chain without oblique axes, else None)."""
     from anadyn.dynamics.functions import standard_functions
     from anadyn.dynamics.regroup import has_oblique_axes, reframe, regroup, shift_poles
     from anadyn.symbolic.program import build, build_together, weight
@@ -375,7 +374,7 @@ def _programs(st: Stages, reuse, step) -> tuple:
         # random chains with oblique axes: they are left out
         alt = _with_code_parts(_recursion(regroup(framed), None, cache))
         cands = [alt, _with_spin(alt, moment=True)]
-        recursions = ()     # the adjoint of the recursion is written for unturned frames only
+        recursions = (alt,)
     else:
         alt = _with_code_parts(_recursion(regroup(st.model), reuse, cache))
         shifted = shift_poles(st.model)
@@ -388,6 +387,7 @@ def _programs(st: Stages, reuse, step) -> tuple:
         if framed is not st.model:
             cands.append(_with_spin(_with_code_parts(_recursion(regroup(framed), None, cache),
                                                        form3=False), moment=True))
+            recursions = (cands[-1],) + recursions    # compared below TWIN_ONLY_FROM only
     extra = cands[-1] if framed is not st.model and not has_oblique_axes(st.model) else None
     runner = best["tau"]            # τ's best without ``extra``
     for i, cand in enumerate(cands):
@@ -448,7 +448,8 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     always differentiate cheaper) and of the adjoint of each recursion of ``recursions``
     (:mod:`anadyn.dynamics.recursive_derivatives`; from TWIN_ONLY_FROM bodies on, of the last
     one only: the regrouped slid model's, else the regrouped one's, the cheaper of the two on
-    random chains of 8, 12 and 20 bodies); ∂q̈ the cheapest of those built on each derivative
+    random chains of 8, 12 and 20 bodies — for a chain with oblique axes the Denavit–Hartenberg
+    twin's); ∂q̈ the cheapest of those built on each derivative
     of a program of τ and on the chosen ∂τ (below TWIN_ONLY_FROM bodies, on the chosen one
     only from there on)."""
     from anadyn.dynamics.derivatives import fd_derivatives, tau_derivatives

@@ -18,8 +18,11 @@ analytical derivatives of RNEA, in body frames):
 * pulled back inward, j = N..2 (μ = D_j r̄̈_j, ω = ω_{j−1}):
 
       r̄̈_{j−1} ∋ μ,   ω̄̇_{j−1} ∋ D_j ω̄̇_j + R_j × μ,
-      ω̄_{j−1} ∋ D_j ω̄_j + q̇_j a_j × D_j ω̄̇_j + μ (ω·R_j) + R_j (μ·ω) − 2 ω (μ·R_j)
-                 + 2 ρ_j q̇_j a_j × μ.
+      ω̄_{j−1} ∋ D_j ω̄_j + q̇_j a′_j × D_j ω̄̇_j + μ (ω·R_j) + R_j (μ·ω) − 2 ω (μ·R_j)
+                 + 2 ρ_j q̇_j a′_j × μ,
+
+  a′_j = D_j a_j the axis in frame j−1 (a_j itself, but B_j a_j for a body turned by B_j, whose
+  D_j = B_j Rot(a_j, q_j + θ_j): a Denavit–Hartenberg twin).
 
 The tangent of a rotation is a cross product with the axis: ∂(D_jᵀ v)/∂q_j = (D_jᵀ v) × a_j,
 ∂(D_j v)/∂q_j = D_j (a_j × v), so every quantity of body j built from rotated ones has
@@ -112,9 +115,6 @@ def recursive_tau_derivatives(st) -> Function:
     over ``st``'s definitions: the recursion is run again over the plain algebra (equal
     quantities keep their names), the adjoints are the function's ``extra`` assignments."""
     model, fr, defs, N = st.model, st.frames, st.defs, st.N
-    if any(b.turn is not None for b in model.bodies):
-        raise ValueError("recursive_tau_derivatives: written for unturned body frames "
-                         "(Body.turn is set: a Denavit–Hartenberg twin)")
     plain = PlainAlgebra(defs, fr.pairs)
     mo = forward(model, fr, plain)
     jf = backward(model, fr, mo, plain)
@@ -124,6 +124,7 @@ def recursive_tau_derivatives(st) -> Function:
     bodies = model.bodies
     sig = [None] + [b.joint.type.rotates for b in bodies]
     a, D, R, rho = fr.axis, fr.D, fr.R, fr.rho
+    up = fr.axis_up or a             # a_j in frame j−1, D_j a_j (a_j itself unless j is turned)
     w, dw, ddr = mo.omega, mo.domega, mo.ddr
     F, M = jf.F, jf.M
     # per body j: u_j = D_jᵀ ω_{j−1}, u̇_j = D_jᵀ ω̇_{j−1}, and the explicit partials of X_j
@@ -203,10 +204,10 @@ def recursive_tau_derivatives(st) -> Function:
             dwb[j - 1] = _add(dwb[j - 1], Ddw, _cross(R[j], mu))
             terms = [_mat(D[j], wb[j])]
             if sig[j]:
-                terms.append(_scale(_cross(a[j], Ddw), dq[j - 1]))
+                terms.append(_scale(_cross(up[j], Ddw), dq[j - 1]))
             terms.append(_mat(BR[j], mu))
             if rho[j] != 0:
-                terms.append(_scale(_cross(a[j], mu), 2 * rho[j] * dq[j - 1]))
+                terms.append(_scale(_cross(up[j], mu), 2 * rho[j] * dq[j - 1]))
             wb[j - 1] = _add(wb[j - 1], *terms)
     outputs = tuple(x for row in dtau_dq for x in row) + tuple(x for row in dtau_ddq for x in row)
     return Function("tau_derivatives", ("q", "dq", "ddq"), outputs, (2 * N * N,),

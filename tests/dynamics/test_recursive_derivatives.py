@@ -13,7 +13,7 @@ from anadyn import derive
 from anadyn.derivation import _recursion
 from anadyn.dynamics.derivatives import tau_derivatives
 from anadyn.dynamics.recursive_derivatives import recursive_tau_derivatives
-from anadyn.dynamics.regroup import regroup, shift_poles
+from anadyn.dynamics.regroup import reframe, regroup, shift_poles
 from anadyn.numeric import reference as ref
 from anadyn.numeric.evaluate import Evaluator
 from anadyn.symbolic.program import build, weight
@@ -29,12 +29,15 @@ def _evaluator(dyn, prog):
 
 
 def _recursions(model):
-    """The recursions the derivation compares: the model's, the regrouped one's and the
-    regrouped slid one's."""
+    """The recursions the derivation compares: the model's, the regrouped one's, the regrouped
+    slid one's and the regrouped one's in Denavit–Hartenberg frames (turned bodies)."""
     out = [_recursion(model), _recursion(regroup(model))]
     shifted = shift_poles(model)
     if shifted is not model:
         out.append(_recursion(regroup(shifted)))
+    framed = reframe(model)
+    if framed is not model:                         # turned body frames (numeric chains)
+        out.append(_recursion(regroup(framed)))
     return out
 
 
@@ -131,13 +134,14 @@ def test_the_derivation_keeps_the_cheaper_program():
     assert kept < ad
 
 
-def test_turned_frames_are_refused():
-    """The adjoint is written for unturned body frames; a Denavit–Hartenberg twin (turned
-    bodies) is refused rather than differentiated wrongly."""
-    from anadyn.dynamics.regroup import reframe
-
-    model = derived("puma560").model
-    framed = reframe(model)
-    assert framed is not model and any(b.turn is not None for b in framed.bodies)
-    with pytest.raises(ValueError, match="unturned"):
-        recursive_tau_derivatives(_recursion(regroup(framed)))
+def test_turned_frames_oblique_axes():
+    """The adjoint over a Denavit–Hartenberg twin (turned body frames: D_j = B_j Rot(a_j, q_j),
+    the axis in frame j−1 is B_j a_j) equals the program derivative, on chains with oblique axes
+    of every joint type; the PUMA 560's twin is checked by test_builtin_robots."""
+    for seed, types in ((31, ("revolute",)), (32, ("revolute", "prismatic", "helical")),
+                        (34, ("helical", "prismatic"))):
+        rng = np.random.default_rng(seed)
+        model = random_model(rng, 4, joint_types=types, aligned_axes_prob=0.0)
+        framed = reframe(model)
+        assert any(b.turn is not None for b in framed.bodies)
+        _same_as_program_derivative(derive(model), rng)
