@@ -354,7 +354,8 @@ def _programs(st: Stages, reuse, step) -> tuple:
     and that kept where cheaper.  Returns (the programs, the regrouped recursions whose adjoint
     :func:`_derivative_programs` compares: the regrouped model's and, where there is one, the
     regrouped slid model's, led by the Denavit–Hartenberg twin's where there is one (for a chain
-    with oblique axes that twin's alone); τ's best without the Denavit–Hartenberg twin where
+    with oblique axes that twin's alone, below TWIN_ONLY_FROM bodies); τ's best without the
+    Denavit–Hartenberg twin where
     that twin won τ as the extra candidate of a chain without oblique axes, else None)."""
     from anadyn.dynamics.functions import standard_functions
     from anadyn.dynamics.regroup import has_oblique_axes, reframe, regroup, shift_poles
@@ -374,7 +375,8 @@ def _programs(st: Stages, reuse, step) -> tuple:
         # random chains with oblique axes: they are left out
         alt = _with_code_parts(_recursion(regroup(framed), None, cache))
         cands = [alt, _with_spin(alt, moment=True)]
-        recursions = (alt,)
+        # its adjoint lost to the vertex elimination on random chains of 10 and 20 bodies
+        recursions = (alt,) if st.N < TWIN_ONLY_FROM else ()
     else:
         alt = _with_code_parts(_recursion(regroup(st.model), reuse, cache))
         shifted = shift_poles(st.model)
@@ -448,8 +450,9 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     always differentiate cheaper) and of the adjoint of each recursion of ``recursions``
     (:mod:`anadyn.dynamics.recursive_derivatives`; from TWIN_ONLY_FROM bodies on, of the last
     one only: the regrouped slid model's, else the regrouped one's, the cheaper of the two on
-    random chains of 8, 12 and 20 bodies — for a chain with oblique axes the Denavit–Hartenberg
-    twin's); ∂q̈ the cheapest of those built on each derivative
+    random chains of 8, 12 and 20 bodies — none for a chain with oblique axes, whose
+    Denavit–Hartenberg twin's adjoint lost to the vertex elimination at 10 and 20 bodies); ∂q̈
+    the cheapest of those built on each derivative
     of a program of τ and on the chosen ∂τ (below TWIN_ONLY_FROM bodies, on the chosen one
     only from there on)."""
     from anadyn.dynamics.derivatives import fd_derivatives, tau_derivatives
