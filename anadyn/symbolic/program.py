@@ -83,10 +83,7 @@ def build(dyn, f, *, cse: bool = True, extra_inputs: dict | None = None,
     defs = f.defs if getattr(f, "defs", None) is not None else dyn.defs
     closure = defs.closure(list(f.outputs) + [e for _, e in extra])
     names = [d.symbol for d in closure] + [s for s, _ in extra]
-    memo = _FOLDED.setdefault(defs, {})
-    folded = memo.setdefault(bool(factor), {})
-    rhs = [folded[d.symbol] if d.symbol in folded else folded.setdefault(d.symbol, fold(d.expr))
-           for d in closure] + [e for _, e in extra]
+    rhs = _folded_rhs(defs, closure, fold, factor) + [e for _, e in extra]
     outs = [fold(se.sympify(e)) for e in f.outputs]
     if cse and (rhs or outs):
         taken = {str(s) for s in names} | {str(s) for s in params}
@@ -101,6 +98,20 @@ def build(dyn, f, *, cse: bool = True, extra_inputs: dict | None = None,
         used |= e.free_symbols
     for e in outs:
         used |= e.free_symbols
+    return _program(dyn, f, inputs, params, assignments, outs, used)
+
+
+def _folded_rhs(defs, closure, fold, factor) -> list:
+    """The folded right-hand sides of the definitions ``closure``, each folded once per set of
+    definitions and kind of folding (:data:`_FOLDED`)."""
+    folded = _FOLDED.setdefault(defs, {}).setdefault(bool(factor), {})
+    return [folded[d.symbol] if d.symbol in folded else folded.setdefault(d.symbol, fold(d.expr))
+            for d in closure]
+
+
+def _program(dyn, f, inputs, params, assignments, outs, used) -> Program:
+    """The Program of ``f`` with these assignments and outputs, reading the arguments among
+    ``inputs`` and ``params`` that are in ``used`` (the symbols they read)."""
     reads = tuple((s, a, i) for a in f.inputs for i, s in enumerate(inputs[a]) if s in used)
     reads += tuple((s, "p", i) for i, s in enumerate(params) if s in used)
     return Program(f.name, tuple(f.inputs), reads, tuple(assignments), tuple(outs),
@@ -123,9 +134,7 @@ def build_together(dyn, fs, *, params=None) -> tuple:
     outputs = [se.sympify(e) for f in fs for e in f.outputs]
     closure = dyn.defs.closure(outputs)
     names = [d.symbol for d in closure]
-    folded = _FOLDED.setdefault(dyn.defs, {}).setdefault(False, {})
-    rhs = [folded[d.symbol] if d.symbol in folded else folded.setdefault(d.symbol, _fold(d.expr))
-           for d in closure]
+    rhs = _folded_rhs(dyn.defs, closure, _fold, False)
     outs = [_fold(e) for e in outputs]
     taken = {str(x) for x in names} | {str(x) for x in params}
     temps, reduced = eliminate_common(rhs + outs, taken)
@@ -144,12 +153,7 @@ def build_together(dyn, fs, *, params=None) -> tuple:
             if assignments[i][0] in used:
                 keep.append(assignments[i])
                 used |= reads_of[i]
-        live = keep[::-1]
-        reads = tuple((x, a, i) for a in f.inputs for i, x in enumerate(inputs[a]) if x in used)
-        reads += tuple((x, "p", i) for i, x in enumerate(params) if x in used)
-        programs.append(Program(f.name, tuple(f.inputs), reads, tuple(live), tuple(mine),
-                                tuple(f.shape), f.doc, parts=tuple(getattr(f, "parts", ())),
-                                n_joints=dyn.N))
+        programs.append(_program(dyn, f, inputs, params, keep[::-1], mine, used))
     return tuple(programs)
 
 
