@@ -21,7 +21,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)
-	$(BIN)/pip install -q -e '.[test,bench]'
+	$(BIN)/pip install -q --prefer-binary -e '.[test,bench]'
 	$(BIN)/python bench/derive_time.py
 	$(BIN)/python bench/derive_scaling.py --json build/bench/derive_scaling.json
 	$(BIN)/python bench/c_bench.py --json build/bench/c_bench.json
