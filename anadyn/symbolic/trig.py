@@ -86,11 +86,11 @@ def group(e: se.Basic, is_slow: Callable[[se.Basic], bool],
     """
     groups: dict[se.Basic, list[se.Basic]] = {}
     order: list[se.Basic] = []
+    is_slow = _memoised(is_slow)
     for t in _terms(e):
         slow, fast = [], []
         for f in _factors(t):
-            syms = f.free_symbols
-            (slow if (f.is_Number or all(is_slow(s) for s in syms)) else fast).append(f)
+            (slow if _slow_factor(f, is_slow) else fast).append(f)
         key = se.Mul(*fast) if fast else se.Integer(1)
         if key not in groups:
             groups[key] = []
@@ -105,6 +105,20 @@ def group(e: se.Basic, is_slow: Callable[[se.Basic], bool],
             coeff = name_coeff(coeff)
         out.append(coeff * key)
     return se.Add(*out) if out else se.Integer(0)
+
+
+def _slow_factor(f, is_slow) -> bool:
+    """Whether the factor ``f`` is a number or has slow symbols only (a symbol and a power of a
+    symbol are answered without their set of free symbols)."""
+    if f.is_Number:
+        return True
+    if f.is_Symbol:
+        return is_slow(f)
+    if f.is_Pow:
+        base, ex = f.args
+        if base.is_Symbol and ex.is_Number:
+            return is_slow(base)
+    return all(is_slow(s) for s in f.free_symbols)
 
 
 def simplify(e, pairs: Sequence[Pair], is_slow: Callable[[se.Basic], bool] | None = None,
@@ -147,13 +161,15 @@ def simplify_core(e: se.Basic, pairs: Sequence[Pair], is_slow=None,
         forms += [reduce_squares(ex, pairs, 1), reduce_squares(ex, pairs, 0)]
         cands += forms[1:]
     if is_slow is not None:
+        is_slow = _memoised(is_slow)
         for f in forms:
             cands.append(group(f, is_slow, None))
     cands = _distinct(cands)
     if is_slow is None:
         best = min(cands, key=cost)
     else:
-        best = min(cands, key=lambda c: fast_cost(c, is_slow))
+        memo: dict = {}
+        best = min(cands, key=lambda c: fast_cost(c, is_slow, memo))
     return None if best is e else canonical(best)
 
 
@@ -178,12 +194,117 @@ def simplify_finish(e: se.Basic, best: se.Basic | None, is_slow=None, name_coeff
     return best
 
 
-def fast_cost(e: se.Basic, is_slow) -> int:
+def fast_cost(e: se.Basic, is_slow, memo: dict | None = None) -> int:
     """Cost of ``e`` counting every subexpression of slow symbols only as free.
 
-    Parameter-only subexpressions are computed once per model, not per evaluation.
-    """
-    return cost(_strip(e, is_slow)[0])
+    Parameter-only subexpressions are computed once per model, not per evaluation.  This is
+    ``cost(_strip(e, is_slow)[0])``, computed in the same pass as the strip: a subtree that the
+    strip leaves as it is is counted from its arguments' counts, only a rebuilt one (where
+    SymEngine may merge what became equal) is counted again.  ``memo``: a dict of the subtrees
+    already met, to share between calls with the same ``is_slow`` (the candidate forms of one
+    expression have many terms in common); with a memo, ``is_slow`` is called as it is (pass
+    it through :func:`_memoised` once)."""
+    if memo is None:
+        memo, is_slow = {}, _memoised(is_slow)
+    return _strip_cost(se.sympify(e), is_slow, memo)[2]
+
+
+def _memoised(is_slow):
+    """``is_slow`` answering each symbol from a dict after its first call (the symbols of one
+    expression are asked about many times)."""
+    if getattr(is_slow, "memoised", False):
+        return is_slow
+    known: dict = {}
+
+    def slow(s):
+        r = known.get(s)
+        if r is None:
+            r = known[s] = bool(is_slow(s))
+        return r
+
+    slow.memoised = True
+    return slow
+
+
+def _strip_cost(x, is_slow, memo):
+    """(``_strip(x)``: the stripped tree, its state; the cost of the stripped tree; whether the
+    stripped tree differs from ``x``)."""
+    if x.is_Atom:
+        if x.is_Symbol:
+            return x, (1 if is_slow(x) else 2), 0, False
+        return x, 0, 0, False
+    r = memo.get(x)
+    if r is not None:
+        return r
+    if not (x.is_Add or x.is_Mul or x.is_Pow):
+        syms = x.free_symbols
+        state = 0 if not syms else 1 if all(is_slow(s) for s in syms) else 2
+        r = (_SLOW, 1, 0, True) if state == 1 else (x, state, cost(x), False)
+    else:
+        args = x.args
+        parts = [_strip_cost(a, is_slow, memo) for a in args]
+        state = max([p[1] for p in parts])
+        if state == 1:
+            r = (_SLOW, 1, 0, True)
+        elif state == 0 or not any([p[3] for p in parts]):
+            r = (x, state, _node_cost(x, args, [p[2] for p in parts]), False)
+        else:
+            y = type(x)(*[p[0] for p in parts])
+            known = {p[0]: p[2] for p in parts}
+            r = (y, 2, _known_cost(y, known), True)
+    memo[x] = r
+    return r
+
+
+def _known_cost(y, known) -> int:
+    """cost(y), taking the cost of a subtree in ``known`` from there."""
+    if y.is_Atom:
+        return 0
+    c = known.get(y)
+    if c is not None:
+        return c
+    if not (y.is_Add or y.is_Mul or y.is_Pow):
+        return cost(y)
+    args = y.args
+    return _node_cost(y, args, [_known_cost(a, known) for a in args])
+
+
+def _node_cost(x, args, costs) -> int:
+    """cost(x) of a sum, product or power ``x`` from the costs of its arguments ``args``
+    (:func:`~anadyn.symbolic.ops.cost`'s weights, :func:`~anadyn.symbolic.ops.count_ops`'s
+    rules)."""
+    if x.is_Add:
+        return len(args) - 1 + sum(costs)
+    if x.is_Mul:
+        # n−1 multiplications for the factors other than ±1 and the reciprocals (each a
+        # division, counted in its own cost as a power)
+        n = -1
+        for a in args:
+            if a.is_Number:
+                if a != _ONE and a != _MINUS_ONE:
+                    n += 1
+            elif not (a.is_Pow and _negative(a.args[1])):
+                n += 1
+        return max(n, 0) + sum(costs)
+    base_cost = costs[0]
+    ex = args[1]
+    if ex.is_Number and ex.is_negative:
+        return 2 + _pow_cost(-ex) + base_cost
+    return _pow_cost(ex) + base_cost
+
+
+def _negative(ex) -> bool:
+    return ex.is_Number and ex.is_negative
+
+
+def _pow_cost(ex) -> int:
+    """The cost of raising to ``ex`` (:func:`~anadyn.symbolic.ops.count_ops`: k − 1
+    multiplications for an integer k, a call otherwise; nothing for 1)."""
+    if ex == _ONE:
+        return 0
+    if ex.is_Integer:
+        return int(ex) - 1
+    return 8
 
 
 def _strip(x, is_slow):
@@ -210,3 +331,4 @@ def _strip(x, is_slow):
 
 _SLOW = se.Symbol("_slow_")
 _ZERO = se.Integer(0)
+_ONE, _MINUS_ONE = se.Integer(1), se.Integer(-1)

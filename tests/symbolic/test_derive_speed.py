@@ -42,6 +42,24 @@ def test_fast_cost_matches_the_top_down_strip():
         assert fast_cost(e, is_slow) == _reference_fast_cost(e, is_slow), e
 
 
+def test_fast_cost_counts_what_the_strip_merges():
+    """Slow subtrees that become equal once stripped merge (l1²·c2 + l2²·c2 → 2·_slow_·c2, one
+    operation fewer) or cancel (s1·l1² − s1·l2² → 0): counted as the stripped tree is, also with
+    one memo shared by several expressions (as the candidates of one simplification share it)."""
+    l1, l2, m, s1, c2 = se.symbols("l1 l2 m s1 c2")
+    slow = {l1, l2, m}
+    is_slow = slow.__contains__
+    exprs = [c2 * l1**2 + c2 * l2**2, s1 * l1**2 - s1 * l2**2 + c2,
+             c2 * (s1 * l1**2 - s1 * l2**2 + m * s1) + s1, (c2 + l1 * l2) / (m + l1) + s1 / l2,
+             se.sin(s1 + l1**2) * (l1 + l2) ** 2 * c2 ** 3 + 2 * c2 * (l1 + m) ** -2,
+             (s1 * l1**2 + 1) ** 3 + s1 ** se.Rational(1, 2) * (l1 + l2) ** se.Rational(-1, 2)]
+    assert fast_cost(exprs[0], is_slow) == 2 and fast_cost(exprs[1], is_slow) == 0
+    memo: dict = {}
+    for e in exprs + [se.expand(e) for e in exprs]:
+        assert fast_cost(e, is_slow) == _reference_fast_cost(e, is_slow), e
+        assert fast_cost(e, is_slow, memo) == _reference_fast_cost(e, is_slow), e
+
+
 def test_cached_simplify_gives_what_simplify_gives():
     dyn = derived("stanford")
     is_slow = lambda s: dyn.defs.level(s) == PARAM  # noqa: E731
