@@ -36,7 +36,9 @@ model's content and a fingerprint of anadyn's code, and returns the kept one whe
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import gc
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -473,11 +475,32 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     return dtau, min(fds, key=weight)
 
 
+@contextlib.contextmanager
+def _collector_paused():
+    """Python's cyclic garbage collector paused (if it runs) for the block: a derivation holds
+    millions of live objects and makes no cycles, so each full collection walks them all for
+    nothing (a tenth of the time of a 14-body chain).  What it computes does not change."""
+    running = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if running:
+            gc.enable()
+
+
 def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = None,
-            bound: list | None = None) -> tuple[Dynamics, bytes | None]:
+            bound: list | None = None, keep: bool = True) -> tuple[Dynamics, bytes | None]:
     """One fresh derivation of ``model``, every stage in the order of the module docstring:
-    (the sealed result, its encoding for the store); ``bound`` receives the reuse binding of
-    its definitions, for a report."""
+    (the sealed result, its encoding for the store — None without ``keep``); ``bound`` receives
+    the reuse binding of its definitions, for a report.  The collector is paused meanwhile
+    (:func:`_collector_paused`)."""
+    with _collector_paused():
+        return _derive_paused(model, reuse, progress, bound, keep)
+
+
+def _derive_paused(model, reuse, progress, bound, keep) -> tuple[Dynamics, bytes | None]:
+    """:func:`_derive`'s work."""
     step = progress or (lambda stage: None)
     step("recursion")
     st = _recursion(model, reuse, {})
@@ -496,20 +519,22 @@ def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = N
     st.defs.seal()
     dyn = Dynamics(**{f.name: getattr(st, f.name) for f in dataclasses.fields(Stages)},
                    **written, programs=programs, tip=tip)
-    return _relaid(dyn)
+    return _relaid(dyn, keep)
 
 
-def _relaid(dyn: Dynamics) -> tuple[Dynamics, bytes | None]:
+def _relaid(dyn: Dynamics, keep: bool = True) -> tuple[Dynamics, bytes | None]:
     """(``dyn`` rebuilt from its encoding, the encoding): a kept result is rebuilt from the same
     bytes, so a fresh result and a kept one print the same bytes (:mod:`anadyn.store`);
-    (``dyn``, None) if it cannot be kept."""
-    from anadyn.store import decode, encode
+    (``dyn``, None) if it cannot be kept.  Without ``keep`` the encoding is not written out
+    (None in its place): the result is rebuilt all the same, from what the bytes would hold
+    (:func:`~anadyn.store.relaid`)."""
+    from anadyn.store import relaid
 
     try:
-        data = encode(dataclasses.replace(dyn, model=None))
+        back, data = relaid(dataclasses.replace(dyn, model=None), keep)
     except ValueError:
         return dyn, None
-    return dataclasses.replace(decode(data), model=dyn.model), data
+    return dataclasses.replace(back, model=dyn.model), data
 
 
 def derive(model, *, cache=None, reuse=None, progress=None) -> Dynamics:
@@ -530,7 +555,7 @@ def derive(model, *, cache=None, reuse=None, progress=None) -> Dynamics:
 
         model = load_robot(model)
     if cache is None or cache is False:
-        return _derive(model, reuse, progress)[0]
+        return _derive(model, reuse, progress, keep=False)[0]
     from anadyn.store import Store
 
     store = Store(None if cache is True else Path(cache))

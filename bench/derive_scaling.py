@@ -36,9 +36,9 @@ def timed(N: int, seed: int) -> dict:
     marks: list = []
     relaid = derivation._relaid
 
-    def sealing(dyn):
+    def sealing(dyn, *a, **k):
         marks.append(("seal", time.perf_counter()))
-        return relaid(dyn)
+        return relaid(dyn, *a, **k)
 
     derivation._relaid = sealing
     try:

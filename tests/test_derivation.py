@@ -108,6 +108,42 @@ def test_a_kept_result_prints_the_same_bytes(tmp_path):
             assert render(fresh) == render(first) == render(kept)
 
 
+def test_the_collector_is_paused_and_given_back():
+    import gc
+
+    from anadyn.derivation import _collector_paused
+
+    assert gc.isenabled()
+    with _collector_paused():
+        assert not gc.isenabled()
+    assert gc.isenabled()
+    with pytest.raises(KeyError), _collector_paused():
+        raise KeyError("x")
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        with _collector_paused():
+            pass
+        assert not gc.isenabled()        # a caller's paused collector stays paused
+    finally:
+        gc.enable()
+
+
+def test_a_derivation_leaves_no_cycles_behind():
+    # the collector is paused during a derivation: what it leaves must go by reference counts
+    import gc
+
+    model = load("telegin-fig3")
+    derive(model)                        # imports and first-use caches
+    gc.collect()
+    gc.disable()
+    try:
+        derive(model)
+        assert gc.collect() < 100
+    finally:
+        gc.enable()
+
+
 def test_counts_derivations(monkeypatch, tmp_path):
     import anadyn.derivation as dv
 

@@ -10,7 +10,7 @@ import symengine as se
 from anadyn import load
 from anadyn.codegen import text
 from anadyn.derivation import derive
-from anadyn.store import Store, decode, encode, model_key
+from anadyn.store import Store, decode, encode, model_key, relaid
 
 
 @pytest.fixture()
@@ -155,3 +155,19 @@ def test_shared_subexpressions_are_one_node():
     assert sum(1 for n in table if n[0] == "F") == 1
     assert len(table) == len({json.dumps(n) for n in table})
     assert decode(data) == exprs
+
+
+def test_relaid_is_decode_of_encode_without_the_text():
+    # the rebuilt object of relaid is decode(encode(·))'s, layout included (its printed text and
+    # its own encoding are the same bytes), and its bytes are encode(·)'s unless not asked for
+    x, y, z = se.symbols("x y z")
+    s = x * y + se.sin(z) - se.Rational(2, 3) * z ** 3
+    obj = {"e": [s * x, 2 * s * y + x, (s + 1) ** -2, se.RealDouble(0.25) * s, se.pi * z],
+           "t": (s, x)}
+    back, data = relaid(obj)
+    assert data == encode(obj)
+    ref = decode(data)
+    assert [str(e) for e in back["e"]] == [str(e) for e in ref["e"]] and back == ref
+    assert encode(back) == encode(ref)
+    assert relaid(obj, keep=False)[1] is None
+    assert encode(relaid(obj, keep=False)[0]) == encode(ref)

@@ -326,6 +326,7 @@ def _order(temps, defs, outs):
         out.append((s, e))
     for e in outs:
         need(e)
+    need = None         # the closure refers to itself: a cycle for the collector otherwise
     return out
 
 
