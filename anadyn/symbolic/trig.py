@@ -31,24 +31,42 @@ def _factors(t: se.Basic):
     return t.args if t.is_Mul else (t,)
 
 
-def _reduce_term(t: se.Basic, pairs: Sequence[Pair], which: int) -> se.Basic:
-    """Rewrite every c² (which=1) or s² (which=0) factor of a monomial through s² + c² = 1."""
+def _reduce_term(t: se.Basic, pairs: Sequence[Pair], which: int, targets=None) -> se.Basic:
+    """Rewrite every c² (which=1) or s² (which=0) factor of a monomial through s² + c² = 1.
+    ``targets``: :func:`_targets` of the pairs, if at hand."""
+    if targets is None:
+        targets = _targets(pairs, which)
+    factors = _factors(t)
+    for f in factors:                 # most terms have no such factor: returned as they are
+        if f.is_Pow:
+            base, k = f.args
+            if base in targets and k.is_Integer and int(k) >= 2:
+                break
+    else:
+        return t
     out = se.Integer(1)
-    changed = False
-    for f in _factors(t):
+    for f in factors:
         if f.is_Pow and f.args[1].is_Integer and int(f.args[1]) >= 2:
             base, k = f.args[0], int(f.args[1])
-            for s, c in pairs:
-                tgt, other = (c, s) if which == 1 else (s, c)
-                if base == tgt:
-                    out = out * tgt ** (k % 2) * (1 - other ** 2) ** (k // 2)
-                    changed = True
-                    break
+            other = targets.get(base)
+            if other is not None:
+                tgt = base
+                out = out * tgt ** (k % 2) * (1 - other ** 2) ** (k // 2)
             else:
                 out = out * f
         else:
             out = out * f
-    return se.expand(out) if changed else t
+    return se.expand(out)
+
+
+def _targets(pairs: Sequence[Pair], which: int) -> dict:
+    """{c_i: s_i} (which=1) or {s_i: c_i} (which=0), the first pair of each target kept."""
+    out: dict = {}
+    for s, c in pairs:
+        tgt, other = (c, s) if which == 1 else (s, c)
+        if tgt not in out:
+            out[tgt] = other
+    return out
 
 
 def has_squares(e: se.Basic, pairs: Sequence[Pair]) -> bool:
@@ -65,10 +83,11 @@ def reduce_squares(e: se.Basic, pairs: Sequence[Pair], which: int = 1) -> se.Bas
     """Apply c_i² → 1 − s_i² (which=1) or s_i² → 1 − c_i² (which=0) to an expanded polynomial."""
     if not pairs or not has_squares(se.expand(e), pairs):
         return e
+    targets = _targets(pairs, which)
     prev = None
     while prev != e:
         prev = e
-        e = se.Add(*[_reduce_term(t, pairs, which) for t in _terms(se.expand(e))])
+        e = se.Add(*[_reduce_term(t, pairs, which, targets) for t in _terms(se.expand(e))])
     return e
 
 
@@ -87,15 +106,21 @@ def group(e: se.Basic, is_slow: Callable[[se.Basic], bool],
     groups: dict[se.Basic, list[se.Basic]] = {}
     order: list[se.Basic] = []
     is_slow = _memoised(is_slow)
-    for t in _terms(e):
+    known: dict = {}                  # factor → whether it is slow (factors repeat)
+    for t in (e.args if e.is_Add else (e,)):
         slow, fast = [], []
-        for f in _factors(t):
-            (slow if _slow_factor(f, is_slow) else fast).append(f)
-        key = se.Mul(*fast) if fast else se.Integer(1)
-        if key not in groups:
-            groups[key] = []
+        for f in (t.args if t.is_Mul else (t,)):
+            r = known.get(f)
+            if r is None:
+                r = known[f] = _slow_factor(f, is_slow)
+            (slow if r else fast).append(f)
+        # the product of one factor is that factor
+        key = (fast[0] if len(fast) == 1 else se.Mul(*fast)) if fast else _ONE
+        g = groups.get(key)
+        if g is None:
+            g = groups[key] = []
             order.append(key)
-        groups[key].append(se.Mul(*slow) if slow else se.Integer(1))
+        g.append((slow[0] if len(slow) == 1 else se.Mul(*slow)) if slow else _ONE)
     out = []
     for key in order:
         coeff = se.Add(*groups[key])
@@ -228,7 +253,7 @@ def _memoised(is_slow):
 
 def _strip_cost(x, is_slow, memo):
     """(``_strip(x)``: the stripped tree, its state; the cost of the stripped tree; whether the
-    stripped tree differs from ``x``)."""
+    stripped tree differs from ``x``).  Atoms are answered in their parent's loop."""
     if x.is_Atom:
         if x.is_Symbol:
             return x, (1 if is_slow(x) else 2), 0, False
@@ -236,22 +261,57 @@ def _strip_cost(x, is_slow, memo):
     r = memo.get(x)
     if r is not None:
         return r
-    if not (x.is_Add or x.is_Mul or x.is_Pow):
+    is_mul = x.is_Mul
+    if not (is_mul or x.is_Add or x.is_Pow):
         syms = x.free_symbols
         state = 0 if not syms else 1 if all(is_slow(s) for s in syms) else 2
         r = (_SLOW, 1, 0, True) if state == 1 else (x, state, cost(x), False)
-    else:
-        args = x.args
-        parts = [_strip_cost(a, is_slow, memo) for a in args]
-        state = max([p[1] for p in parts])
-        if state == 1:
-            r = (_SLOW, 1, 0, True)
-        elif state == 0 or not any([p[3] for p in parts]):
-            r = (x, state, _node_cost(x, args, [p[2] for p in parts]), False)
+        memo[x] = r
+        return r
+    args = x.args
+    state, changed, total, n = 0, False, 0, -1
+    parts = []
+    for a in args:
+        if a.is_Atom:
+            if a.is_Symbol:
+                if is_slow(a):
+                    if state == 0:
+                        state = 1
+                else:
+                    state = 2
+                n += 1
+            elif a.is_Number:
+                if a != _ONE and a != _MINUS_ONE:
+                    n += 1
+            else:
+                n += 1
+            parts.append((a, 0))
+            continue
+        p = memo.get(a)
+        if p is None:
+            p = _strip_cost(a, is_slow, memo)
+        st = p[1]
+        if st > state:
+            state = st
+        if p[3]:
+            changed = True
+        elif not (is_mul and a.is_Pow and _negative(a.args[1])):
+            n += 1
+        total += p[2]
+        parts.append((p[0], p[2]))
+    if state == 1:
+        r = (_SLOW, 1, 0, True)
+    elif state == 0 or not changed:
+        if is_mul:
+            c = max(n, 0) + total
+        elif x.is_Add:
+            c = len(args) - 1 + total
         else:
-            y = type(x)(*[p[0] for p in parts])
-            known = {p[0]: p[2] for p in parts}
-            r = (y, 2, _known_cost(y, known), True)
+            c = _node_cost(x, args, [q[1] for q in parts])
+        r = (x, state, c, False)
+    else:
+        y = type(x)(*[q[0] for q in parts])
+        r = (y, 2, _known_cost(y, dict(parts)), True)
     memo[x] = r
     return r
 
