@@ -156,6 +156,8 @@ def simplify(e, pairs: Sequence[Pair], is_slow: Callable[[se.Basic], bool] | Non
     e = se.sympify(e)
     if e.is_Atom:
         return e
+    if is_slow is not None:
+        is_slow = _memoised(is_slow)      # one question per symbol for the key, choice, groups
     if cache is None:
         best = simplify_core(e, pairs, is_slow, max_size)
     else:
