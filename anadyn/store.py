@@ -109,14 +109,14 @@ class _Pickler(pickle.Pickler):
         self.table: list = []
         self._index: dict = {}
         self._atoms: dict = {}        # symbol or integer → its index
-        self._seen: dict = {}         # an expression met before → its index
+        self._seen: dict = {}         # a compound expression met before → its index
 
     def persistent_id(self, obj):
         """A SymEngine expression's index in the node table, None for anything else."""
         return self._node(obj) if isinstance(obj, _BASIC or _Basic()) else None
 
     def _node(self, e) -> int:
-        """The index of ``e``'s node; an expression met before (a shared subexpression,
+        """The index of ``e``'s node; a compound expression met before (a shared subexpression,
         reached again from another parent) is looked up, not walked again: the table is the
         same, in the same order, as a walk of every occurrence would give."""
         i = self._seen.get(e)
@@ -132,21 +132,14 @@ class _Pickler(pickle.Pickler):
         return i
 
     def _walk(self, e) -> int:
-        # sums, products and powers first (most nodes), told by their class; their arguments
-        # looked up or walked in order, as _node does
-        tag = _COMPOUND.get(type(e)) or _tag(e)
-        if tag is not None:
-            seen, walk = self._seen, self._walk
-            get = seen.get
-            args = []
-            for a in e.args:
-                i = get(a)
-                if i is None:
-                    i = seen[a] = walk(a)
-                args.append(i)
-            return self._add((tag, tuple(args)))
-        # a symbol or an integer met before is looked up (equal atoms of these kinds have
-        # equal nodes)
+        # sums, products and powers first (most nodes); a symbol or an integer met before is
+        # looked up (equal atoms of these kinds have equal nodes)
+        if e.is_Add:
+            return self._add(("+", tuple([self._node(a) for a in e.args])))
+        if e.is_Mul:
+            return self._add(("*", tuple([self._node(a) for a in e.args])))
+        if e.is_Pow:
+            return self._add(("^", tuple([self._node(a) for a in e.args])))
         if e.is_Symbol or e.is_Integer:
             i = self._atoms.get(e)
             if i is None:
@@ -167,21 +160,6 @@ class _Pickler(pickle.Pickler):
         raise _Unencodable(kind)
 
 
-def _tag(e) -> str | None:
-    """The node tag of a sum, product or power (of a class not in _COMPOUND), else None."""
-    return "+" if e.is_Add else "*" if e.is_Mul else "^" if e.is_Pow else None
-
-
-_COMPOUND: dict = {}
-
-
-def _compound() -> dict:
-    import symengine
-
-    _COMPOUND.update({symengine.Add: "+", symengine.Mul: "*", symengine.Pow: "^"})
-    return _COMPOUND
-
-
 _BASIC = None
 
 
@@ -190,7 +168,6 @@ def _Basic():
     import symengine
 
     _BASIC = symengine.Basic
-    _compound()
     return _BASIC
 
 
@@ -211,30 +188,29 @@ def _build(table) -> list:
     import symengine as se
 
     out: list = []
-    append = out.append
-    Add, Mul, Pow = se.Add, se.Mul, se.Pow
     for node in table:
         tag = node[0]
-        if tag == "*":
-            append(Mul(*[out[i] for i in node[1][::-1]]))
-        elif tag == "+":
-            append(Add(*[out[i] for i in node[1][::-1]]))
-        elif tag == "s":
-            append(se.Symbol(node[1]))
-        elif tag == "^":
-            append(Pow(out[node[1][0]], out[node[1][1]]))
+        if tag == "s":
+            e = se.Symbol(node[1])
         elif tag == "i":
-            append(se.Integer(int(node[1])))
+            e = se.Integer(int(node[1]))
         elif tag == "q":
-            append(se.Rational(int(node[1]), int(node[2])))
+            e = se.Rational(int(node[1]), int(node[2]))
         elif tag == "f":
-            append(se.RealDouble(float.fromhex(node[1])))
+            e = se.RealDouble(float.fromhex(node[1]))
         elif tag == "c":
-            append(se.pi if node[1] == "pi" else se.E)
+            e = se.pi if node[1] == "pi" else se.E
+        elif tag == "+":
+            e = se.Add(*[out[i] for i in reversed(node[1])])
+        elif tag == "*":
+            e = se.Mul(*[out[i] for i in reversed(node[1])])
+        elif tag == "^":
+            e = se.Pow(out[node[1][0]], out[node[1][1]])
         elif tag == "F" and node[1] in _FUNCTIONS:
-            append(getattr(se, node[1])(out[node[2][0]]))
+            e = getattr(se, node[1])(out[node[2][0]])
         else:
             raise ValueError(f"unknown node {tag!r}")
+        out.append(e)
     return out
 
 
