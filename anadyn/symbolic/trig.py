@@ -103,7 +103,13 @@ def group(e: se.Basic, is_slow: Callable[[se.Basic], bool],
     ``is_slow(symbol)`` tells which symbols belong to the coefficient (parameters).  A grouped
     coefficient is passed through ``name_coeff`` (to become a named parameter definition).
     """
-    groups: dict[se.Basic, list[se.Basic]] = {}
+    return _grouped(*_by_fast_factors(e, is_slow), name_coeff)
+
+
+def _by_fast_factors(e, is_slow) -> tuple[dict, list]:
+    """({fast part m: [the slow factors of each term of m], …}, the fast parts in the order
+    of the terms of ``e``) — the terms of :func:`group`, before anything is added up."""
+    groups: dict[se.Basic, list] = {}
     order: list[se.Basic] = []
     is_slow = _memoised(is_slow)
     known: dict = {}                  # factor → whether it is slow (factors repeat)
@@ -120,16 +126,32 @@ def group(e: se.Basic, is_slow: Callable[[se.Basic], bool],
         if g is None:
             g = groups[key] = []
             order.append(key)
-        g.append((slow[0] if len(slow) == 1 else se.Mul(*slow)) if slow else _ONE)
+        g.append(slow)
+    return groups, order
+
+
+def _grouped(groups: dict, order: list, name_coeff=None) -> se.Basic:
+    """The sum Σ_m (Σ slow coefficients)·m of :func:`_by_fast_factors`' terms."""
     out = []
     for key in order:
-        coeff = se.Add(*groups[key])
+        coeff = se.Add(*[(slow[0] if len(slow) == 1 else se.Mul(*slow)) if slow else _ONE
+                         for slow in groups[key]])
         if coeff == _ZERO:
             continue
         if name_coeff is not None and coeff.is_Add:
             coeff = name_coeff(coeff)
         out.append(coeff * key)
     return se.Add(*out) if out else se.Integer(0)
+
+
+def _regrouped(f, is_slow) -> se.Basic | None:
+    """``group(f, is_slow)``, or None where no two terms of the expanded ``f`` share their fast
+    part: each term is then its own group, (slow factors)·(fast factors) is the term again, and
+    the grouped sum is ``f`` itself (equal, so no other candidate of :func:`simplify_core`)."""
+    groups, order = _by_fast_factors(f, is_slow)
+    if len(order) == len(_terms(f)):
+        return None
+    return _grouped(groups, order)
 
 
 def _slow_factor(f, is_slow) -> bool:
@@ -190,7 +212,9 @@ def simplify_core(e: se.Basic, pairs: Sequence[Pair], is_slow=None,
     if is_slow is not None:
         is_slow = _memoised(is_slow)
         for f in forms:
-            cands.append(group(f, is_slow, None))
+            g = _regrouped(f, is_slow)
+            if g is not None:
+                cands.append(g)
     cands = _distinct(cands)
     if is_slow is None:
         best = min(cands, key=cost)

@@ -60,6 +60,27 @@ def test_fast_cost_counts_what_the_strip_merges():
         assert fast_cost(e, is_slow, memo) == _reference_fast_cost(e, is_slow), e
 
 
+def test_a_sum_without_shared_fast_parts_groups_to_itself():
+    # simplify_core leaves out the grouped form where no two terms share their fast part,
+    # as it would be the expanded form again; elsewhere it is group's
+    dyn = derived("telegin-fig2")
+    is_slow = lambda s: dyn.defs.level(s) == PARAM  # noqa: E731
+    exprs = [se.expand(d.expr) for d in dyn.defs] + [se.expand(dyn.defs.inline(e)) for e in dyn.G]
+    l1, l2, c2, s2 = se.symbols("l1 l2 c2 s2")
+    exprs += [l1 * c2 + l2 * c2 + s2, l1 * l2 + l1 + 3 * c2]    # shared: c2; the slow-only terms
+    slow = {"l1", "l2"}
+    is_slow = lambda s, f=is_slow: str(s) in slow or f(s)  # noqa: E731
+    left = 0
+    for e in exprs:
+        g = trig._regrouped(e, is_slow)
+        if g is None:
+            left += 1
+            assert trig.group(e, is_slow) == e, e
+        else:
+            assert g == trig.group(e, is_slow), e
+    assert 0 < left < len(exprs) - 2
+
+
 def test_cached_simplify_gives_what_simplify_gives():
     dyn = derived("stanford")
     is_slow = lambda s: dyn.defs.level(s) == PARAM  # noqa: E731
