@@ -251,12 +251,25 @@ def _folded(e):
     if e.is_Atom:
         if e.is_Symbol:
             return e, True
-        return (se.RealDouble(float(e)) if (e == se.pi or e == se.E) else e), False
-    parts = [_folded(a) for a in e.args]
-    if not any(p[1] for p in parts):
+        return (se.RealDouble(float(e)) if (e == _PI or e == _E) else e), False
+    new, has = [], False
+    for a in e.args:              # an atom answered here, as the call for it would
+        if a.is_Atom:
+            if a.is_Symbol:
+                new.append(a)
+                has = True
+            else:
+                new.append(se.RealDouble(float(a)) if (a == _PI or a == _E) else a)
+        else:
+            x, h = _folded(a)
+            new.append(x)
+            has = has or h
+    if not has:
         return se.RealDouble(float(e)), False
-    new = [p[0] for p in parts]
     return (type(e)(*new) if (e.is_Add or e.is_Mul or e.is_Pow) else e.func(*new)), True
+
+
+_PI, _E = se.pi, se.E
 
 
 def _factor(e):
