@@ -58,6 +58,7 @@ def test_fast_cost_counts_what_the_strip_merges():
     for e in exprs + [se.expand(e) for e in exprs]:
         assert fast_cost(e, is_slow) == _reference_fast_cost(e, is_slow), e
         assert fast_cost(e, is_slow, memo) == _reference_fast_cost(e, is_slow), e
+        assert fast_cost(e, is_slow) == cost(trig._strip(e, is_slow)[0]), e    # its docstring
 
 
 def test_a_sum_without_shared_fast_parts_groups_to_itself():
