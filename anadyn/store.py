@@ -214,22 +214,41 @@ def _build(table) -> list:
     return out
 
 
-def encode(obj) -> bytes:
-    """``obj`` as bytes: the node table of its expressions (JSON) and a pickle of the rest.
-    Raises ValueError if an expression has a kind the table does not know."""
+def _encoded(obj) -> tuple[list, bytes]:
+    """(the node table of ``obj``'s expressions, the pickle of the rest)."""
     buf = io.BytesIO()
     pk = _Pickler(buf)
     try:
         pk.dump(obj)
     except _Unencodable as e:
         raise ValueError(f"cannot keep an expression of kind {e}") from None
-    return json.dumps(pk.table, separators=(",", ":")).encode() + b"\n" + buf.getvalue()
+    return pk.table, buf.getvalue()
+
+
+def _written(table: list, pickled: bytes) -> bytes:
+    return json.dumps(table, separators=(",", ":")).encode() + b"\n" + pickled
+
+
+def encode(obj) -> bytes:
+    """``obj`` as bytes: the node table of its expressions (JSON) and a pickle of the rest.
+    Raises ValueError if an expression has a kind the table does not know."""
+    return _written(*_encoded(obj))
 
 
 def decode(data: bytes):
     """The object of :func:`encode`; raises on anything malformed or not allowed."""
     table, pickled = data.split(b"\n", 1)
     return _Unpickler(io.BytesIO(pickled), _build(json.loads(table))).load()
+
+
+def relaid(obj, keep: bool = True) -> tuple[object, bytes | None]:
+    """(``decode(encode(obj))``, ``encode(obj)``), the table not sent through its JSON text to
+    be rebuilt (the text holds the table's strings and integers as they are, its tuples as
+    lists, which :func:`_build` reads alike); without ``keep`` the bytes are not written
+    (None)."""
+    table, pickled = _encoded(obj)
+    back = _Unpickler(io.BytesIO(pickled), _build(table)).load()
+    return back, (_written(table, pickled) if keep else None)
 
 
 class _Unpickler(pickle.Unpickler):

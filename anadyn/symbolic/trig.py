@@ -31,24 +31,42 @@ def _factors(t: se.Basic):
     return t.args if t.is_Mul else (t,)
 
 
-def _reduce_term(t: se.Basic, pairs: Sequence[Pair], which: int) -> se.Basic:
-    """Rewrite every c² (which=1) or s² (which=0) factor of a monomial through s² + c² = 1."""
+def _reduce_term(t: se.Basic, pairs: Sequence[Pair], which: int, targets=None) -> se.Basic:
+    """Rewrite every c² (which=1) or s² (which=0) factor of a monomial through s² + c² = 1.
+    ``targets``: :func:`_targets` of the pairs, if at hand."""
+    if targets is None:
+        targets = _targets(pairs, which)
+    factors = _factors(t)
+    for f in factors:                 # most terms have no such factor: returned as they are
+        if f.is_Pow:
+            base, k = f.args
+            if base in targets and k.is_Integer and int(k) >= 2:
+                break
+    else:
+        return t
     out = se.Integer(1)
-    changed = False
-    for f in _factors(t):
+    for f in factors:
         if f.is_Pow and f.args[1].is_Integer and int(f.args[1]) >= 2:
             base, k = f.args[0], int(f.args[1])
-            for s, c in pairs:
-                tgt, other = (c, s) if which == 1 else (s, c)
-                if base == tgt:
-                    out = out * tgt ** (k % 2) * (1 - other ** 2) ** (k // 2)
-                    changed = True
-                    break
+            other = targets.get(base)
+            if other is not None:
+                tgt = base
+                out = out * tgt ** (k % 2) * (1 - other ** 2) ** (k // 2)
             else:
                 out = out * f
         else:
             out = out * f
-    return se.expand(out) if changed else t
+    return se.expand(out)
+
+
+def _targets(pairs: Sequence[Pair], which: int) -> dict:
+    """{c_i: s_i} (which=1) or {s_i: c_i} (which=0), the first pair of each target kept."""
+    out: dict = {}
+    for s, c in pairs:
+        tgt, other = (c, s) if which == 1 else (s, c)
+        if tgt not in out:
+            out[tgt] = other
+    return out
 
 
 def has_squares(e: se.Basic, pairs: Sequence[Pair]) -> bool:
@@ -65,10 +83,11 @@ def reduce_squares(e: se.Basic, pairs: Sequence[Pair], which: int = 1) -> se.Bas
     """Apply c_i² → 1 − s_i² (which=1) or s_i² → 1 − c_i² (which=0) to an expanded polynomial."""
     if not pairs or not has_squares(se.expand(e), pairs):
         return e
+    targets = _targets(pairs, which)
     prev = None
     while prev != e:
         prev = e
-        e = se.Add(*[_reduce_term(t, pairs, which) for t in _terms(se.expand(e))])
+        e = se.Add(*[_reduce_term(t, pairs, which, targets) for t in _terms(se.expand(e))])
     return e
 
 
@@ -84,27 +103,69 @@ def group(e: se.Basic, is_slow: Callable[[se.Basic], bool],
     ``is_slow(symbol)`` tells which symbols belong to the coefficient (parameters).  A grouped
     coefficient is passed through ``name_coeff`` (to become a named parameter definition).
     """
-    groups: dict[se.Basic, list[se.Basic]] = {}
+    return _grouped(*_by_fast_factors(e, is_slow), name_coeff)
+
+
+def _by_fast_factors(e, is_slow) -> tuple[dict, list]:
+    """({fast part m: [the slow factors of each term of m], …}, the fast parts in the order
+    of the terms of ``e``) — the terms of :func:`group`, before anything is added up."""
+    groups: dict[se.Basic, list] = {}
     order: list[se.Basic] = []
-    for t in _terms(e):
+    is_slow = _memoised(is_slow)
+    known: dict = {}                  # factor → whether it is slow (factors repeat)
+    for t in (e.args if e.is_Add else (e,)):
         slow, fast = [], []
-        for f in _factors(t):
-            syms = f.free_symbols
-            (slow if (f.is_Number or all(is_slow(s) for s in syms)) else fast).append(f)
-        key = se.Mul(*fast) if fast else se.Integer(1)
-        if key not in groups:
-            groups[key] = []
+        for f in (t.args if t.is_Mul else (t,)):
+            r = known.get(f)
+            if r is None:
+                r = known[f] = _slow_factor(f, is_slow)
+            (slow if r else fast).append(f)
+        # the product of one factor is that factor
+        key = (fast[0] if len(fast) == 1 else se.Mul(*fast)) if fast else _ONE
+        g = groups.get(key)
+        if g is None:
+            g = groups[key] = []
             order.append(key)
-        groups[key].append(se.Mul(*slow) if slow else se.Integer(1))
+        g.append(slow)
+    return groups, order
+
+
+def _grouped(groups: dict, order: list, name_coeff=None) -> se.Basic:
+    """The sum Σ_m (Σ slow coefficients)·m of :func:`_by_fast_factors`' terms."""
     out = []
     for key in order:
-        coeff = se.Add(*groups[key])
+        coeff = se.Add(*[(slow[0] if len(slow) == 1 else se.Mul(*slow)) if slow else _ONE
+                         for slow in groups[key]])
         if coeff == _ZERO:
             continue
         if name_coeff is not None and coeff.is_Add:
             coeff = name_coeff(coeff)
         out.append(coeff * key)
     return se.Add(*out) if out else se.Integer(0)
+
+
+def _regrouped(f, is_slow) -> se.Basic | None:
+    """``group(f, is_slow)``, or None where no two terms of the expanded ``f`` share their fast
+    part: each term is then its own group, (slow factors)·(fast factors) is the term again, and
+    the grouped sum is ``f`` itself (equal, so no other candidate of :func:`simplify_core`)."""
+    groups, order = _by_fast_factors(f, is_slow)
+    if len(order) == len(_terms(f)):
+        return None
+    return _grouped(groups, order)
+
+
+def _slow_factor(f, is_slow) -> bool:
+    """Whether the factor ``f`` is a number or has slow symbols only (a symbol and a power of a
+    symbol are answered without their set of free symbols)."""
+    if f.is_Number:
+        return True
+    if f.is_Symbol:
+        return is_slow(f)
+    if f.is_Pow:
+        base, ex = f.args
+        if base.is_Symbol and ex.is_Number:
+            return is_slow(base)
+    return all(is_slow(s) for s in f.free_symbols)
 
 
 def simplify(e, pairs: Sequence[Pair], is_slow: Callable[[se.Basic], bool] | None = None,
@@ -117,6 +178,8 @@ def simplify(e, pairs: Sequence[Pair], is_slow: Callable[[se.Basic], bool] | Non
     e = se.sympify(e)
     if e.is_Atom:
         return e
+    if is_slow is not None:
+        is_slow = _memoised(is_slow)      # one question per symbol for the key, choice, groups
     if cache is None:
         best = simplify_core(e, pairs, is_slow, max_size)
     else:
@@ -147,13 +210,17 @@ def simplify_core(e: se.Basic, pairs: Sequence[Pair], is_slow=None,
         forms += [reduce_squares(ex, pairs, 1), reduce_squares(ex, pairs, 0)]
         cands += forms[1:]
     if is_slow is not None:
+        is_slow = _memoised(is_slow)
         for f in forms:
-            cands.append(group(f, is_slow, None))
+            g = _regrouped(f, is_slow)
+            if g is not None:
+                cands.append(g)
     cands = _distinct(cands)
     if is_slow is None:
         best = min(cands, key=cost)
     else:
-        best = min(cands, key=lambda c: fast_cost(c, is_slow))
+        memo: dict = {}
+        best = min(cands, key=lambda c: fast_cost(c, is_slow, memo))
     return None if best is e else canonical(best)
 
 
@@ -178,12 +245,152 @@ def simplify_finish(e: se.Basic, best: se.Basic | None, is_slow=None, name_coeff
     return best
 
 
-def fast_cost(e: se.Basic, is_slow) -> int:
+def fast_cost(e: se.Basic, is_slow, memo: dict | None = None) -> int:
     """Cost of ``e`` counting every subexpression of slow symbols only as free.
 
-    Parameter-only subexpressions are computed once per model, not per evaluation.
-    """
-    return cost(_strip(e, is_slow)[0])
+    Parameter-only subexpressions are computed once per model, not per evaluation.  This is
+    ``cost(_strip(e, is_slow)[0])``, computed in the same pass as the strip: a subtree that the
+    strip leaves as it is is counted from its arguments' counts, only a rebuilt one (where
+    SymEngine may merge what became equal) is counted again.  ``memo``: a dict of the subtrees
+    already met, to share between calls with the same ``is_slow`` (the candidate forms of one
+    expression have many terms in common); with a memo, ``is_slow`` is called as it is (pass
+    it through :func:`_memoised` once)."""
+    if memo is None:
+        memo, is_slow = {}, _memoised(is_slow)
+    return _strip_cost(se.sympify(e), is_slow, memo)[2]
+
+
+def _memoised(is_slow):
+    """``is_slow`` answering each symbol from a dict after its first call (the symbols of one
+    expression are asked about many times)."""
+    if getattr(is_slow, "memoised", False):
+        return is_slow
+    known: dict = {}
+
+    def slow(s):
+        r = known.get(s)
+        if r is None:
+            r = known[s] = bool(is_slow(s))
+        return r
+
+    slow.memoised = True
+    return slow
+
+
+def _strip_cost(x, is_slow, memo):
+    """(``_strip(x)``: the stripped tree, its state; the cost of the stripped tree; whether the
+    stripped tree differs from ``x``).  Atoms are answered in their parent's loop."""
+    if x.is_Atom:
+        if x.is_Symbol:
+            return x, (1 if is_slow(x) else 2), 0, False
+        return x, 0, 0, False
+    r = memo.get(x)
+    if r is not None:
+        return r
+    is_mul = x.is_Mul
+    if not (is_mul or x.is_Add or x.is_Pow):
+        syms = x.free_symbols
+        state = 0 if not syms else 1 if all(is_slow(s) for s in syms) else 2
+        r = (_SLOW, 1, 0, True) if state == 1 else (x, state, cost(x), False)
+        memo[x] = r
+        return r
+    args = x.args
+    state, changed, total, n = 0, False, 0, -1
+    parts = []
+    for a in args:
+        if a.is_Atom:
+            if a.is_Symbol:
+                if is_slow(a):
+                    if state == 0:
+                        state = 1
+                else:
+                    state = 2
+                n += 1
+            elif a.is_Number:
+                if a != _ONE and a != _MINUS_ONE:
+                    n += 1
+            else:
+                n += 1
+            parts.append((a, 0))
+            continue
+        p = memo.get(a)
+        if p is None:
+            p = _strip_cost(a, is_slow, memo)
+        st = p[1]
+        if st > state:
+            state = st
+        if p[3]:
+            changed = True
+        elif not (is_mul and a.is_Pow and _negative(a.args[1])):
+            n += 1
+        total += p[2]
+        parts.append((p[0], p[2]))
+    if state == 1:
+        r = (_SLOW, 1, 0, True)
+    elif state == 0 or not changed:
+        if is_mul:
+            c = max(n, 0) + total
+        elif x.is_Add:
+            c = len(args) - 1 + total
+        else:
+            c = _node_cost(x, args, [q[1] for q in parts])
+        r = (x, state, c, False)
+    else:
+        y = type(x)(*[q[0] for q in parts])
+        r = (y, 2, _known_cost(y, dict(parts)), True)
+    memo[x] = r
+    return r
+
+
+def _known_cost(y, known) -> int:
+    """cost(y), taking the cost of a subtree in ``known`` from there."""
+    if y.is_Atom:
+        return 0
+    c = known.get(y)
+    if c is not None:
+        return c
+    if not (y.is_Add or y.is_Mul or y.is_Pow):
+        return cost(y)
+    args = y.args
+    return _node_cost(y, args, [_known_cost(a, known) for a in args])
+
+
+def _node_cost(x, args, costs) -> int:
+    """cost(x) of a sum, product or power ``x`` from the costs of its arguments ``args``
+    (:func:`~anadyn.symbolic.ops.cost`'s weights, :func:`~anadyn.symbolic.ops.count_ops`'s
+    rules)."""
+    if x.is_Add:
+        return len(args) - 1 + sum(costs)
+    if x.is_Mul:
+        # n−1 multiplications for the factors other than ±1 and the reciprocals (each a
+        # division, counted in its own cost as a power)
+        n = -1
+        for a in args:
+            if a.is_Number:
+                if a != _ONE and a != _MINUS_ONE:
+                    n += 1
+            elif not (a.is_Pow and _negative(a.args[1])):
+                n += 1
+        return max(n, 0) + sum(costs)
+    base_cost = costs[0]
+    ex = args[1]
+    if ex.is_Number and ex.is_negative:
+        return 2 + _pow_cost(-ex) + base_cost
+    return _pow_cost(ex) + base_cost
+
+
+def _negative(ex) -> bool:
+    return ex.is_Number and ex.is_negative
+
+
+def _pow_cost(ex) -> int:
+    """The cost of raising to ``ex`` (:func:`~anadyn.symbolic.ops.count_ops`: k − 1
+    multiplications for an integer k, a call otherwise; nothing for 1)."""
+    if ex == _ONE:
+        return 0
+    if ex.is_Integer:
+        return int(ex) - 1
+    return 8
 
 
 def _strip(x, is_slow):
@@ -210,3 +417,4 @@ def _strip(x, is_slow):
 
 _SLOW = se.Symbol("_slow_")
 _ZERO = se.Integer(0)
+_ONE, _MINUS_ONE = se.Integer(1), se.Integer(-1)
