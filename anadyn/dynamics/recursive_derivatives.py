@@ -22,7 +22,10 @@ analytical derivatives of RNEA, in body frames):
                  + 2 ρ_j q̇_j a′_j × μ,
 
   a′_j = D_j a_j the axis in frame j−1 (a_j itself, but B_j a_j for a body turned by B_j, whose
-  D_j = B_j Rot(a_j, q_j + θ_j): a Denavit–Hartenberg twin).
+  D_j = B_j Rot(a_j, q_j + θ_j): a Denavit–Hartenberg twin).  The terms D_j ω̄_j + q̇_j a′_j ×
+  D_j ω̄̇_j + 2 ρ_j q̇_j a′_j × μ are taken as one rotation, D_j (ω̄_j + q̇_j a_j × (ω̄̇_j + 2 ρ_j r̄̈_j)):
+  the cross products with a_j in frame j, where a_j is sparse (a unit vector in a Denavit–Hartenberg
+  frame; a′_j is not: random6 3176 → 3083 weight).
 
 The tangent of a rotation is a cross product with the axis: ∂(D_jᵀ v)/∂q_j = (D_jᵀ v) × a_j,
 ∂(D_j v)/∂q_j = D_j (a_j × v), so every quantity of body j built from rotated ones has
@@ -124,7 +127,6 @@ def recursive_tau_derivatives(st) -> Function:
     bodies = model.bodies
     sig = [None] + [b.joint.type.rotates for b in bodies]
     a, D, R, rho = fr.axis, fr.D, fr.R, fr.rho
-    up = fr.axis_up or a             # a_j in frame j−1, D_j a_j (a_j itself unless j is turned)
     w, dw, ddr = mo.omega, mo.domega, mo.ddr
     F, M = jf.F, jf.M
     # per body j: u_j = D_jᵀ ω_{j−1}, u̇_j = D_jᵀ ω̇_{j−1}, and the explicit partials of X_j
@@ -202,13 +204,14 @@ def recursive_tau_derivatives(st) -> Function:
             Ddw = names.vec(f"rd{i}_Ddwb{j}", _mat(D[j], dwb[j]))
             ab[j - 1] = _add(ab[j - 1], mu)
             dwb[j - 1] = _add(dwb[j - 1], Ddw, _cross(R[j], mu))
-            terms = [_mat(D[j], wb[j])]
+            # D_j (ω̄_j + q̇_j a_j × (ω̄̇_j + 2ρ_j r̄̈_j)) = D_j ω̄_j + q̇_j a′_j × (D_j ω̄̇_j + 2ρ_j μ):
+            # the cross product with a_j in frame j (sparse there), then one rotation
+            inner = [wb[j]]
             if sig[j]:
-                terms.append(_scale(_cross(up[j], Ddw), dq[j - 1]))
-            terms.append(_mat(BR[j], mu))
+                inner.append(_scale(_cross(a[j], dwb[j]), dq[j - 1]))
             if rho[j] != 0:
-                terms.append(_scale(_cross(up[j], mu), 2 * rho[j] * dq[j - 1]))
-            wb[j - 1] = _add(wb[j - 1], *terms)
+                inner.append(_scale(_cross(a[j], ab[j]), 2 * rho[j] * dq[j - 1]))
+            wb[j - 1] = _add(wb[j - 1], _mat(D[j], _add(*inner)), _mat(BR[j], mu))
     outputs = tuple(x for row in dtau_dq for x in row) + tuple(x for row in dtau_ddq for x in row)
     return Function("tau_derivatives", ("q", "dq", "ddq"), outputs, (2 * N * N,),
                     "Derivatives of inverse dynamics: dtau_dq[i,k] = d tau_i / d q_k, "
