@@ -441,11 +441,21 @@ def _kinematic_programs(st: Stages, tip: Tip) -> tuple:
     return fk, jac, both, jdot
 
 
+#: the perturbed vertex eliminations of each program of τ that ``tau_derivatives`` compares
+#: besides the greedy ones (:func:`~anadyn.symbolic.tangent.searched`), below
+#: DTAU_SEARCH_BELOW bodies
+DTAU_SEARCH = 96
+DTAU_SEARCH_BELOW = 8
+
+
 def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tuple:
     """``tau_derivatives`` and ``fd_derivatives`` (:mod:`anadyn.dynamics.derivatives`) from the
     chosen programs of τ and q̈: ∂τ/∂q, ∂τ/∂q̇ the cheapest (by
     :func:`~anadyn.symbolic.program.weight`, the first of equals) of the derivative of the
-    program of τ, of the derivative of ``second`` where given (τ's best program without the
+    program of τ (below DTAU_SEARCH_BELOW bodies the cheaper of the greedy vertex eliminations'
+    best and DTAU_SEARCH perturbed ones', :func:`~anadyn.symbolic.tangent.searched`: 2–6 %
+    fewer operations on the PUMA 560, UR5, Panda and random6-aligned, a few seconds more), of
+    the derivative of ``second`` where given (τ's best program without the
     Denavit–Hartenberg twin of a chain without oblique axes, which won τ: a cheaper τ does not
     always differentiate cheaper) and of the adjoint of each recursion of ``recursions``
     (:mod:`anadyn.dynamics.recursive_derivatives`; from TWIN_ONLY_FROM bodies on, of the last
@@ -460,9 +470,10 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     from anadyn.symbolic.program import build, weight
 
     by = {p.name: p for p in programs}
-    ads = [tau_derivatives(by["tau"])]
+    search = DTAU_SEARCH if st.N < DTAU_SEARCH_BELOW else 0
+    ads = [tau_derivatives(by["tau"], search)]
     if second is not None:
-        ads.append(tau_derivatives(second))
+        ads.append(tau_derivatives(second, search))
     dtau = min(ads, key=weight)                    # the first of the cheapest
     for rec in recursions if st.N < TWIN_ONLY_FROM else recursions[-1:]:
         b = build(rec, recursive_tau_derivatives(rec), params=st.params)

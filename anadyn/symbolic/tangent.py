@@ -18,7 +18,9 @@ joint k).  The derivatives of sin q_j and cos q_j are the program's own c_j and 
 output (s̄ = ∂y/∂s, ā += ∂e/∂a · s̄); for N outputs and 2N variables (∂τ/∂q, ∂τ/∂q̇) it is
 often cheaper.  :func:`eliminated` accumulates the Jacobian by vertex elimination on the graph
 of the partials in a greedy order (Markowitz's criterion with the fill-in), of which forward
-and reverse are two particular orders; :func:`differentiate` keeps the cheapest of them all.
+and reverse are two particular orders; :func:`differentiate` keeps the cheapest of them all,
+and on request (``search``) compares the best of a seeded random search over perturbed greedy
+orders (:func:`searched`).
 
 The sign function (Coulomb friction) has derivative zero away from its jump, and is treated so:
 ``sign(x)`` is held constant.  Cost: a tangent costs at most a few times the operations of the
@@ -307,6 +309,15 @@ def eliminated(assignments, outputs, wrt, taken, order="markowitz-fill"):
     O(|pred|·|succ|) and the criteria of its neighbours O(|pred| + |succ|) set intersections
     each, with a heap whose entries are checked (and pushed again) when popped.
     """
+    base, inner, outs = _graph(assignments, outputs, wrt, taken)
+    if isinstance(order, str):
+        return _eliminate(base, inner, outs, len(wrt), order)
+    return [_eliminate(base, inner, outs, len(wrt), o) for o in order]
+
+
+def _graph(assignments, outputs, wrt, taken) -> tuple:
+    """The linearised computational graph of :func:`eliminated`: ((pred, succ, new assignments,
+    namer, sums), the intermediate vertices in program order, the output vertices)."""
     name = _Namer(taken)
     trig = _trig_names(assignments)
     new: list = []
@@ -356,20 +367,22 @@ def eliminated(assignments, outputs, wrt, taken, order="markowitz-fill"):
             index[s] = v
             inner.append(v)
     outs = [vertex(se.sympify(e), f"out{i}") for i, e in enumerate(outputs)]
-
-    base = (pred, succ, new, name, sums)
-    if isinstance(order, str):
-        return _eliminate(base, inner, outs, len(wrt), order)
-    return [_eliminate(base, inner, outs, len(wrt), o) for o in order]
+    return (pred, succ, new, name, sums), inner, outs
 
 
-def _eliminate(base, inner, outs, n, order) -> tuple:
+def _eliminate(base, inner, outs, n, order, perturbed=None) -> tuple:
     """The vertex elimination of :func:`eliminated` in ``order`` on a copy of the graph
-    ``base`` = (pred, succ, new assignments, namer, sums): (new assignments, Jacobian rows)."""
+    ``base`` = (pred, succ, new assignments, namer, sums): (new assignments, Jacobian rows).
+    ``perturbed`` = (λ, scale, tie) instead of ``order``: the criterion of vertex v times
+    ``scale[v]``, equals taken by ``tie[v]`` (:func:`searched`)."""
     import heapq
 
-    kind, rev, _ = order.partition("-reverse")
-    lam = ELIMINATIONS[kind]
+    if perturbed is None:
+        kind, rev, _ = order.partition("-reverse")
+        lam = ELIMINATIONS[kind]
+    else:
+        lam, scale, ties = perturbed
+        rev = ""
     pred = [d if d is None else dict(d) for d in base[0]]
     succ = [d if d is None else dict(d) for d in base[1]]
     new, name, sums = list(base[2]), base[3].copy(), base[4].copy()
@@ -396,7 +409,7 @@ def _eliminate(base, inner, outs, n, order) -> tuple:
             del pred[w][v]
         pred[v] = succ[v] = None
 
-    def degree(v):
+    def markowitz(v):
         P, S = pred[v], succ[v]
         m = len(P) * len(S)
         if not lam:
@@ -405,24 +418,73 @@ def _eliminate(base, inner, outs, n, order) -> tuple:
         have = sum(len(succ[u].keys() & keys) for u in P)
         return m + lam * (m - have - len(P) - len(S))
 
-    sign = -1 if rev else 1
-    heap = [(degree(v), sign * v, v) for v in inner]
+    if perturbed is None:
+        degree = markowitz
+        sign = -1 if rev else 1
+        tie = {v: sign * v for v in inner}
+    else:
+        def degree(v):
+            return markowitz(v) * scale[v]
+        tie = ties
+    heap = [(degree(v), tie[v], v) for v in inner]
     heapq.heapify(heap)
     live = set(inner)
     while heap:
-        deg, tie, v = heapq.heappop(heap)
+        deg, rank, v = heapq.heappop(heap)
         if v not in live:
             continue
         now = degree(v)
         if now != deg:                  # its neighbourhood changed since it was pushed
-            heapq.heappush(heap, (now, tie, v))
+            heapq.heappush(heap, (now, rank, v))
             continue
         near = [u for u in pred[v] if u in live] + [w for w in succ[v] if w in live]
         eliminate(v)
         live.discard(v)
         for x in near:
-            heapq.heappush(heap, (degree(x), sign * x, x))
+            heapq.heappush(heap, (degree(x), tie[x], x))
     return new, [[pred[o].get(k, ZERO) for k in range(n)] for o in outs]
+
+
+#: the perturbed eliminations of :func:`searched`: the fill-in weights λ and the spreads ε of
+#: the scales 1 + ε u (u uniform in [0, 1)) that its random starts take in turn, and the share of
+#: the scales drawn again in each step of its local search
+SEARCH_LAMBDAS = (0, 1, 2, 3, 4)
+SEARCH_SPREADS = (0.05, 0.1, 0.2, 0.3, 0.5)
+SEARCH_REDRAWN = 0.1
+
+
+def searched(assignments, outputs, wrt, taken, cost, tries: int, seed: int = 0) -> tuple:
+    """The vertex elimination of :func:`eliminated` found by a seeded random search: (the new
+    assignments, the Jacobian rows) of the cheapest by ``cost(new, rows)`` of ``tries``
+    perturbed greedy eliminations (the first of equals).  Each is Markowitz's with the fill-in
+    weighted λ (module docstring of :func:`eliminated`), the criterion of each vertex v scaled
+    by its own 1 + ε u_v and equals taken in a random order; the first third start afresh
+    (λ, ε taking the values of SEARCH_LAMBDAS, SEARCH_SPREADS in turn, u and the order drawn),
+    the rest each redraw a share SEARCH_REDRAWN of the u of the cheapest so far (a local search;
+    it replaces the cheapest where cheaper).  ``random.Random(seed)`` draws: the same inputs
+    give the same elimination."""
+    import random
+
+    base, inner, outs = _graph(assignments, outputs, wrt, taken)
+    rng = random.Random(seed)
+    n = len(wrt)
+    best = None
+    fresh = max(1, tries // 3)
+    for k in range(tries):
+        if k < fresh or best is None:
+            lam = SEARCH_LAMBDAS[k % len(SEARCH_LAMBDAS)]
+            eps = SEARCH_SPREADS[(k // len(SEARCH_LAMBDAS)) % len(SEARCH_SPREADS)]
+            u = [rng.random() for _ in inner]
+            ties = {v: rng.random() for v in inner}
+        else:
+            _, _, lam, eps, u, ties = best
+            u = [rng.random() if rng.random() < SEARCH_REDRAWN else x for x in u]
+        got = _eliminate(base, inner, outs, n, None,
+                         (lam, {v: 1 + eps * x for v, x in zip(inner, u)}, ties))
+        c = cost(*got)
+        if best is None or c < best[0]:
+            best = (c, got, lam, eps, u, ties)
+    return best[1]
 
 
 #: the accumulations of a Jacobian that :func:`differentiate` compares in mode ``"auto"``
@@ -430,7 +492,8 @@ MODES = ("forward", "reverse") + tuple(k + r for k in ELIMINATIONS for r in ("",
 
 
 def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
-                  directional: dict | None = None, mode: str = "auto") -> Program:
+                  directional: dict | None = None, mode: str = "auto",
+                  search: int = 0) -> Program:
     """The program of the derivatives of ``prog``'s outputs.
 
     ``wrt``: input names among ``prog.inputs`` (``("q", "dq")``): the outputs are, for each
@@ -445,7 +508,10 @@ def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
     (:func:`eliminated`) — or ``"auto"``: every one of :data:`MODES`, and the program of the
     one whose new assignments and outputs have the fewest operations before CSE (the first of
     equals; the ranking that CSE leaves, to within a few operations) CSE'd.  A directional
-    derivative is always forward.
+    derivative is always forward.  ``search`` (mode ``"auto"``): that many perturbed
+    eliminations more (:func:`searched`), the cheapest of them CSE'd too, and of the two
+    programs the one of the lower :func:`~anadyn.symbolic.program.weight` kept (the first of
+    equals: a search never makes a program dearer).
     """
     taken = {str(s) for s, _ in prog.assignments} | {str(s) for s, _, _ in prog.reads}
     if directional is not None:
@@ -461,18 +527,31 @@ def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
     seeds = {index[(a, k)]: {b * N + k: ONE} for b, a in enumerate(wrt) for k in range(N)
              if (a, k) in index}
     suffix = {b * N + k: f"{a}{k + 1}" for b, a in enumerate(wrt) for k in range(N)}.get
-    if mode == "auto":
-        options = [_accumulated(prog, seeds, len(wrt) * N, suffix, taken, m) for m in MODES[:2]]
-        options += _accumulated(prog, seeds, len(wrt) * N, suffix, taken, MODES[2:])
-        memo: dict = {}
-        costs = [_cost(*o, memo) for o in options]
-        new, outs = options[costs.index(min(costs))]
-    else:
-        new, outs = _accumulated(prog, seeds, len(wrt) * N, suffix, taken, mode)
-    flat = [outs[i][b * N + k] for b in range(len(wrt)) for i in range(n_out) for k in range(N)]
     names = parts or tuple(f"d{prog.name}_d{a}" for a in wrt)
-    return _finished(prog, name, doc, new, flat, (len(flat),),
-                     tuple((pn, (n_out, N)) for pn in names), {}, taken)
+    parts_t = tuple((pn, (n_out, N)) for pn in names)
+
+    def finished(new, outs):
+        flat = [outs[i][b * N + k] for b in range(len(wrt)) for i in range(n_out)
+                for k in range(N)]
+        return _finished(prog, name, doc, new, flat, (len(flat),), parts_t, {}, taken)
+
+    if mode != "auto":
+        return finished(*_accumulated(prog, seeds, len(wrt) * N, suffix, taken, mode))
+    options = [_accumulated(prog, seeds, len(wrt) * N, suffix, taken, m) for m in MODES[:2]]
+    options += _accumulated(prog, seeds, len(wrt) * N, suffix, taken, MODES[2:])
+    memo: dict = {}
+    costs = [_cost(*o, memo) for o in options]
+    out = finished(*options[costs.index(min(costs))])
+    if search:
+        from anadyn.symbolic.program import weight
+
+        order, spread = _spread_columns(seeds, len(wrt) * N)
+        got = searched(prog.assignments, prog.outputs, order, taken,
+                       lambda new, rows: _cost(*spread(new, rows), memo), search)
+        other = finished(*spread(*got))
+        if weight(other) < weight(out):
+            out = other
+    return out
 
 
 def _accumulated(prog, seeds, n_dirs, suffix, taken, mode) -> tuple:
@@ -481,16 +560,23 @@ def _accumulated(prog, seeds, n_dirs, suffix, taken, mode) -> tuple:
     tuple of vertex eliminations, the list of those pairs, one per elimination."""
     if mode == "forward":
         return tangents(prog.assignments, prog.outputs, seeds, n_dirs, taken, suffix)
+    order, spread = _spread_columns(seeds, n_dirs)
+    if mode == "reverse":
+        return spread(*adjoints(prog.assignments, prog.outputs, order, taken))
+    got = eliminated(prog.assignments, prog.outputs, order, taken, mode)
+    return spread(*got) if isinstance(mode, str) else [spread(*g) for g in got]
+
+
+def _spread_columns(seeds, n_dirs) -> tuple:
+    """(the seeded inputs in the order of their columns, ``spread``): ``spread(new, rows)``
+    turns Jacobian rows over those inputs into rows over all ``n_dirs`` columns."""
     order = sorted(seeds, key=lambda x: next(iter(seeds[x])))
     col = {next(iter(seeds[x])): c for c, x in enumerate(order)}
 
     def spread(new, rows):
         return new, [[row[col[d]] if d in col else ZERO for d in range(n_dirs)] for row in rows]
 
-    if mode == "reverse":
-        return spread(*adjoints(prog.assignments, prog.outputs, order, taken))
-    got = eliminated(prog.assignments, prog.outputs, order, taken, mode)
-    return spread(*got) if isinstance(mode, str) else [spread(*g) for g in got]
+    return order, spread
 
 
 def _cost(new, outs, memo: dict) -> int:

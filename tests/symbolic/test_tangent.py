@@ -8,7 +8,8 @@ import symengine as se
 
 from anadyn import derive
 from anadyn.symbolic.program import Program, weight
-from anadyn.symbolic.tangent import ELIMINATIONS, MODES, _Sums, differentiate, eliminated
+from anadyn.symbolic.tangent import (ELIMINATIONS, MODES, _cost, _Sums, differentiate, eliminated,
+                                     searched)
 from anadyn.verify.random_robots import random_model
 from tests.conftest import derived
 
@@ -115,3 +116,62 @@ def test_a_sum_is_written_with_a_named_sum_where_cheaper():
     assert sums.written(-c * b + s * a) == -y
     assert sums.written(c * b - s * a + 3 * d) == y + 3 * d
     assert sums.written(c * b + s * d) == c * b + s * d
+
+
+def _searched_rows_agree(prog: Program, rng, tries: int, states: int = 2) -> None:
+    """The Jacobian of :func:`searched` itself (not only the cheapest of it and the greedy
+    eliminations) against forward accumulation at random points."""
+    ref = differentiate(prog, ("q", "dq"), name="d", doc="", mode="forward")
+    N, n_out = prog.n_joints, len(prog.outputs)
+    by = {(a, k): x for x, a, k in prog.reads}
+    cols = [(b, k) for b, a in enumerate(("q", "dq")) for k in range(N) if (a, k) in by]
+    wrt = [by[("q", "dq")[b], k] for b, k in cols]
+    taken = {str(x) for x, _ in prog.assignments} | {str(x) for x, _, _ in prog.reads}
+    new, rows = searched(prog.assignments, prog.outputs, wrt, taken,
+                         lambda new, rows: _cost(new, rows, {}), tries)
+    for _ in range(states):
+        point = {x: float(rng.normal()) for x, _, _ in prog.reads}
+        want = _values(ref, {x: point[x] for x, _, _ in ref.reads})
+        env = {x: se.RealDouble(v) for x, v in point.items()}
+        for x, e in list(prog.assignments) + list(new):
+            env[x] = se.RealDouble(float(e.xreplace({y: env[y] for y in e.free_symbols})))
+        got = np.zeros((2, n_out, N))
+        for c, (b, k) in enumerate(cols):
+            for i in range(n_out):
+                got[b, i, k] = float(se.sympify(rows[i][c]).xreplace(env))
+        got = got.ravel()
+        assert np.abs(got - want).max() <= 1e-12 * max(1.0, np.abs(want).max())
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_searched_elimination_agrees_with_forward_on_random_programs(seed):
+    rng = np.random.default_rng(70 + seed)
+    _searched_rows_agree(_random_program(rng, n=2 + seed % 3), rng, tries=9)
+
+
+def test_the_searched_elimination_agrees_with_forward_on_a_random_robot():
+    rng = np.random.default_rng(77)
+    _searched_rows_agree(derive(random_model(rng, 4)).program("tau"), rng, tries=6)
+
+
+def test_a_search_finds_a_cheaper_derivative_of_the_puma_and_is_repeatable():
+    """The PUMA 560's τ: 48 perturbed eliminations give a derivative of fewer operations than
+    every greedy one (the program kept agrees with forward accumulation), the same program
+    twice; and a search never keeps a dearer program than the greedy eliminations' best."""
+    rng = np.random.default_rng(6)
+    tau = derived("puma560").program("tau")
+    w = _agree(tau, rng, modes=("auto",), states=2)
+    got = differentiate(tau, ("q", "dq"), name="d", doc="", search=48)
+    assert weight(got) < w["auto"]
+    again = differentiate(tau, ("q", "dq"), name="d", doc="", search=48)
+    assert (again.assignments, again.outputs) == (got.assignments, got.outputs)
+    ref = differentiate(tau, ("q", "dq"), name="d", doc="", mode="forward")
+    for _ in range(2):
+        point = {x: float(rng.normal()) for x, _, _ in ref.reads}
+        want = _values(ref, point)
+        assert np.abs(_values(got, {x: point[x] for x, _, _ in got.reads}) - want).max() \
+            <= 1e-12 * max(1.0, np.abs(want).max())
+    small = _random_program(np.random.default_rng(3), n=2)
+    for tries in (1, 4):
+        assert weight(differentiate(small, ("q", "dq"), name="d", doc="", search=tries)) <= \
+            weight(differentiate(small, ("q", "dq"), name="d", doc=""))

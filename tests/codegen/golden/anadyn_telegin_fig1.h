@@ -54,8 +54,8 @@
  *   jacobian            2      0      0      4      0
  *   fk_jacobian        14      4      0      6      0
  *   Jdot_dq            13      4      0      4      0
- *   tau_derivatives   158     89      0      6      0
- *   fd_derivatives    457    298      7      6      0
+ *   tau_derivatives   158     88      0      6      0
+ *   fd_derivatives    457    297      7      6      0
  *
  * C99, libm only; no allocation, no global state.  H is row-major N x N.
  */
