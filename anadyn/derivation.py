@@ -443,10 +443,12 @@ def _kinematic_programs(st: Stages, tip: Tip) -> tuple:
     return fk, jac, both, jdot
 
 
-#: the perturbed vertex eliminations of each program of τ that ``tau_derivatives`` compares
-#: besides the greedy ones (:func:`~anadyn.symbolic.tangent.searched`), below
-#: DTAU_SEARCH_BELOW bodies
-DTAU_SEARCH = 96
+#: the perturbed vertex eliminations (:func:`~anadyn.symbolic.tangent.searched`) tried, below
+#: DTAU_SEARCH_BELOW bodies, on the program of τ whose greedy eliminations gave the cheaper
+#: ``tau_derivatives``: with 64 the PUMA 560, UR5, Panda and random6-aligned lost 1–6 % of their
+#: ∂τ operations for 0.7–2.7 s more of derivation (96 gained little more for twice that, on
+#: both programs of τ; 32 about half as much)
+DTAU_SEARCH = 64
 DTAU_SEARCH_BELOW = 8
 
 
@@ -454,9 +456,7 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     """``tau_derivatives`` and ``fd_derivatives`` (:mod:`anadyn.dynamics.derivatives`) from the
     chosen programs of τ and q̈: ∂τ/∂q, ∂τ/∂q̇ the cheapest (by
     :func:`~anadyn.symbolic.program.weight`, the first of equals) of the derivative of the
-    program of τ (below DTAU_SEARCH_BELOW bodies the cheaper of the greedy vertex eliminations'
-    best and DTAU_SEARCH perturbed ones', :func:`~anadyn.symbolic.tangent.searched`: 2–6 %
-    fewer operations on the PUMA 560, UR5, Panda and random6-aligned, a few seconds more), of
+    program of τ, of
     the derivative of ``second`` where given (τ's best program without the
     Denavit–Hartenberg twin of a chain without oblique axes, which won τ: a cheaper τ does not
     always differentiate cheaper) and of the adjoint of each recursion of ``recursions``
@@ -466,17 +466,21 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     Denavit–Hartenberg twin's adjoint lost to the vertex elimination at 10 and 20 bodies); ∂q̈
     the cheapest of those built on each derivative
     of a program of τ and on the chosen ∂τ (below TWIN_ONLY_FROM bodies, on the chosen one
-    only from there on)."""
+    only from there on).  Below DTAU_SEARCH_BELOW bodies the cheaper of those two derivatives
+    of programs of τ is the cheaper of its greedy vertex eliminations' best and DTAU_SEARCH
+    perturbed ones' (:func:`~anadyn.symbolic.tangent.searched`)."""
     from anadyn.dynamics.derivatives import fd_derivatives, tau_derivatives
     from anadyn.dynamics.recursive_derivatives import recursive_tau_derivatives
     from anadyn.symbolic.program import build, weight
 
     by = {p.name: p for p in programs}
-    search = DTAU_SEARCH if st.N < DTAU_SEARCH_BELOW else 0
-    ads = [tau_derivatives(by["tau"], search)]
-    if second is not None:
-        ads.append(tau_derivatives(second, search))
-    dtau = min(ads, key=weight)                    # the first of the cheapest
+    taus = [by["tau"]] + ([second] if second is not None else [])
+    ads = [tau_derivatives(t) for t in taus]
+    best = min(range(len(ads)), key=lambda k: weight(ads[k]))     # the first of the cheapest
+    if st.N < DTAU_SEARCH_BELOW:
+        # the search on the program of τ whose greedy eliminations won (never dearer)
+        ads[best] = tau_derivatives(taus[best], DTAU_SEARCH)
+    dtau = ads[best]
     for rec in recursions if st.N < TWIN_ONLY_FROM else recursions[-1:]:
         b = build(rec, recursive_tau_derivatives(rec), params=st.params)
         if weight(b) < weight(dtau):

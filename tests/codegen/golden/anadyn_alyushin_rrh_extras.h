@@ -42,8 +42,8 @@
  *   jacobian           16      4      0      4      0
  *   fk_jacobian        28      9      0      6      0
  *   Jdot_dq            47     22      0      4      0
- *   tau_derivatives   241    154      0      4      0
- *   fd_derivatives    402    255      4      4      0
+ *   tau_derivatives   240    164      0      4      0
+ *   fd_derivatives    401    265      4      4      0
  *   Ek                 42     21      0      4      0
  *   Ep                  7      8      0      1      0
  *   power              90     62      0      4      0

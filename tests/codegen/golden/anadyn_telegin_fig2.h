@@ -54,8 +54,8 @@
  *   jacobian            8      3      0      6      0
  *   fk_jacobian        20      7      0      8      0
  *   Jdot_dq            35     17      0      6      0
- *   tau_derivatives   207    120      0      6      0
- *   fd_derivatives    664    454      7      6      0
+ *   tau_derivatives   209    122      0      6      0
+ *   fd_derivatives    666    456      7      6      0
  *
  * C99, libm only; no allocation, no global state.  H is row-major N x N.
  */
