@@ -450,10 +450,10 @@ def _kinematic_programs(st: Stages, tip: Tip) -> tuple:
 #: both programs of τ; 32 about half as much)
 DTAU_SEARCH = 64
 DTAU_SEARCH_BELOW = 8
-#: the search is not run where an adjoint of the recursion is cheaper than the greedy
-#: eliminations' best by more than this factor (it gained at most 6 % on the robots above; the
-#: adjoint over the Denavit–Hartenberg twin of random 6-body chains with oblique axes is 6–10 %
-#: cheaper, and the search cost those chains 2–5 s for nothing)
+#: the search is not run for a chain with oblique rotating axes (random 6-body chains: nothing
+#: gained for 2–3 s more, 60–90 % of their derivation), nor where an adjoint of the recursion is
+#: cheaper than the greedy eliminations' best by more than this factor (the search gained at
+#: most 6 % on the robots above)
 SEARCH_MARGIN = 1.06
 
 
@@ -473,10 +473,11 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     of a program of τ and on the chosen ∂τ (below TWIN_ONLY_FROM bodies, on the chosen one
     only from there on).  Below DTAU_SEARCH_BELOW bodies the cheaper of those two derivatives
     of programs of τ is the cheaper of its greedy vertex eliminations' best and DTAU_SEARCH
-    perturbed ones' (:func:`~anadyn.symbolic.tangent.searched`), unless an adjoint is cheaper
-    than the former by more than SEARCH_MARGIN."""
+    perturbed ones' (:func:`~anadyn.symbolic.tangent.searched`) — for a chain without oblique
+    rotating axes, unless an adjoint is cheaper than the former by more than SEARCH_MARGIN."""
     from anadyn.dynamics.derivatives import fd_derivatives, tau_derivatives
     from anadyn.dynamics.recursive_derivatives import recursive_tau_derivatives
+    from anadyn.dynamics.regroup import has_oblique_axes
     from anadyn.symbolic.program import build, weight
 
     by = {p.name: p for p in programs}
@@ -485,8 +486,8 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     best = min(range(len(ads)), key=lambda k: weight(ads[k]))     # the first of the cheapest
     adjoints = [build(rec, recursive_tau_derivatives(rec), params=st.params)
                 for rec in (recursions if st.N < TWIN_ONLY_FROM else recursions[-1:])]
-    if st.N < DTAU_SEARCH_BELOW and all(weight(ads[best]) <= SEARCH_MARGIN * weight(b)
-                                        for b in adjoints):
+    if st.N < DTAU_SEARCH_BELOW and not has_oblique_axes(st.model) and \
+            all(weight(ads[best]) <= SEARCH_MARGIN * weight(b) for b in adjoints):
         # the search on the program of τ whose greedy eliminations won (never dearer)
         ads[best] = tau_derivatives(taus[best], DTAU_SEARCH)
     dtau = ads[best]
