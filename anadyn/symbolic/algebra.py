@@ -70,14 +70,32 @@ def _vadd(*vs):
     return tuple(se.Add(*[v[r] for v in vs]) for r in range(3))
 
 
+def _slowness(defs: Defs):
+    """``is_slow(s)``: whether symbol ``s`` is of parameter level in ``defs``, each known
+    symbol's answer kept after its first question (a symbol's level never changes: the
+    definitions only grow); flagged ``memoised`` for :func:`~anadyn.symbolic.trig.simplify`."""
+    known: dict = {}
+
+    def slow(s) -> bool:
+        r = known.get(s)
+        if r is None:
+            lv = defs._lv.get(s)
+            if lv is None:                # not a symbol of ``defs`` (yet): not kept
+                return defs.level(s) == PARAM
+            r = known[s] = lv == PARAM
+        return r
+
+    slow.memoised = True
+    slow.cost_memo = {}
+    return slow
+
+
 class _Base:
     def __init__(self, defs: Defs, pairs, tag: str = ""):
         self.defs = defs
         self.pairs = pairs
         self.tag = tag
-
-    def _is_slow(self, s) -> bool:
-        return self.defs.level(s) == PARAM
+        self._is_slow = _slowness(defs)
 
     def _name_coeff(self, e):
         return name_param(self.defs, e)
@@ -96,9 +114,10 @@ class _Base:
         result becomes a named parameter group instead
         (:func:`~anadyn.symbolic.compact.name_param`)."""
         e = self.simp(e)
-        if self.defs.level(e) == PARAM:
+        level = self.defs.level(e)
+        if level == PARAM:
             return name_param(self.defs, e)
-        return self.defs.define(name, e, kind)
+        return self.defs.define(name, e, kind, level=level)
 
 
 class PlainAlgebra(_Base):

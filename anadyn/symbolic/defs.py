@@ -135,8 +135,10 @@ class Defs:
             k += 1
         return f"{name}_{k}"
 
-    def define(self, name: str, expr, kind: str = "", latex: str | None = None) -> se.Basic:
-        """Name ``expr`` (or return it as is when trivial, or the existing name of an equal one)."""
+    def define(self, name: str, expr, kind: str = "", latex: str | None = None,
+               level: int | None = None) -> se.Basic:
+        """Name ``expr`` (or return it as is when trivial, or the existing name of an equal one);
+        ``level``: ``self.level(expr)`` where the caller has it already."""
         expr = se.sympify(expr)
         if is_trivial(expr):
             return expr
@@ -155,7 +157,8 @@ class Defs:
         name = self.fresh(name)
         self._taken.add(name)
         sym = se.Symbol(name)
-        d = Definition(name, sym, expr, self.level(expr), kind, latex or latex_name(name))
+        d = Definition(name, sym, expr, self.level(expr) if level is None else level, kind,
+                       latex or latex_name(name))
         self._pos[sym] = len(self._items)
         self._items.append(d)
         self._by_symbol[sym] = d

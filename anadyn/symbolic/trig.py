@@ -148,10 +148,40 @@ def _regrouped(f, is_slow) -> se.Basic | None:
     """``group(f, is_slow)``, or None where no two terms of the expanded ``f`` share their fast
     part: each term is then its own group, (slow factors)·(fast factors) is the term again, and
     the grouped sum is ``f`` itself (equal, so no other candidate of :func:`simplify_core`)."""
-    groups, order = _by_fast_factors(f, is_slow)
-    if len(order) == len(_terms(f)):
+    if not _shares_fast_part(f, is_slow):
         return None
-    return _grouped(groups, order)
+    return _grouped(*_by_fast_factors(f, is_slow))
+
+
+def _shares_fast_part(f, is_slow) -> bool:
+    """Whether two terms of the expanded ``f`` have the same fast part (the product of their
+    factors that are not slow, :func:`_slow_factor`) — :func:`_by_fast_factors`' question
+    without building any product: the fast factors of a term, in the order of its arguments
+    (a product's factors are kept sorted), stand for its fast part."""
+    terms = _terms(f)
+    if len(terms) < 2:
+        return False
+    seen: set = set()
+    known: dict = {}
+    for t in terms:
+        if t.is_Mul:
+            fast = []
+            for x in t.args:
+                r = known.get(x)
+                if r is None:
+                    r = known[x] = _slow_factor(x, is_slow)
+                if not r:
+                    fast.append(x)
+            key = tuple(fast)
+        else:
+            r = known.get(t)
+            if r is None:
+                r = known[t] = _slow_factor(t, is_slow)
+            key = () if r else (t,)
+        if key in seen:
+            return True
+        seen.add(key)
+    return False
 
 
 def _slow_factor(f, is_slow) -> bool:
@@ -216,10 +246,14 @@ def simplify_core(e: se.Basic, pairs: Sequence[Pair], is_slow=None,
             if g is not None:
                 cands.append(g)
     cands = _distinct(cands)
+    if len(cands) == 1:               # e is the only form (expanded, nothing to reduce or group)
+        return None
     if is_slow is None:
         best = min(cands, key=cost)
     else:
-        memo: dict = {}
+        memo = getattr(is_slow, "cost_memo", None)
+        if memo is None:
+            memo = {}
         best = min(cands, key=lambda c: fast_cost(c, is_slow, memo))
     return None if best is e else canonical(best)
 
