@@ -137,7 +137,9 @@ def build_together(dyn, fs, *, params=None) -> tuple:
     rhs = _folded_rhs(dyn.defs, closure, _fold, False)
     outs = [_fold(e) for e in outputs]
     taken = {str(x) for x in names} | {str(x) for x in params}
-    temps, reduced = eliminate_common(rhs + outs, taken)
+    # the outputs eliminated in pieces of (at most) one row each where the list is long
+    tail = [n for f in fs for n in _rows(len(f.outputs), f.shape[-1] if f.shape else 1)]
+    temps, reduced = eliminate_common(rhs + outs, taken, tail)
     rhs, outs = reduced[:len(rhs)], reduced[len(rhs):]
     assignments = _order(temps, list(zip(names, rhs)), outs)
     reads_of = [e.free_symbols for _, e in assignments]     # once, for every program's pass
@@ -157,15 +159,16 @@ def build_together(dyn, fs, *, params=None) -> tuple:
     return tuple(programs)
 
 
-def eliminate_common(exprs, taken) -> tuple[list, list]:
+def eliminate_common(exprs, taken, tail=()) -> tuple[list, list]:
     """SymEngine's CSE over ``exprs``: (temporaries ((symbol, expr), …), reduced expressions).
     SymEngine names its temporaries x0, x1, …; they are renamed t0, t1, … only where a name
     clashes with one in ``taken`` or with a symbol of ``exprs`` (rare: renaming large
-    expressions is slow)."""
+    expressions is slow).  A list longer than CSE_BLOCK is eliminated in pieces
+    (:func:`_eliminate_by_blocks`; ``tail``: the lengths of the last pieces, there)."""
     if not exprs:
         return [], []
     if len(exprs) > CSE_BLOCK:
-        return _eliminate_by_blocks(list(exprs), taken)
+        return _eliminate_by_blocks(list(exprs), taken, tail)
     repl, reduced = se.cse(list(exprs))
     syms: set = set()
     for e in exprs:
@@ -184,41 +187,148 @@ def eliminate_common(exprs, taken) -> tuple[list, list]:
     return list(repl), list(reduced)
 
 
-# SymEngine's CSE takes time about quadratic in the number of expressions; a list longer than
-# CSE_BLOCK (only the programs of form 3 of a large model: 14 000 expressions at 20 bodies, over
-# 45 000 at 30; no built-in robot's program comes near) is eliminated block by block, in order.
+# SymEngine's CSE (its pass over the arguments of every sum and product) takes time growing
+# faster than the number of expressions, most of all over long sums: a list longer than
+# CSE_BLOCK (only the programs of form 3 of a large model: 15 000 expressions at 20 bodies, over
+# 45 000 at 30; no built-in robot's program comes near) is eliminated in pieces — consecutive
+# blocks of CSE_BLOCK // 2 definitions, then each of the ``tail`` pieces (the outputs: h₃, the
+# gyroscopic forces, each row of C, N sums each) on its own — and what the pieces share is found
+# afterwards (:func:`_eliminate_by_blocks`).  At 20 bodies that gave programs of form 3 cheaper
+# by 1 % than the blocks of CSE_BLOCK did, in about half the time.
 CSE_BLOCK = 4000
 
 
-def _eliminate_by_blocks(exprs: list, taken) -> tuple[list, list]:
-    """:func:`eliminate_common` over consecutive blocks of CSE_BLOCK expressions, each by its own
-    CSE (a subexpression common to two blocks is computed in each): the temporaries of all the
-    blocks are named x0, x1, … in order, skipping names in ``taken`` or among the symbols."""
+def _eliminate_by_blocks(exprs: list, taken, tail=()) -> tuple[list, list]:
+    """:func:`eliminate_common` over pieces of ``exprs`` — blocks of CSE_BLOCK // 2 up to the
+    last ``sum(tail)``, then pieces of the lengths ``tail`` — each by SymEngine's CSE, and then
+    over the pieces: a temporary equal to one of an earlier piece is that one
+    (:func:`_renamed_piece`), and every subtree still repeated in the temporaries and reduced
+    expressions of all the pieces becomes a temporary too (:func:`_shared_subtrees`).  The
+    temporaries are named x0, x1, … in order, skipping names in ``taken`` or among the
+    symbols."""
     syms: set = set()
     for e in exprs:
         syms |= e.free_symbols
     used = set(taken) | {str(x) for x in syms}
+    names = _fresh_names(used)
+    head = len(exprs) - sum(tail)
+    step = max(1, CSE_BLOCK // 2)
+    bounds = list(range(0, head, step)) + [head]
+    for n in tail:
+        bounds.append(bounds[-1] + n)
     temps: list = []
     reduced: list = []
-    k = 0
-    for i in range(0, len(exprs), CSE_BLOCK):
-        repl, red = se.cse(exprs[i:i + CSE_BLOCK])
-        ren = {}
-        for sym, _ in repl:
-            while f"x{k}" in used:
-                k += 1
-            if str(sym) != f"x{k}":
-                ren[sym] = se.Symbol(f"x{k}")
-            used.add(f"x{k}")
-            k += 1
+    known: dict = {}                  # expression of a temporary → its symbol
+    for i, j in zip(bounds, bounds[1:]):
+        if i < j:
+            _renamed_piece(se.cse(exprs[i:j]), names, known, temps, reduced)
+    return _shared_subtrees(temps, reduced, known, names)
 
-        def renamed(e):
-            mine = {x: ren[x] for x in e.free_symbols if x in ren}
-            return e.xreplace(mine) if mine else e
 
-        temps += [(ren.get(sym, sym), renamed(e)) for sym, e in repl]
-        reduced += [renamed(e) for e in red]
-    return temps, reduced
+def _fresh_names(used: set):
+    """A function returning x0, x1, … in turn, skipping (and then adding to) ``used``."""
+    k = [0]
+
+    def fresh():
+        while f"x{k[0]}" in used:
+            k[0] += 1
+        name = f"x{k[0]}"
+        used.add(name)
+        k[0] += 1
+        return se.Symbol(name)
+    return fresh
+
+
+def _renamed_piece(piece, fresh, known: dict, temps: list, reduced: list) -> None:
+    """Append the temporaries and reduced expressions of one piece's CSE (``piece``: SymEngine's
+    (replacements, reduced)) to ``temps`` and ``reduced``, its temporaries renamed: one equal (once
+    renamed) to a temporary already in ``known`` ({expression: symbol}) is that symbol, any
+    other gets the next name of ``fresh`` and goes into ``known``."""
+    repl, red = piece
+    local: dict = {}
+
+    def renamed(e):
+        mine = {x: local[x] for x in e.free_symbols if x in local}
+        return e.xreplace(mine) if mine else e
+
+    for sym, e in repl:
+        e = renamed(e)
+        s = known.get(e)
+        if s is None:
+            s = known[e] = fresh()
+            temps.append((s, e))
+        local[sym] = s
+    reduced.extend(renamed(e) for e in red)
+
+
+def _shared_subtrees(temps: list, reduced: list, known: dict, fresh) -> tuple[list, list]:
+    """(temporaries, reduced expressions) with every subtree that occurs more than once among
+    the expressions of ``temps`` and ``reduced`` (counted as a tree: the subtrees of a
+    repeated one are not counted again) assigned to a new temporary (named by ``fresh``), and
+    every subtree equal to the expression of a temporary of ``known`` replaced by that
+    temporary (outside its own assignment)."""
+    seen: set = set()
+    repeated: set = set()
+
+    def visit(e):
+        if e.is_Atom or e in known:
+            return
+        if e in seen:
+            repeated.add(e)
+            return
+        seen.add(e)
+        for a in e.args:
+            visit(a)
+
+    for _, e in temps:
+        if not e.is_Atom:
+            for a in e.args:
+                visit(a)
+    for e in reduced:
+        visit(e)
+    new: list = []
+    done: dict = {}
+
+    def rebuilt(e):
+        if e.is_Atom:
+            return e
+        s = known.get(e)
+        if s is not None:
+            return s
+        r = done.get(e)
+        if r is not None:
+            return r
+        args = e.args
+        parts = [rebuilt(a) for a in args]
+        if any(p is not a for p, a in zip(parts, args)):
+            y = type(e)(*parts) if (e.is_Add or e.is_Mul or e.is_Pow) else e.func(*parts)
+        else:
+            y = e
+        if e in repeated:
+            s = fresh()
+            new.append((s, y))
+            y = s
+        done[e] = y
+        return y
+
+    def top(e):                       # a temporary's own expression: its arguments rebuilt
+        if e.is_Atom:
+            return e
+        args = e.args
+        parts = [rebuilt(a) for a in args]
+        if all(p is a for p, a in zip(parts, args)):
+            return e
+        return type(e)(*parts) if (e.is_Add or e.is_Mul or e.is_Pow) else e.func(*parts)
+
+    temps = [(s, top(e)) for s, e in temps]
+    reduced = [rebuilt(e) for e in reduced]
+    return temps + new, reduced
+
+
+def _rows(n: int, width: int) -> list:
+    """The lengths of the rows of ``n`` flat outputs ``width`` wide (the last one shorter)."""
+    width = max(1, width)
+    return [min(width, n - k) for k in range(0, n, width)]
 
 
 def _live(assignments, outs):

@@ -150,7 +150,8 @@ def test_form3_programs_from_the_twin_alone_for_large_models(monkeypatch):
     blocks = []
     by_blocks = program._eliminate_by_blocks
     monkeypatch.setattr(program, "_eliminate_by_blocks",
-                        lambda exprs, taken: blocks.append(len(exprs)) or by_blocks(exprs, taken))
+                        lambda exprs, taken, tail=(): blocks.append(len(exprs))
+                        or by_blocks(exprs, taken, tail))
     model = random_model(np.random.default_rng(11), 3)
     dyn = derive(model)
     own = {name for name, twin in built if twin is False}
@@ -197,3 +198,61 @@ def test_programs_built_together_compute_what_each_alone_computes():
             x, y = np.asarray(fa(*args)), np.asarray(fb(*args))
             assert np.allclose(x, y, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(y).max()))
     assert all(len(a.assignments) > 0 for a in joint)
+
+
+def test_the_quick_question_of_grouping_is_the_grouping_question():
+    """``_shares_fast_part`` (fast factors as a tuple, no product built) answers whether two
+    terms share their fast part exactly as ``_by_fast_factors``' groups do."""
+    dyn = derived("telegin-fig2")
+    is_slow = lambda s: dyn.defs.level(s) == PARAM  # noqa: E731
+    exprs = [se.expand(d.expr) for d in dyn.defs] + [se.expand(dyn.defs.inline(e)) for e in dyn.G]
+    l1, l2, c2, s2 = se.symbols("l1 l2 c2 s2")
+    exprs += [l1 * c2 + l2 * c2 + s2, l1 * l2 + l1 + 3 * c2, c2 + 2 * c2 * l1, l1 + l2 + s2,
+              c2 ** 2 * l1 + c2 ** 2 + c2 * s2, 3 * c2 * s2 ** 2 - l2 * s2 ** 2 * c2]
+    slow = {"l1", "l2"}
+    is_slow = lambda s, f=is_slow: str(s) in slow or f(s)  # noqa: E731
+    answers = set()
+    for e in exprs:
+        groups, order = trig._by_fast_factors(e, is_slow)
+        want = len(order) < len(trig._terms(e))
+        assert trig._shares_fast_part(e, is_slow) == want, e
+        answers.add(want)
+    assert answers == {True, False}
+
+
+def test_the_algebras_keep_each_symbols_slowness():
+    """The algebras' ``is_slow`` keeps each known symbol's answer (the level of a defined symbol
+    never changes) and is "of parameter level" for every symbol; a symbol it does not know is
+    answered afresh, and once defined gets its own level's answer."""
+    from anadyn.symbolic.algebra import PlainAlgebra
+
+    dyn = derived("stanford")
+    defs = dyn.defs.child()
+    alg = PlainAlgebra(defs, dyn.frames.pairs)
+    syms = list(dyn.params) + list(dyn.q) + list(dyn.dq) + [d.symbol for d in defs]
+    for s in syms + syms:
+        assert alg._is_slow(s) == (defs.level(s) == PARAM), s
+    new = se.Symbol("fresh_w")
+    assert alg._is_slow(new)                       # unknown: parameter level, not kept
+    sym = defs.define("fresh_w", dyn.dq[0] * dyn.q[1] + dyn.dq[1], "omega")
+    assert not alg._is_slow(sym) and alg._is_slow.memoised
+
+
+def test_simplify_core_with_the_algebras_cost_memo_chooses_what_it_chooses_without():
+    """One memo of stripped costs kept across the simplifications of an algebra (its
+    ``is_slow``) gives the choices a fresh memo per call gives, repeated or not."""
+    from anadyn.symbolic.algebra import ChannelAlgebra
+
+    dyn = derived("stanford")
+    pairs = dyn.frames.pairs
+    alg = ChannelAlgebra(dyn.defs.child(), pairs)
+    plain = lambda s: dyn.defs.level(s) == PARAM  # noqa: E731
+    exprs = [se.expand(dyn.defs.inline(e, max_level=2)) for e in dyn.h_quasi]
+    exprs += [d.expr for d in dyn.defs if d.level > PARAM][:300]
+    exprs += [e * d.expr for e, d in zip(exprs[:40], list(dyn.defs)[-40:])]
+    chosen = 0
+    for e in exprs + exprs:
+        a = trig.simplify_core(e, pairs, alg._is_slow)
+        assert a == trig.simplify_core(e, pairs, plain), e
+        chosen += a is not None
+    assert chosen > 0 and len(alg._is_slow.cost_memo) > 0
