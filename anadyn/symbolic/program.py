@@ -120,12 +120,13 @@ def _program(dyn, f, inputs, params, assignments, outs, used) -> Program:
 
 def build_together(dyn, fs, *, params=None) -> tuple:
     """The programs of the functions ``fs`` (no extra definitions, no factoring) from one
-    closure and one CSE over all their right-hand sides and outputs, each program then keeping
-    only the assignments its own outputs need.  Functions over mostly the same definitions (the
-    coefficients c_jkl read by h₃, the gyroscopic forces and the Christoffel matrix) share the
-    elimination of those definitions' common subexpressions instead of repeating it per
-    function; the programs compute what :func:`build` would, with temporaries chosen over the
-    union (so their operation counts may differ slightly)."""
+    closure and one CSE over all their right-hand sides and outputs (:func:`eliminate_common`;
+    for a list longer than CSE_BLOCK in pieces, the outputs one row of each function per piece),
+    each program then keeping only the assignments its own outputs need.  Functions over mostly
+    the same definitions (the coefficients c_jkl read by h₃, the gyroscopic forces and the
+    Christoffel matrix) share the elimination of those definitions' common subexpressions
+    instead of repeating it per function; the programs compute what :func:`build` would, with
+    temporaries chosen over the union (so their operation counts may differ slightly)."""
     params = dyn.params if params is None else params
     inputs = {"q": dyn.q, "dq": dyn.dq, "ddq": dyn.ddq}
     for f in fs:
@@ -194,13 +195,16 @@ def eliminate_common(exprs, taken, tail=()) -> tuple[list, list]:
 # blocks of CSE_BLOCK // 2 definitions, then each of the ``tail`` pieces (the outputs: h₃, the
 # gyroscopic forces, each row of C, N sums each) on its own — and what the pieces share is found
 # afterwards (:func:`_eliminate_by_blocks`).  At 20 bodies that gave programs of form 3 cheaper
-# by 1 % than the blocks of CSE_BLOCK did, in about half the time.
+# by 1–2 % than blocks of CSE_BLOCK with the outputs among them did, in about half the time
+# (blocks of 1000 definitions: 0.4 % dearer, hardly faster; the outputs together: dearer and
+# slower).  Without ``tail`` the blocks are of CSE_BLOCK, as before, what they share found too.
 CSE_BLOCK = 4000
 
 
 def _eliminate_by_blocks(exprs: list, taken, tail=()) -> tuple[list, list]:
     """:func:`eliminate_common` over pieces of ``exprs`` — blocks of CSE_BLOCK // 2 up to the
-    last ``sum(tail)``, then pieces of the lengths ``tail`` — each by SymEngine's CSE, and then
+    last ``sum(tail)``, then pieces of the lengths ``tail`` (without ``tail``: blocks of
+    CSE_BLOCK, the pieces of before) — each by SymEngine's CSE, and then
     over the pieces: a temporary equal to one of an earlier piece is that one
     (:func:`_renamed_piece`), and every subtree still repeated in the temporaries and reduced
     expressions of all the pieces becomes a temporary too (:func:`_shared_subtrees`).  The
@@ -212,7 +216,7 @@ def _eliminate_by_blocks(exprs: list, taken, tail=()) -> tuple[list, list]:
     used = set(taken) | {str(x) for x in syms}
     names = _fresh_names(used)
     head = len(exprs) - sum(tail)
-    step = max(1, CSE_BLOCK // 2)
+    step = max(1, CSE_BLOCK // 2) if tail else CSE_BLOCK
     bounds = list(range(0, head, step)) + [head]
     for n in tail:
         bounds.append(bounds[-1] + n)

@@ -104,3 +104,25 @@ def test_rows_of_the_outputs():
     assert program._rows(7, 3) == [3, 3, 1]
     assert program._rows(4, 4) == [4]
     assert program._rows(2, 0) == [1, 1]
+
+
+def test_without_a_tail_the_blocks_are_of_cse_block(monkeypatch):
+    """Without ``tail`` a long list is cut in blocks of CSE_BLOCK (as before pieces were found
+    to share): what each block's CSE gives, then what the blocks share, never dearer."""
+    monkeypatch.setattr(program, "CSE_BLOCK", 30)
+    exprs = _expressions(8, 95)
+    pieces = []
+    cse = se.cse
+    monkeypatch.setattr(program.se, "cse", lambda xs: pieces.append(len(xs)) or cse(xs))
+    temps, reduced = program.eliminate_common(exprs, set())
+    assert pieces == [30, 30, 30, 5]
+    monkeypatch.setattr(program.se, "cse", cse)
+    alone = Ops()
+    for i in range(0, 95, 30):
+        alone += _ops(*cse(exprs[i:i + 30]))
+    mine = _ops(temps, reduced)
+    assert mine.mul <= alone.mul and mine.add <= alone.add
+    point = {s: random.Random(2).uniform(-2, 2) for s in SYMS}
+    got = _values(program._order(temps, [], reduced), reduced, point)
+    for x, y in zip(got, _values([], exprs, point)):
+        assert abs(x - y) <= 1e-12 * max(1.0, abs(y))
