@@ -79,7 +79,7 @@ def _slowness(defs: Defs):
     def slow(s) -> bool:
         r = known.get(s)
         if r is None:
-            lv = defs._lv.get(s)
+            lv = defs.known_level(s)
             if lv is None:                # not a symbol of ``defs`` (yet): not kept
                 return defs.level(s) == PARAM
             r = known[s] = lv == PARAM

@@ -126,6 +126,11 @@ class Defs:
             pass
         return max([known.get(s, PARAM) for s in se.sympify(e).free_symbols], default=PARAM)
 
+    def known_level(self, s) -> int | None:
+        """The level of ``s`` if it is a primitive symbol or a defined name here, else None
+        (such a level never changes: the definitions only grow)."""
+        return self._lv.get(s)
+
     def fresh(self, name: str) -> str:
         """``name`` or, if a parameter or earlier definition has it, ``name_2``, ``name_3``, …"""
         if name not in self._taken:
