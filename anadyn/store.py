@@ -104,24 +104,23 @@ class _Unencodable(Exception):
 class _Pickler(pickle.Pickler):
     """Pickles a result with every SymEngine expression replaced by its node in ``table``."""
 
-    def __init__(self, f):
+    def __init__(self, f, build: bool = False):
         super().__init__(f, protocol=5)
+        _Basic()
         self.table: list = []
-        self._index: dict = {}
+        self.built: list | None = [] if build else None   # with ``build``: _build(table)
+        self._index: dict = {}        # node → its index (of the compound nodes: see _compound)
+        self._merged = False          # two unequal expressions met with one node
         self._atoms: dict = {}        # symbol or integer → its index
-        self._seen: dict = {}         # a compound expression met before → its index
+        self._seen: dict = {}         # an expression met before → its index
 
     def persistent_id(self, obj):
         """A SymEngine expression's index in the node table, None for anything else."""
-        return self._node(obj) if isinstance(obj, _BASIC or _Basic()) else None
-
-    def _node(self, e) -> int:
-        """The index of ``e``'s node; a compound expression met before (a shared subexpression,
-        reached again from another parent) is looked up, not walked again: the table is the
-        same, in the same order, as a walk of every occurrence would give."""
-        i = self._seen.get(e)
+        if not isinstance(obj, _BASIC):
+            return None
+        i = self._seen.get(obj)
         if i is None:
-            i = self._seen[e] = self._walk(e)
+            i = self._seen[obj] = self._walk(obj)
         return i
 
     def _add(self, node) -> int:
@@ -129,17 +128,51 @@ class _Pickler(pickle.Pickler):
         if i is None:
             i = self._index[node] = len(self.table)
             self.table.append(node)
+            if self.built is not None:
+                self.built.append(_made(node, self.built))
+        elif not self._merged:
+            # the first node of two unequal expressions (a symbol and a dummy of one name, …):
+            # from now on compound nodes may repeat too, so all of them are indexed
+            self._merged = True
+            self._index.update((n, k) for k, n in enumerate(self.table) if n[0] in "+*^")
+        return i
+
+    def _compound(self, node) -> int:
+        """The index of the node of a sum, product or power met for the first time.  Until two
+        unequal expressions have met with one node (:meth:`_add`), such a node is new: its
+        arguments' indices stand each for one expression (up to equality), and a sum, product
+        or power is determined by its arguments in order, so an equal node would be an equal
+        expression, met before; it is appended without a look-up."""
+        if self._merged:
+            return self._add(node)
+        i = len(self.table)
+        self.table.append(node)
+        if self.built is not None:
+            self.built.append(_made(node, self.built))
         return i
 
     def _walk(self, e) -> int:
-        # sums, products and powers first (most nodes); a symbol or an integer met before is
-        # looked up (equal atoms of these kinds have equal nodes)
-        if e.is_Add:
-            return self._add(("+", tuple([self._node(a) for a in e.args])))
-        if e.is_Mul:
-            return self._add(("*", tuple([self._node(a) for a in e.args])))
-        if e.is_Pow:
-            return self._add(("^", tuple([self._node(a) for a in e.args])))
+        """The index of the node of ``e``, met for the first time: its arguments' nodes first,
+        each looked up if met before (a shared subexpression, reached again from another
+        parent, is not walked again: the table is the same, in the same order, as a walk of
+        every occurrence would give)."""
+        tag = _COMPOUND.get(type(e))
+        if tag is not None:             # sums, products and powers: most nodes
+            seen, walk, ids = self._seen, self._walk, []
+            for a in e.args:
+                i = seen.get(a)
+                if i is None:
+                    i = seen[a] = walk(a)
+                ids.append(i)
+            return self._compound((tag, tuple(ids)))
+        return self._other(e)
+
+    def _other(self, e) -> int:
+        # a symbol or an integer met before is looked up (equal atoms of these kinds have
+        # equal nodes)
+        if e.is_Add or e.is_Mul or e.is_Pow:
+            return self._compound(("+" if e.is_Add else "*" if e.is_Mul else "^",
+                                   tuple([self._node(a) for a in e.args])))
         if e.is_Symbol or e.is_Integer:
             i = self._atoms.get(e)
             if i is None:
@@ -159,14 +192,25 @@ class _Pickler(pickle.Pickler):
             return self._add(("F", name, args))
         raise _Unencodable(kind)
 
+    def _node(self, e) -> int:
+        """The index of ``e``'s node (walked if not met before)."""
+        i = self._seen.get(e)
+        if i is None:
+            i = self._seen[e] = self._walk(e)
+        return i
+
 
 _BASIC = None
+
+
+_COMPOUND: dict = {}            # the classes of sums, products and powers → their tags
 
 
 def _Basic():
     global _BASIC
     import symengine
 
+    _COMPOUND.update({symengine.Add: "+", symengine.Mul: "*", symengine.Pow: "^"})
     _BASIC = symengine.Basic
     return _BASIC
 
@@ -185,44 +229,52 @@ def _E():
 
 def _build(table) -> list:
     """The expressions of a node table (children precede their parents)."""
-    import symengine as se
-
     out: list = []
     for node in table:
-        tag = node[0]
-        if tag == "s":
-            e = se.Symbol(node[1])
-        elif tag == "i":
-            e = se.Integer(int(node[1]))
-        elif tag == "q":
-            e = se.Rational(int(node[1]), int(node[2]))
-        elif tag == "f":
-            e = se.RealDouble(float.fromhex(node[1]))
-        elif tag == "c":
-            e = se.pi if node[1] == "pi" else se.E
-        elif tag == "+":
-            e = se.Add(*[out[i] for i in reversed(node[1])])
-        elif tag == "*":
-            e = se.Mul(*[out[i] for i in reversed(node[1])])
-        elif tag == "^":
-            e = se.Pow(out[node[1][0]], out[node[1][1]])
-        elif tag == "F" and node[1] in _FUNCTIONS:
-            e = getattr(se, node[1])(out[node[2][0]])
-        else:
-            raise ValueError(f"unknown node {tag!r}")
-        out.append(e)
+        out.append(_made(node, out))
     return out
 
 
-def _encoded(obj) -> tuple[list, bytes]:
-    """(the node table of ``obj``'s expressions, the pickle of the rest)."""
+def _made(node, out: list):
+    """The expression of ``node``, its arguments' expressions in ``out`` (by index): a sum or a
+    product of its arguments inserted in the reverse of their order; nothing evaluated."""
+    import symengine as se
+
+    tag = node[0]
+    if tag == "*":
+        a = node[1]
+        if len(a) == 2:
+            return se.Mul(out[a[1]], out[a[0]])
+        return se.Mul(*[out[i] for i in reversed(a)])
+    if tag == "+":
+        return se.Add(*[out[i] for i in reversed(node[1])])
+    if tag == "s":
+        return se.Symbol(node[1])
+    if tag == "^":
+        return se.Pow(out[node[1][0]], out[node[1][1]])
+    if tag == "i":
+        return se.Integer(int(node[1]))
+    if tag == "q":
+        return se.Rational(int(node[1]), int(node[2]))
+    if tag == "f":
+        return se.RealDouble(float.fromhex(node[1]))
+    if tag == "c":
+        return se.pi if node[1] == "pi" else se.E
+    if tag == "F" and node[1] in _FUNCTIONS:
+        return getattr(se, node[1])(out[node[2][0]])
+    raise ValueError(f"unknown node {tag!r}")
+
+
+def _encoded(obj, build: bool = False) -> tuple:
+    """(the node table of ``obj``'s expressions, the pickle of the rest, and with ``build``
+    the expressions of the table, :func:`_build`'s, each built as soon as its node is new)."""
     buf = io.BytesIO()
-    pk = _Pickler(buf)
+    pk = _Pickler(buf, build)
     try:
         pk.dump(obj)
     except _Unencodable as e:
         raise ValueError(f"cannot keep an expression of kind {e}") from None
-    return pk.table, buf.getvalue()
+    return (pk.table, buf.getvalue()) + ((pk.built,) if build else ())
 
 
 def _written(table: list, pickled: bytes) -> bytes:
@@ -244,10 +296,11 @@ def decode(data: bytes):
 def relaid(obj, keep: bool = True) -> tuple[object, bytes | None]:
     """(``decode(encode(obj))``, ``encode(obj)``), the table not sent through its JSON text to
     be rebuilt (the text holds the table's strings and integers as they are, its tuples as
-    lists, which :func:`_build` reads alike); without ``keep`` the bytes are not written
-    (None)."""
-    table, pickled = _encoded(obj)
-    back = _Unpickler(io.BytesIO(pickled), _build(table)).load()
+    lists, which :func:`_build` reads alike), each node's expression built as soon as the walk
+    appends it (the same constructors on the same arguments as :func:`_build`, in the same
+    order); without ``keep`` the bytes are not written (None)."""
+    table, pickled, nodes = _encoded(obj, build=True)
+    back = _Unpickler(io.BytesIO(pickled), nodes).load()
     return back, (_written(table, pickled) if keep else None)
 
 

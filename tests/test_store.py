@@ -171,3 +171,32 @@ def test_relaid_is_decode_of_encode_without_the_text():
     assert encode(back) == encode(ref)
     assert relaid(obj, keep=False)[1] is None
     assert encode(relaid(obj, keep=False)[0]) == encode(ref)
+
+
+def test_unequal_expressions_of_one_node_share_it_and_so_do_their_parents():
+    # a dummy prints as the symbol of its name: both are one node, and from then on the sums,
+    # products and powers over them are one node each too — also those met before the dummy
+    x, y, z = se.symbols("x y z")
+    d = se.Dummy("x")
+    obj = [x + y * z, (x + 1) ** 2 * y, d + y * z, (d + 1) ** 2 * y, [x + y * z, d * z]]
+    data = encode(obj)
+    table = json.loads(data.split(b"\n", 1)[0])
+    assert len(table) == len({json.dumps(n) for n in table})
+    assert sorted(n for n in table if n[0] == "s") == [["s", "x"], ["s", "y"], ["s", "z"]]
+    back, kept = relaid(obj)
+    assert kept == data and encode(back) == encode(decode(data))
+    assert back[2] == back[0] and back[2] is back[0]       # d comes back as the symbol x
+
+
+def test_relaid_of_a_derivation_is_decode_of_encode():
+    # the nodes built as the walk meets them are those of the table built afterwards
+    from anadyn.store import _build, _encoded
+
+    dyn = dataclasses.replace(derive(load("telegin-fig3")), model=None)
+    table, pickled, nodes = _encoded(dyn, build=True)
+    assert _encoded(dyn)[:2] == (table, pickled)
+    assert [str(e) for e in nodes] == [str(e) for e in _build(table)]
+    back, data = relaid(dyn)
+    assert data == encode(dyn) and encode(back) == encode(decode(data))
+    assert text.render(dataclasses.replace(back, model=load("telegin-fig3"))) == \
+        text.render(dataclasses.replace(decode(data), model=load("telegin-fig3")))
