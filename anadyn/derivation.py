@@ -24,9 +24,14 @@ was printed before.  The order is
 6. the kinematics of the tip frame: T, J, both in one program, J̇ q̇
    (:mod:`anadyn.kinematics.tip`);
 7. the derivatives: ∂τ/∂q, ∂τ/∂q̇ the cheapest of the derivatives of the programs of τ (the
-   Jacobian accumulated by forward, reverse or vertex elimination, :mod:`anadyn.symbolic.tangent`)
-   and the adjoints of the twins' recursions (:mod:`anadyn.dynamics.recursive_derivatives`);
-   ∂q̈/∂q, ∂q̈/∂q̇ and H⁻¹ from them and the program of q̈ (:mod:`anadyn.dynamics.derivatives`);
+   Jacobian accumulated by forward, reverse or vertex elimination in greedy orders,
+   :mod:`anadyn.symbolic.tangent`) and the adjoints of the twins' recursions
+   (:mod:`anadyn.dynamics.recursive_derivatives`) — below DTAU_SEARCH_BELOW bodies, for a chain
+   without oblique rotating axes, the derivative of the program of τ whose greedy orders won
+   being the cheaper of those and of DTAU_SEARCH seeded perturbed orders (the searched
+   elimination, :func:`~anadyn.symbolic.tangent.searched`), unless an adjoint already beats it
+   by more than SEARCH_MARGIN; ∂q̈/∂q, ∂q̈/∂q̇ and H⁻¹ from them and the program of q̈
+   (:mod:`anadyn.dynamics.derivatives`);
 
 then the definitions are sealed.  Extras (energy, power, joint reactions) are computed by their
 own functions into a child layer of the definitions and returned as their own result objects.
@@ -473,8 +478,9 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     of a program of τ and on the chosen ∂τ (below TWIN_ONLY_FROM bodies, on the chosen one
     only from there on).  Below DTAU_SEARCH_BELOW bodies the cheaper of those two derivatives
     of programs of τ is the cheaper of its greedy vertex eliminations' best and DTAU_SEARCH
-    perturbed ones' (:func:`~anadyn.symbolic.tangent.searched`) — for a chain without oblique
-    rotating axes, unless an adjoint is cheaper than the former by more than SEARCH_MARGIN."""
+    perturbed ones' (:func:`~anadyn.symbolic.tangent.searched`; the former, already computed, is
+    handed to the search, not accumulated again) — for a chain without oblique rotating axes,
+    unless an adjoint is cheaper than the former by more than SEARCH_MARGIN."""
     from anadyn.dynamics.derivatives import fd_derivatives, tau_derivatives
     from anadyn.dynamics.recursive_derivatives import recursive_tau_derivatives
     from anadyn.dynamics.regroup import has_oblique_axes
@@ -489,7 +495,7 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     if st.N < DTAU_SEARCH_BELOW and not has_oblique_axes(st.model) and \
             all(weight(ads[best]) <= SEARCH_MARGIN * weight(b) for b in adjoints):
         # the search on the program of τ whose greedy eliminations won (never dearer)
-        ads[best] = tau_derivatives(taus[best], DTAU_SEARCH)
+        ads[best] = tau_derivatives(taus[best], DTAU_SEARCH, greedy=ads[best])
     dtau = ads[best]
     for b in adjoints:
         if weight(b) < weight(dtau):

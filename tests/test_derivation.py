@@ -177,3 +177,30 @@ def test_repr_for_notebooks(fig3):
 
     convert(tex.strip("$"))                  # parses
     assert "telegin-fig3" in repr(fig3)
+
+
+def test_the_searched_elimination_starts_from_the_greedy_one(monkeypatch):
+    # below DTAU_SEARCH_BELOW bodies the search on the program of τ whose greedy eliminations
+    # won is handed that program's greedy derivative, computed once; the result is the one of
+    # the search run from scratch
+    import anadyn.dynamics.derivatives as dv
+    from anadyn.derivation import DTAU_SEARCH, DTAU_SEARCH_BELOW
+
+    calls = []
+    plain = dv.tau_derivatives
+
+    def recorded(tau, search=0, greedy=None):
+        out = plain(tau, search, greedy)
+        calls.append((tau, search, greedy, out))
+        return out
+
+    monkeypatch.setattr(dv, "tau_derivatives", recorded)
+    model = load("ur5")
+    assert model.N < DTAU_SEARCH_BELOW
+    derive(model)
+    searches = [c for c in calls if c[1]]
+    assert [c[1] for c in searches] == [DTAU_SEARCH]
+    tau, _, greedy, out = searches[0]
+    assert any(c[0] is tau and not c[1] and c[3] is greedy for c in calls)
+    alone = plain(tau, DTAU_SEARCH)
+    assert (alone.assignments, alone.outputs) == (out.assignments, out.outputs)

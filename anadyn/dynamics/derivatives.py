@@ -32,11 +32,13 @@ TAU_PARTS = ("dtau_dq", "dtau_ddq")          # ∂τ/∂q, ∂τ/∂q̇ (C names
 FD_PARTS = ("dddq_dq", "dddq_ddq", "Hinv")    # ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂Q = H⁻¹
 
 
-def tau_derivatives(tau: Program, search: int = 0) -> Program:
+def tau_derivatives(tau: Program, search: int = 0, greedy: Program | None = None) -> Program:
     """The program ``tau_derivatives(q, dq, ddq)`` → (∂τ/∂q, ∂τ/∂q̇), each N×N row-major
     (module docstring), accumulated through the program ``tau``; ``search``: that many
-    perturbed vertex eliminations compared too (:func:`~anadyn.symbolic.tangent.searched`)."""
+    perturbed vertex eliminations compared too (:func:`~anadyn.symbolic.tangent.searched`), with
+    the greedy accumulations' best ``greedy`` (``tau_derivatives(tau)``) when already computed."""
     return differentiate(tau, ("q", "dq"), name="tau_derivatives", parts=TAU_PARTS, search=search,
+                         greedy=greedy,
                          doc="Derivatives of inverse dynamics: dtau_dq[i,k] = d tau_i / d q_k, "
                              "dtau_ddq[i,k] = d tau_i / d dq_k (d tau / d ddq = H; Coulomb "
                              "friction's derivative taken as zero).")

@@ -216,6 +216,7 @@ class _Sums:
     def __init__(self, assignments=()):
         self.by_term: dict = {}
         self.rhs: dict = {}
+        self.negated: dict = {}         # {t: _neg(t)}, shared by the copies
         for s, e in assignments:
             self.add(s, e)
 
@@ -224,15 +225,20 @@ class _Sums:
         out = _Sums()
         out.by_term = {t: list(ss) for t, ss in self.by_term.items()}
         out.rhs = dict(self.rhs)
+        out.negated = self.negated
         return out
 
     def add(self, s, e) -> None:
         """Index the assignment s = e (if e is a sum)."""
         if e.is_Add:
             self.rhs[s] = e
+            by_term, negated = self.by_term, self.negated
             for t in e.args:
-                self.by_term.setdefault(t, []).append((s, 1))
-                self.by_term.setdefault(_neg(t), []).append((s, -1))
+                by_term.setdefault(t, []).append((s, 1))
+                m = negated.get(t)
+                if m is None:
+                    m = negated[t] = _neg(t)
+                by_term.setdefault(m, []).append((s, -1))
 
     def written(self, p):
         """``p`` as σ s + (p − σ s), σ = ±1 and s the named sum that shares the most terms with
@@ -312,7 +318,8 @@ def eliminated(assignments, outputs, wrt, taken, order="markowitz-fill"):
     base, inner, outs = _graph(assignments, outputs, wrt, taken)
     if isinstance(order, str):
         return _eliminate(base, inner, outs, len(wrt), order)
-    return [_eliminate(base, inner, outs, len(wrt), o) for o in order]
+    done: dict = {}                 # orders that eliminate in one sequence give one result
+    return [_eliminate(base, inner, outs, len(wrt), o, done=done) for o in order]
 
 
 def _graph(assignments, outputs, wrt, taken) -> tuple:
@@ -370,11 +377,32 @@ def _graph(assignments, outputs, wrt, taken) -> tuple:
     return (pred, succ, new, name, sums), inner, outs
 
 
-def _eliminate(base, inner, outs, n, order, perturbed=None) -> tuple:
+def _eliminate(base, inner, outs, n, order, perturbed=None, done=None) -> tuple:
     """The vertex elimination of :func:`eliminated` in ``order`` on a copy of the graph
     ``base`` = (pred, succ, new assignments, namer, sums): (new assignments, Jacobian rows).
     ``perturbed`` = (λ, scale, tie) instead of ``order``: the criterion of vertex v times
-    ``scale[v]``, equals taken by ``tie[v]`` (:func:`searched`)."""
+    ``scale[v]``, equals taken by ``tie[v]`` (:func:`searched`).  ``done``: {sequence of
+    eliminated vertices: its result} of the eliminations of ``base`` run before — the result is
+    a function of the sequence alone (:func:`_sequence`), so a sequence met again is not
+    eliminated again."""
+    seq = _sequence(base, inner, order, perturbed)
+    if done is not None:
+        got = done.get(seq)
+        if got is None:
+            got = done[seq] = _eliminated_in(base, outs, n, seq)
+        return got
+    return _eliminated_in(base, outs, n, seq)
+
+
+def _sequence(base, inner, order, perturbed=None) -> tuple:
+    """The intermediate vertices of ``base`` in the order :func:`_eliminate` eliminates them
+    (arguments there): always the vertex of the least criterion (module docstring of
+    :func:`eliminated`), from a heap whose entries are checked (and pushed again) when popped.
+    The criterion reads the edges only, never their labels, and eliminating v adds the edges
+    pred(v) → succ(v) and removes v's, whatever the labels: the sequence is found on the edges
+    alone (sets), and the symbolic elimination (:func:`_eliminated_in`) follows it.  A heap's
+    entries (criterion, rank, v) are distinct but for copies of one entry, so what is popped
+    does not depend on the order of the pushes."""
     import heapq
 
     if perturbed is None:
@@ -383,39 +411,17 @@ def _eliminate(base, inner, outs, n, order, perturbed=None) -> tuple:
     else:
         lam, scale, ties = perturbed
         rev = ""
-    pred = [d if d is None else dict(d) for d in base[0]]
-    succ = [d if d is None else dict(d) for d in base[1]]
-    new, name, sums = list(base[2]), base[3].copy(), base[4].copy()
-
-    def factor(u, v):
-        # the label c_{u,v} as a factor: named once unless trivial
-        c = pred[v][u]
-        if _trivial(c):
-            return c
-        c = pred[v][u] = succ[u][v] = _label(c, f"c{u}_{v}", sums, name, new)
-        return c
-
-    def eliminate(v):
-        P, S = pred[v], succ[v]
-        for u in list(P):
-            a = factor(u, v)
-            su = succ[u]
-            for w in list(S):
-                x = a * factor(v, w)
-                old = su.get(w)
-                su[w] = pred[w][u] = x if old is None else old + x
-            del su[v]
-        for w in S:
-            del pred[w][v]
-        pred[v] = succ[v] = None
+    pred = [d if d is None else set(d) for d in base[0]]
+    succ = [d if d is None else set(d) for d in base[1]]
 
     def markowitz(v):
         P, S = pred[v], succ[v]
         m = len(P) * len(S)
         if not lam:
             return m
-        keys = S.keys()
-        have = sum(len(succ[u].keys() & keys) for u in P)
+        have = 0
+        for u in P:
+            have += len(succ[u] & S)
         return m + lam * (m - have - len(P) - len(S))
 
     if perturbed is None:
@@ -429,6 +435,7 @@ def _eliminate(base, inner, outs, n, order, perturbed=None) -> tuple:
     heap = [(degree(v), tie[v], v) for v in inner]
     heapq.heapify(heap)
     live = set(inner)
+    seq = []
     while heap:
         deg, rank, v = heapq.heappop(heap)
         if v not in live:
@@ -437,11 +444,54 @@ def _eliminate(base, inner, outs, n, order, perturbed=None) -> tuple:
         if now != deg:                  # its neighbourhood changed since it was pushed
             heapq.heappush(heap, (now, rank, v))
             continue
-        near = [u for u in pred[v] if u in live] + [w for w in succ[v] if w in live]
-        eliminate(v)
+        P, S = pred[v], succ[v]
+        near = [u for u in P if u in live] + [w for w in S if w in live]
+        for u in P:
+            su = succ[u]
+            su |= S
+            su.discard(v)
+        for w in S:
+            pw = pred[w]
+            pw |= P
+            pw.discard(v)
+        pred[v] = succ[v] = None
         live.discard(v)
+        seq.append(v)
         for x in near:
             heapq.heappush(heap, (degree(x), tie[x], x))
+    return tuple(seq)
+
+
+def _eliminated_in(base, outs, n, seq) -> tuple:
+    """(new assignments, Jacobian rows) of the vertex elimination of ``base`` (as in
+    :func:`_eliminate`) in the sequence ``seq``: eliminating v replaces each path u → v → w by
+    c_{u,w} ← c_{u,w} + c_{u,v} · c_{v,w}, each label used as a factor named first unless
+    trivial."""
+    pred = [d if d is None else dict(d) for d in base[0]]
+    succ = [d if d is None else dict(d) for d in base[1]]
+    new, name, sums = list(base[2]), base[3].copy(), base[4].copy()
+
+    def factor(u, v):
+        # the label c_{u,v} as a factor: named once unless trivial
+        c = pred[v][u]
+        if _trivial(c):
+            return c
+        c = pred[v][u] = succ[u][v] = _label(c, f"c{u}_{v}", sums, name, new)
+        return c
+
+    for v in seq:
+        P, S = pred[v], succ[v]
+        for u in list(P):
+            a = factor(u, v)
+            su = succ[u]
+            for w in list(S):
+                x = a * factor(v, w)
+                old = su.get(w)
+                su[w] = pred[w][u] = x if old is None else old + x
+            del su[v]
+        for w in S:
+            del pred[w][v]
+        pred[v] = succ[v] = None
     return new, [[pred[o].get(k, ZERO) for k in range(n)] for o in outs]
 
 
@@ -462,7 +512,8 @@ def searched(assignments, outputs, wrt, taken, cost, tries: int, seed: int = 0) 
     (λ, ε taking the values of SEARCH_LAMBDAS, SEARCH_SPREADS in turn, u and the order drawn),
     the rest each redraw a share SEARCH_REDRAWN of the u of the cheapest so far (a local search;
     it replaces the cheapest where cheaper).  ``random.Random(seed)`` draws: the same inputs
-    give the same elimination."""
+    give the same elimination.  A try whose perturbed criterion eliminates in the sequence of
+    one before (:func:`_sequence`) has that one's result and cost, not computed again."""
     import random
 
     base, inner, outs = _graph(assignments, outputs, wrt, taken)
@@ -470,6 +521,7 @@ def searched(assignments, outputs, wrt, taken, cost, tries: int, seed: int = 0) 
     n = len(wrt)
     best = None
     fresh = max(1, tries // 3)
+    met: dict = {}                  # {sequence of eliminated vertices: (result, its cost)}
     for k in range(tries):
         if k < fresh or best is None:
             lam = SEARCH_LAMBDAS[k % len(SEARCH_LAMBDAS)]
@@ -479,9 +531,13 @@ def searched(assignments, outputs, wrt, taken, cost, tries: int, seed: int = 0) 
         else:
             _, _, lam, eps, u, ties = best
             u = [rng.random() if rng.random() < SEARCH_REDRAWN else x for x in u]
-        got = _eliminate(base, inner, outs, n, None,
-                         (lam, {v: 1 + eps * x for v, x in zip(inner, u)}, ties))
-        c = cost(*got)
+        seq = _sequence(base, inner, None,
+                        (lam, {v: 1 + eps * x for v, x in zip(inner, u)}, ties))
+        had = met.get(seq)
+        if had is None:
+            got = _eliminated_in(base, outs, n, seq)
+            had = met[seq] = (got, cost(*got))
+        got, c = had
         if best is None or c < best[0]:
             best = (c, got, lam, eps, u, ties)
     return best[1]
@@ -493,7 +549,7 @@ MODES = ("forward", "reverse") + tuple(k + r for k in ELIMINATIONS for r in ("",
 
 def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
                   directional: dict | None = None, mode: str = "auto",
-                  search: int = 0) -> Program:
+                  search: int = 0, greedy: Program | None = None) -> Program:
     """The program of the derivatives of ``prog``'s outputs.
 
     ``wrt``: input names among ``prog.inputs`` (``("q", "dq")``): the outputs are, for each
@@ -511,7 +567,9 @@ def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
     derivative is always forward.  ``search`` (mode ``"auto"``): that many perturbed
     eliminations more (:func:`searched`), the cheapest of them CSE'd too, and of the two
     programs the one of the lower :func:`~anadyn.symbolic.program.weight` kept (the first of
-    equals: a search never makes a program dearer).
+    equals: a search never makes a program dearer).  ``greedy`` (with ``search``): the program
+    this call gives without ``search`` (the same arguments otherwise), already computed — the
+    one the search must beat, not accumulated again.
     """
     taken = {str(s) for s, _ in prog.assignments} | {str(s) for s, _, _ in prog.reads}
     if directional is not None:
@@ -537,11 +595,16 @@ def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
 
     if mode != "auto":
         return finished(*_accumulated(prog, seeds, len(wrt) * N, suffix, taken, mode))
-    options = [_accumulated(prog, seeds, len(wrt) * N, suffix, taken, m) for m in MODES[:2]]
-    options += _accumulated(prog, seeds, len(wrt) * N, suffix, taken, MODES[2:])
     memo: dict = {}
-    costs = [_cost(*o, memo) for o in options]
-    out = finished(*options[costs.index(min(costs))])
+    if greedy is not None and search:
+        if greedy.name != name or greedy.n_joints != N:
+            raise ValueError(f"the greedy program {greedy.name!r} is not this derivative's")
+        out = greedy
+    else:
+        options = [_accumulated(prog, seeds, len(wrt) * N, suffix, taken, m) for m in MODES[:2]]
+        options += _accumulated(prog, seeds, len(wrt) * N, suffix, taken, MODES[2:])
+        costs = [_cost(*o, memo) for o in options]
+        out = finished(*options[costs.index(min(costs))])
     if search:
         from anadyn.symbolic.program import weight
 

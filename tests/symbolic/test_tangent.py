@@ -175,3 +175,143 @@ def test_a_search_finds_a_cheaper_derivative_of_the_puma_and_is_repeatable():
     for tries in (1, 4):
         assert weight(differentiate(small, ("q", "dq"), name="d", doc="", search=tries)) <= \
             weight(differentiate(small, ("q", "dq"), name="d", doc=""))
+
+
+def _interleaved(base, inner, outs, n, order, perturbed=None):
+    """The vertex elimination as it was written before the sequence was found on the edges
+    alone: the greedy choice and the symbolic elimination interleaved, one heap (an independent
+    reference for :func:`~anadyn.symbolic.tangent._eliminate`)."""
+    import heapq
+
+    from anadyn.symbolic.tangent import ZERO, _label, _trivial
+
+    if perturbed is None:
+        kind, rev, _ = order.partition("-reverse")
+        lam = ELIMINATIONS[kind]
+    else:
+        lam, scale, ties = perturbed
+        rev = ""
+    pred = [d if d is None else dict(d) for d in base[0]]
+    succ = [d if d is None else dict(d) for d in base[1]]
+    new, name, sums = list(base[2]), base[3].copy(), base[4].copy()
+
+    def factor(u, v):
+        c = pred[v][u]
+        if _trivial(c):
+            return c
+        c = pred[v][u] = succ[u][v] = _label(c, f"c{u}_{v}", sums, name, new)
+        return c
+
+    def eliminate(v):
+        P, S = pred[v], succ[v]
+        for u in list(P):
+            a = factor(u, v)
+            su = succ[u]
+            for w in list(S):
+                x = a * factor(v, w)
+                old = su.get(w)
+                su[w] = pred[w][u] = x if old is None else old + x
+            del su[v]
+        for w in S:
+            del pred[w][v]
+        pred[v] = succ[v] = None
+
+    def markowitz(v):
+        P, S = pred[v], succ[v]
+        m = len(P) * len(S)
+        have = sum(len(succ[u].keys() & S.keys()) for u in P)
+        return m + lam * (m - have - len(P) - len(S)) if lam else m
+
+    degree = markowitz if perturbed is None else (lambda v: markowitz(v) * scale[v])
+    tie = {v: (-v if rev else v) for v in inner} if perturbed is None else ties
+    heap = [(degree(v), tie[v], v) for v in inner]
+    heapq.heapify(heap)
+    live = set(inner)
+    while heap:
+        deg, rank, v = heapq.heappop(heap)
+        if v not in live:
+            continue
+        if degree(v) != deg:
+            heapq.heappush(heap, (degree(v), rank, v))
+            continue
+        near = [u for u in pred[v] if u in live] + [w for w in succ[v] if w in live]
+        eliminate(v)
+        live.discard(v)
+        for x in near:
+            heapq.heappush(heap, (degree(x), tie[x], x))
+    return new, [[pred[o].get(k, ZERO) for k in range(n)] for o in outs]
+
+
+def _graph_of(prog: Program):
+    from anadyn.symbolic.tangent import _graph
+
+    N = prog.n_joints
+    by = {(a, k): x for x, a, k in prog.reads}
+    wrt = [by[a, k] for a in ("q", "dq") for k in range(N) if (a, k) in by]
+    taken = {str(x) for x, _ in prog.assignments} | {str(x) for x, _, _ in prog.reads}
+    return _graph(prog.assignments, prog.outputs, wrt, taken), wrt, taken
+
+
+def _same(a, b) -> bool:
+    """Two (new assignments, rows) alike, names and the layout of every sum included."""
+    return [(str(s), str(e)) for s, e in a[0]] == [(str(s), str(e)) for s, e in b[0]] and \
+        [[str(x) for x in r] for r in a[1]] == [[str(x) for x in r] for r in b[1]]
+
+
+@pytest.mark.parametrize("which", ["random0", "random1", "random2", "puma560"])
+def test_the_sequence_found_on_the_edges_eliminates_as_the_interleaved_greedy_choice(which):
+    # every greedy order and perturbed ones (as the search draws them): the same assignments,
+    # names and rows as the reference that chooses while it eliminates
+    import random
+
+    from anadyn.symbolic.tangent import _eliminate
+
+    prog = derived("puma560").program("tau") if which == "puma560" else \
+        _random_program(np.random.default_rng(20 + int(which[-1])), n=2 + int(which[-1]))
+    (base, inner, outs), wrt, _ = _graph_of(prog)
+    for order in MODES[2:]:
+        assert _same(_eliminate(base, inner, outs, len(wrt), order),
+                     _interleaved(base, inner, outs, len(wrt), order)), order
+    rng = random.Random(1)
+    for lam in (0, 1, 3):
+        perturbed = (lam, {v: 1 + 0.3 * rng.random() for v in inner},
+                     {v: rng.random() for v in inner})
+        assert _same(_eliminate(base, inner, outs, len(wrt), None, perturbed),
+                     _interleaved(base, inner, outs, len(wrt), None, perturbed)), lam
+
+
+def test_orders_of_one_sequence_are_eliminated_once(monkeypatch):
+    # the eliminations of one graph in several orders: each order's result is the one it gives
+    # alone, and a sequence met again (a chain: every order is the same) is not run again
+    import anadyn.symbolic.tangent as tg
+
+    prog = _random_program(np.random.default_rng(24), n=3)
+    (base, inner, outs), wrt, taken = _graph_of(prog)
+    together = eliminated(prog.assignments, prog.outputs, wrt, taken, MODES[2:])
+    for order, got in zip(MODES[2:], together):
+        assert _same(got, eliminated(prog.assignments, prog.outputs, wrt, taken, order)), order
+    x = se.Symbol("x")
+    chain = [(se.Symbol("v1"), x * x)] + [(se.Symbol(f"v{i + 1}"), se.Symbol(f"v{i}") * x)
+                                          for i in range(1, 6)]
+    runs = []
+    run = tg._eliminated_in
+    monkeypatch.setattr(tg, "_eliminated_in", lambda *a: runs.append(a[-1]) or run(*a))
+    got = eliminated(chain, [se.Symbol("v6")], [x], set(), MODES[2:])
+    assert len(runs) == 1 and all(g is got[0] for g in got)
+
+
+def test_a_search_given_the_greedy_best_gives_what_it_gives_alone(monkeypatch):
+    # ``greedy``: the program of the same call without the search, not accumulated again
+    import anadyn.symbolic.tangent as tg
+
+    tau = derived("ur5").program("tau")
+    alone = differentiate(tau, ("q", "dq"), name="d", doc="", search=12)
+    greedy = differentiate(tau, ("q", "dq"), name="d", doc="")
+    accumulated = tg._accumulated
+    monkeypatch.setattr(tg, "_accumulated", lambda *a: pytest.fail("accumulated again"))
+    given = differentiate(tau, ("q", "dq"), name="d", doc="", search=12, greedy=greedy)
+    assert (given.assignments, given.outputs, given.reads) == \
+        (alone.assignments, alone.outputs, alone.reads)
+    with pytest.raises(ValueError):
+        differentiate(tau, ("q", "dq"), name="other", doc="", search=12, greedy=greedy)
+    monkeypatch.setattr(tg, "_accumulated", accumulated)
