@@ -164,7 +164,21 @@ class _Pickler(pickle.Pickler):
                 if i is None:
                     i = seen[a] = walk(a)
                 ids.append(i)
-            return self._compound((tag, tuple(ids)))
+            node = (tag, tuple(ids))
+            if self._merged:
+                return self._add(node)
+            table, built = self.table, self.built
+            i = len(table)
+            table.append(node)          # new (:meth:`_compound`)
+            if built is not None:       # _made's sum, product or power, inline
+                if tag == "*":
+                    built.append(se_Mul(built[ids[1]], built[ids[0]]) if len(ids) == 2 else
+                                 se_Mul(*[built[k] for k in reversed(ids)]))
+                elif tag == "+":
+                    built.append(se_Add(*[built[k] for k in reversed(ids)]))
+                else:
+                    built.append(se_Pow(built[ids[0]], built[ids[1]]))
+            return i
         return self._other(e)
 
     def _other(self, e) -> int:
@@ -204,6 +218,7 @@ _BASIC = None
 
 
 _COMPOUND: dict = {}            # the classes of sums, products and powers → their tags
+se_Add = se_Mul = se_Pow = None  # their constructors (symengine imported when first needed)
 
 
 def _Basic():
@@ -211,6 +226,8 @@ def _Basic():
     import symengine
 
     _COMPOUND.update({symengine.Add: "+", symengine.Mul: "*", symengine.Pow: "^"})
+    global se_Add, se_Mul, se_Pow
+    se_Add, se_Mul, se_Pow = symengine.Add, symengine.Mul, symengine.Pow
     _BASIC = symengine.Basic
     return _BASIC
 
