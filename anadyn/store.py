@@ -109,19 +109,14 @@ class _Pickler(pickle.Pickler):
         _Basic()
         self.table: list = []
         self.built: list | None = [] if build else None   # with ``build``: _build(table)
-        self._index: dict = {}        # node → its index (of the compound nodes: see _compound)
+        self._index: dict = {}        # node → its index (of the compound nodes: see _walk)
         self._merged = False          # two unequal expressions met with one node
         self._atoms: dict = {}        # symbol or integer → its index
         self._seen: dict = {}         # an expression met before → its index
 
     def persistent_id(self, obj):
         """A SymEngine expression's index in the node table, None for anything else."""
-        if not isinstance(obj, _BASIC):
-            return None
-        i = self._seen.get(obj)
-        if i is None:
-            i = self._seen[obj] = self._walk(obj)
-        return i
+        return self._node(obj) if isinstance(obj, _BASIC) else None
 
     def _add(self, node) -> int:
         i = self._index.get(node)
@@ -137,26 +132,14 @@ class _Pickler(pickle.Pickler):
             self._index.update((n, k) for k, n in enumerate(self.table) if n[0] in "+*^")
         return i
 
-    def _compound(self, node) -> int:
-        """The index of the node of a sum, product or power met for the first time.  Until two
-        unequal expressions have met with one node (:meth:`_add`), such a node is new: its
-        arguments' indices stand each for one expression (up to equality), and a sum, product
-        or power is determined by its arguments in order, so an equal node would be an equal
-        expression, met before; it is appended without a look-up."""
-        if self._merged:
-            return self._add(node)
-        i = len(self.table)
-        self.table.append(node)
-        if self.built is not None:
-            self.built.append(_made(node, self.built))
-        return i
-
     def _walk(self, e) -> int:
         """The index of the node of ``e``, met for the first time: its arguments' nodes first,
         each looked up if met before (a shared subexpression, reached again from another
         parent, is not walked again: the table is the same, in the same order, as a walk of
         every occurrence would give)."""
         tag = _COMPOUND.get(type(e))
+        if tag is None and (e.is_Add or e.is_Mul or e.is_Pow):
+            tag = "+" if e.is_Add else "*" if e.is_Mul else "^"
         if tag is not None:             # sums, products and powers: most nodes
             seen, walk, ids = self._seen, self._walk, []
             for a in e.args:
@@ -167,9 +150,13 @@ class _Pickler(pickle.Pickler):
             node = (tag, tuple(ids))
             if self._merged:
                 return self._add(node)
+            # until two unequal expressions have met with one node (:meth:`_add`), this node is
+            # new: its arguments' indices stand each for one expression (up to equality), and a
+            # sum, product or power is determined by its arguments in order, so an equal node
+            # would be an equal expression, met before; it is appended without a look-up
             table, built = self.table, self.built
             i = len(table)
-            table.append(node)          # new (:meth:`_compound`)
+            table.append(node)
             if built is not None:       # _made's sum, product or power, inline
                 if tag == "*":
                     built.append(se_Mul(built[ids[1]], built[ids[0]]) if len(ids) == 2 else
@@ -184,9 +171,6 @@ class _Pickler(pickle.Pickler):
     def _other(self, e) -> int:
         # a symbol or an integer met before is looked up (equal atoms of these kinds have
         # equal nodes)
-        if e.is_Add or e.is_Mul or e.is_Pow:
-            return self._compound(("+" if e.is_Add else "*" if e.is_Mul else "^",
-                                   tuple([self._node(a) for a in e.args])))
         if e.is_Symbol or e.is_Integer:
             i = self._atoms.get(e)
             if i is None:

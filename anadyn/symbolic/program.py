@@ -293,6 +293,15 @@ def _shared_subtrees(temps: list, reduced: list, known: dict, fresh) -> tuple[li
     new: list = []
     done: dict = {}
 
+    def top(e):                       # e with its arguments rebuilt (a temporary's own too)
+        if e.is_Atom:
+            return e
+        args = e.args
+        parts = [rebuilt(a) for a in args]
+        if all(p is a for p, a in zip(parts, args)):
+            return e
+        return type(e)(*parts) if (e.is_Add or e.is_Mul or e.is_Pow) else e.func(*parts)
+
     def rebuilt(e):
         if e.is_Atom:
             return e
@@ -302,12 +311,7 @@ def _shared_subtrees(temps: list, reduced: list, known: dict, fresh) -> tuple[li
         r = done.get(e)
         if r is not None:
             return r
-        args = e.args
-        parts = [rebuilt(a) for a in args]
-        if any(p is not a for p, a in zip(parts, args)):
-            y = type(e)(*parts) if (e.is_Add or e.is_Mul or e.is_Pow) else e.func(*parts)
-        else:
-            y = e
+        y = top(e)
         if e in repeated:
             s = fresh()
             new.append((s, y))
@@ -315,17 +319,9 @@ def _shared_subtrees(temps: list, reduced: list, known: dict, fresh) -> tuple[li
         done[e] = y
         return y
 
-    def top(e):                       # a temporary's own expression: its arguments rebuilt
-        if e.is_Atom:
-            return e
-        args = e.args
-        parts = [rebuilt(a) for a in args]
-        if all(p is a for p, a in zip(parts, args)):
-            return e
-        return type(e)(*parts) if (e.is_Add or e.is_Mul or e.is_Pow) else e.func(*parts)
-
     temps = [(s, top(e)) for s, e in temps]
     reduced = [rebuilt(e) for e in reduced]
+    visit = top = rebuilt = None    # the closures refer to each other: a cycle otherwise
     return temps + new, reduced
 
 
