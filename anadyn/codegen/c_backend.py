@@ -28,6 +28,7 @@ from pathlib import Path
 
 
 from anadyn.codegen.printer import Printer
+from anadyn.codegen.schedule import schedule
 from anadyn.symbolic.program import Program
 from anadyn.codegen.template import render as render_template
 
@@ -191,15 +192,21 @@ def _function(prefix: str, prog: Program, has_params: bool, pr: CPrinter) -> _CF
                                 f"{SINCOS_S if fn == 'sin' else SINCOS_C}[{k}];")
     if pr.order_sums:
         pr.ready = {s: (CALL if s in trig_defs(prog) else 0) for s, _ in prog.assignments}
+    defines, reads, lines = [], [], []
     for s, e in rest:
-        body.append(f"const double {pr(s)} = {pr(e)};")
+        defines.append(s)
+        reads.append(e.free_symbols)
+        lines.append(f"const double {pr(s)} = {pr(e)};")
         if pr.ready is not None:
             pr.ready[s] = pr.time(e)
     starts = [first for _, first in outs] + [len(prog.outputs)]
     for (o, first), end in zip(outs, starts[1:]):
         for idx in range(first, end):
-            body.append(f"{o}[{idx - first}] = {pr(prog.outputs[idx])};")
+            defines.append(None)
+            reads.append(prog.outputs[idx].free_symbols)
+            lines.append(f"{o}[{idx - first}] = {pr(prog.outputs[idx])};")
     pr.ready = None
+    body += [lines[i] for i in schedule(defines, reads)]
     return _CFunction(prog.name, sig, prog.doc, body, prog.ops, bool(trig))
 
 
