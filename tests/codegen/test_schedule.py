@@ -3,9 +3,9 @@ keeps few values live, checked against the dependencies and against the order as
 import numpy as np
 import pytest
 
-from anadyn import derive, load
 from anadyn.codegen.c_backend import _sincos_pairs
 from anadyn.codegen.schedule import schedule
+from tests.conftest import derived
 
 
 def live_counts(defines, reads, order):
@@ -101,7 +101,7 @@ def test_fewer_values_live_on_the_programs_printed(robot):
     # the C backend's statements of ∂τ and τ: the scheduled order holds fewer values live
     # than the program's own (outputs last) at the peak and on average (PUMA 560's ∂τ: peak
     # 181 → 157, mean −16 %)
-    dyn = derive(load(robot))
+    dyn = derived(robot)
     for name in ("tau_derivatives", "tau"):
         prog = dyn.program(name)
         _, rest = _sincos_pairs(prog)
