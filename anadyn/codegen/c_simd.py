@@ -28,21 +28,35 @@ What reads no state (parameters, numbers, and the outputs made of them) is compu
 call, before the loop, into lane rows the loop leaves alone.  The n mod W states after the
 last full block go through the scalar function ``<name>_<f>`` (the library holds both).
 
-libm's ``sin``, ``cos``, ``tan``, ``exp``, ``log`` and ``pow`` are declared ``#pragma omp
-declare simd notinbranch`` under names of their own bound to libm's symbols (``anadyn_vsin``
-… ``__asm__("sin")``): GCC then calls glibc's vector math library libmvec inside the loop
-(``_ZGVeN8v_sin`` with AVX-512, ``_ZGVdN4v_sin`` twice with AVX2, …; glibc documents ≤ 4 ulp
-for them, and the tests measure it), without treating them as its built-ins (it would fuse
-sin x and cos x into one ``sincos``, which it does not vectorise).  √x is x^0.5 through the
-vector pow (libm's ``sqrt`` may set errno, which keeps the loop scalar), and sign x is printed
-``(double)((x > 0.0) - (x < 0.0))``, which GCC if-converts.
+sin and cos, in the loop, are the file's own inline functions ``anadyn_sin`` / ``anadyn_cos``:
+x = k·π/2 + r, k the nearest integer to 2x/π (x·2/π + 1.5·2⁵², whose low mantissa bits are k's),
+r = x − k·π/2 with π/2 in fdlibm's four pieces (Cody–Waite; k times the first three exact for
+|k| < 2²⁰), fdlibm's minimax polynomials of sin and cos on |r| ≤ π/4, the quadrant k mod 4 by
+bit operations (a select and a sign flip, no branch).  Inlined, they cost no call — a call to
+libmvec clobbers every vector register, so that everything live is spilled around it — and
+sin x and cos x of one x share the reduction and both polynomials (GCC's CSE: the same pure
+expressions), which the two libmvec calls did not: on fig1's H (sin and cos of two angles per
+state) that was ~40% of the time.  Within 2 ulp of libm's for |x| ≤ ``ANADYN_TRIG_MAX`` = 10⁵
+(the tests measure it); the loop ORs ``!(fabs(x) <= ANADYN_TRIG_MAX)`` over its arguments (a
+``reduction(|:big)`` of a ``long``: 64-bit lanes like the doubles', else GCC 12 picks 256-bit
+vectors), and a block with one past it, or a NaN, is run by the scalar functions instead.
+What reads no state (parameters) takes libm's sin and cos, once per call.
+
+libm's ``tan``, ``exp``, ``log`` and ``pow`` are declared ``#pragma omp declare simd
+notinbranch`` under names of their own bound to libm's symbols (``anadyn_vexp`` …
+``__asm__("exp")``): GCC then calls glibc's vector math library libmvec inside the loop
+(``_ZGVeN8v_exp`` with AVX-512, ``_ZGVdN4v_exp`` twice with AVX2, …; glibc documents ≤ 4 ulp
+for them, and the tests measure it), without treating them as its built-ins.  √x is x^0.5
+through the vector pow (libm's ``sqrt`` may set errno, which keeps the loop scalar), and sign x
+is printed ``(double)((x > 0.0) - (x < 0.0))``, which GCC if-converts.
 
 Written for (the file's header states it): ``cc -std=gnu99 -O3 -march=native -fopenmp-simd``
 and ``-lmvec -lm`` (GCC ≥ 6 on x86-64 with glibc ≥ 2.22; tan ≥ 2.35) — GNU C rather than C99
 for the contraction of ``a*b + c`` into fused multiply–adds.  Where the compiler lacks these
 flags or libmvec, :mod:`anadyn.numeric.compiled` compiles the plain loop instead.  The results
-are those of the scalar functions up to rounding (the vector sin/cos differ from libm's in
-the last bits; fused multiply–adds); the tests hold them to 1e-12 relative.
+are those of the scalar functions up to rounding (the inline sin/cos and libmvec's functions
+differ from libm's in the last bits; fused multiply–adds); the tests hold them to 1e-12
+relative.
 """
 from __future__ import annotations
 
@@ -63,15 +77,27 @@ VECTOR_MATH = {"sin": 1, "cos": 1, "tan": 1, "exp": 1, "log": 1, "pow": 2}
 KERNEL_NAMES = {"n", "i", "j", "l", "W", "out", "p", "o_"} | \
     {f"anadyn_v{f}" for f in [*VECTOR_MATH, "sqrt"]} | \
     {"anadyn_v4", "anadyn_i4", "anadyn_v8", "anadyn_i8", "anadyn_transpose4",
-     "anadyn_transpose8", "ANADYN_SHUFFLE", "ANADYN_SHUFFLE8"}
+     "anadyn_transpose8", "ANADYN_SHUFFLE", "ANADYN_SHUFFLE8", "anadyn_sin", "anadyn_cos",
+     "anadyn_reduce", "anadyn_ksin", "anadyn_kcos", "anadyn_quadrant", "ANADYN_TRIG_MAX",
+     "big"}
 
 
 class SimdPrinter(CPrinter):
     """The C printer with libm's functions through their vector declarations
     (``anadyn_vsin`` …, :data:`VECTOR_MATH`), powers above 4 and real powers through the vector
-    pow, √x as ``anadyn_vsqrt(x)`` (a macro: x^0.5 by the vector pow)."""
+    pow, √x as ``anadyn_vsqrt(x)`` (a macro: x^0.5 by the vector pow).
+
+    With ``lanes`` (the body of the vector loop), sin and cos are the file's inline kernels
+    ``anadyn_sin`` / ``anadyn_cos`` instead, and the text of each distinct argument is kept in
+    ``trig_args`` (in order of appearance): the kernels hold for |x| ≤ ``ANADYN_TRIG_MAX``, and
+    the loop checks its arguments against it."""
 
     funcs = {**{f: f"anadyn_v{f}" for f in VECTOR_MATH}, "sqrt": "anadyn_vsqrt"}
+    lanes = False
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.trig_args: list[str] = []
 
     def power(self, base: str, k: int) -> str:
         return "*".join([base] * k) if k <= 4 else f"anadyn_vpow({base}, {k}.0)"
@@ -82,11 +108,17 @@ class SimdPrinter(CPrinter):
     def print(self, e) -> str:
         """As :meth:`CPrinter.print`, with sign x as ``((double)((x > 0.0) - (x < 0.0)))``: the
         same +1, −1, 0, as one integer difference GCC vectorises (the scalar form, a difference
-        of two converted comparisons, keeps it from if-converting the loop)."""
+        of two converted comparisons, keeps it from if-converting the loop); in the loop's body,
+        sin x and cos x as ``anadyn_sin(x)`` and ``anadyn_cos(x)``."""
         if e.is_Function and type(e).__name__ == "sign":
             x = self.print(e.args[0])
             x = x if e.args[0].is_Atom else f"({x})"
             return f"((double)(({x} > 0.0) - ({x} < 0.0)))"
+        if self.lanes and e.is_Function and type(e).__name__ in ("sin", "cos"):
+            x = self.print(e.args[0])
+            if x not in self.trig_args:
+                self.trig_args.append(x)
+            return f"anadyn_{type(e).__name__}({x})"
         return super().print(e)
 
 
@@ -129,10 +161,18 @@ def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
             pre.append(f"const double {pr(s)} = p[{i}];")
         else:
             body.append(f"const double {pr(s)} = {a}_[{i}][l];")
+
+    def lanewise(e) -> str:
+        pr.lanes = True
+        try:
+            return pr(e)
+        finally:
+            pr.lanes = False
+
     for s, e in prog.assignments:
         if e.free_symbols & lane:
             lane.add(s)
-            body.append(f"const double {pr(s)} = {pr(e)};")
+            body.append(f"const double {pr(s)} = {lanewise(e)};")
         else:
             pre.append(f"const double {pr(s)} = {pr(e)};")
     rows: dict = {}                              # output expression -> its lane row
@@ -140,8 +180,13 @@ def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
     for e in prog.outputs:
         if e not in rows:
             rows[e] = len(rows)
-            (body if e.free_symbols & lane else fixed).append(f"o_[{rows[e]}][l] = {pr(e)};")
+            if e.free_symbols & lane:
+                body.append(f"o_[{rows[e]}][l] = {lanewise(e)};")
+            else:
+                fixed.append(f"o_[{rows[e]}][l] = {pr(e)};")
         row_of.append(rows[e])
+    # the kernels' range: an argument past it (or NaN) sends the block to the scalar function
+    body += [f"big |= !(fabs({x}) <= ANADYN_TRIG_MAX);" for x in pr.trig_args]
     transposes = []                              # (rows, destination, stride, entries stored)
     for o, n_, first in parts:
         j = 0
@@ -151,12 +196,14 @@ def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
             transposes.append((r, f"{o} + i * {n_} + {j}", n_, min(w, n_ - j)))
             j += w
     inputs = [a for a in prog.inputs if any(x == a and s in lane for s, x, _ in prog.reads)]
+    lane_call = [c.replace("i * ", "(i + l) * ") for c in call]    # state i + l of a block
     return dict(name=prog.name, signature=f"{prefix}_{prog.name}_batch(long n, {', '.join(args)})",
                 inputs=inputs, N=N, size=size, rows=len(rows), parts=parts,
                 has_params=has_params, pre=pre, body=body, fixed=fixed, transposes=transposes,
                 stores=[f"{o}[(i + l) * {n_} + {j}] = o_[{row_of[first + j]}][l];"
                         for o, n_, first in parts for j in range(n_)],
-                scalar_call=f"{prefix}_{prog.name}({', '.join(call)})")
+                scalar_call=f"{prefix}_{prog.name}({', '.join(call)})",
+                trig=bool(pr.trig_args), block_call=f"{prefix}_{prog.name}({', '.join(lane_call)})")
 
 
 def render(dyn, progs, stem: str) -> str:

@@ -2,8 +2,9 @@
 1e-12 on the built-in arms, a random robot and a model with symbolic parameters, for every
 batch size (the remainder states too) and each of the three ways back to the row-major
 arrays (no AVX, AVX2, AVX-512) for every output size modulo 8; really vectorised (GCC's
-report); libmvec's sin/cos within their documented 4 ulp of libm's; the plain loop where the
-build fails."""
+report); the inline sin/cos within 2 ulp of libm's, blocks with arguments past their range run
+by the scalar functions; libmvec's exp/log/pow within their documented 4 ulp of libm's; the
+plain loop where the build fails."""
 import ctypes
 import ctypes.util
 import platform
@@ -234,39 +235,94 @@ def test_the_loops_are_vectorised(name, tmp_path, simd_ok):
     assert set(loops) <= done, sorted(set(loops) - done)
 
 
-def test_vector_sin_cos_within_4_ulp(tmp_path, simd_ok):
-    """libmvec's sin and cos, as the kernels call them, against libm's, at 4·10⁵ points of
-    [−π, π] and [−10⁵, 10⁵]: within glibc's documented bound of 4 ulp."""
+def _libm(*names):
+    libm = ctypes.CDLL(ctypes.util.find_library("m"))
+    for f in names:
+        getattr(libm, f).restype = ctypes.c_double
+        getattr(libm, f).argtypes = [ctypes.c_double]
+    return libm
+
+
+def _ulp(v, r):
+    return np.abs(v - r) / np.spacing(np.abs(r))
+
+
+def test_inline_sin_cos_within_2_ulp(tmp_path, simd_ok):
+    """The file's own sin and cos (``anadyn_sin``, ``anadyn_cos``: the kernels' reduction and
+    polynomials), in an `omp simd` loop as the kernels call them, against libm's at 6·10⁵
+    points of [−π, π], [−10⁵, 10⁵] and within 10⁻⁶ of multiples of π/2 (where the reduction
+    cancels; and at π, π/2, 0, ±10⁵): within 2 ulp (libmvec's bound is 4)."""
+    if not simd_ok:
+        pytest.skip("no vectorised build")
+    (tmp_path / "x.h").write_text("")
+    (tmp_path / "x_simd.c").write_text(c_simd.render(derived("telegin-fig1"), [], "x"))
+    src = tmp_path / "k.c"
+    src.write_text('#include "x_simd.c"\n'
+                   "void f(long n, const double *x, double *s, double *c)\n{\n    long i;\n"
+                   "#pragma omp simd simdlen(8)\n    for (i = 0; i < n; ++i) {\n"
+                   "        s[i] = anadyn_sin(x[i]);\n        c[i] = anadyn_cos(x[i]);\n"
+                   "    }\n}\n")
+    so = tmp_path / "k.so"
+    subprocess.run(["cc", *compiled.SIMD_FLAGS, str(src), "-o", str(so), *c_simd.LIBS],
+                   check=True)
+    lib = ctypes.CDLL(str(so))
+    libm = _libm("sin", "cos")
+    rng = np.random.default_rng(0)
+    k = rng.integers(-60_000, 60_000, 200_000)
+    x = np.concatenate([rng.uniform(-np.pi, np.pi, 200_000), rng.uniform(-1e5, 1e5, 200_000),
+                        k * (np.pi / 2) + rng.uniform(-1e-6, 1e-6, k.size),
+                        [np.pi, -np.pi, np.pi / 2, 0.0, 1e5, -1e5, 1e-300]])
+    s, c = np.empty_like(x), np.empty_like(x)
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.f(ctypes.c_long(len(x)), *(a.ctypes.data_as(dp) for a in (x, s, c)))
+    assert _ulp(s, np.array([libm.sin(t) for t in x])).max() <= 2.0
+    assert _ulp(c, np.array([libm.cos(t) for t in x])).max() <= 2.0
+
+
+def test_arguments_past_the_kernels_range(tmp_path):
+    """A block with an angle past ANADYN_TRIG_MAX (10²², where the reduction means nothing),
+    or a NaN, is run by the scalar functions: the same numbers as they give, the NaN where
+    they put it; the other blocks unchanged."""
+    v, s = _pair(derived("telegin-fig1"), tmp_path)
+    q, dq, ddq = random_states(v.N, 8 * 4 + 3, seed=4)
+    q[9, 2], q[20, 4], q[34, 5] = 1e22, -3e5, 1e22
+    q[26, 5] = np.nan
+    for f, k in MAIN:
+        a = (q, dq, ddq)[:k]
+        x, y = getattr(v, f)(*a), getattr(s, f)(*a)
+        assert np.array_equal(np.isnan(x), np.isnan(y)), f
+        ok = ~np.isnan(y)
+        assert np.abs(x[ok] - y[ok]).max() / np.abs(y[ok]).max() < TOL, f
+
+
+def test_vector_math_within_4_ulp(tmp_path, simd_ok):
+    """libmvec's exp, log and pow (√x), as the kernels call them, against libm's at 2·10⁵
+    points each: within glibc's documented bound of 4 ulp."""
     if not simd_ok:
         pytest.skip("no libmvec")
     src = tmp_path / "v.c"
-    src.write_text("#pragma omp declare simd notinbranch\n"
-                   "extern double anadyn_vsin(double) __asm__(\"sin\");\n"
-                   "#pragma omp declare simd notinbranch\n"
-                   "extern double anadyn_vcos(double) __asm__(\"cos\");\n"
-                   "void f(long n, const double *x, double *s, double *c)\n{\n    long i;\n"
-                   "#pragma omp simd simdlen(8)\n    for (i = 0; i < n; ++i) {\n"
-                   "        s[i] = anadyn_vsin(x[i]);\n        c[i] = anadyn_vcos(x[i]);\n"
-                   "    }\n}\n")
+    src.write_text("".join(f"#pragma omp declare simd notinbranch\n"
+                           f"extern double anadyn_v{f}({a}) __asm__(\"{f}\");\n"
+                           for f, a in (("exp", "double"), ("log", "double"),
+                                        ("pow", "double, double"))) +
+                   "void f(long n, const double *x, double *e, double *g, double *r)\n{\n"
+                   "    long i;\n#pragma omp simd simdlen(8)\n    for (i = 0; i < n; ++i) {\n"
+                   "        e[i] = anadyn_vexp(x[i] / 1000.0);\n"
+                   "        g[i] = anadyn_vlog(x[i] + 1e5);\n"
+                   "        r[i] = anadyn_vpow(x[i] + 1e5, 0.5);\n    }\n}\n")
     so = tmp_path / "v.so"
     subprocess.run(["cc", *compiled.SIMD_FLAGS, str(src), "-o", str(so), *c_simd.LIBS],
                    check=True)
     assert "ZGV" in subprocess.run(["nm", "-D", str(so)], capture_output=True,
                                    text=True).stdout            # the vector variants
     lib = ctypes.CDLL(str(so))
-    libm = ctypes.CDLL(ctypes.util.find_library("m"))
-    libm.sin.restype = libm.cos.restype = ctypes.c_double
-    libm.sin.argtypes = libm.cos.argtypes = [ctypes.c_double]
-    rng = np.random.default_rng(0)
-    x = np.concatenate([rng.uniform(-np.pi, np.pi, 200_000), rng.uniform(-1e5, 1e5, 200_000)])
-    s, c = np.empty_like(x), np.empty_like(x)
+    libm = _libm("exp", "log", "sqrt")
+    x = np.random.default_rng(0).uniform(-1e5, 1e5, 200_000)
+    e, g, r = (np.empty_like(x) for _ in range(3))
     dp = ctypes.POINTER(ctypes.c_double)
-    lib.f(ctypes.c_long(len(x)), *(a.ctypes.data_as(dp) for a in (x, s, c)))
-    sin_ref = np.array([libm.sin(t) for t in x])
-    cos_ref = np.array([libm.cos(t) for t in x])
-    for v, r in ((s, sin_ref), (c, cos_ref)):
-        ulp = np.abs(v - r) / np.spacing(np.abs(r))
-        assert ulp.max() <= 4.0
+    lib.f(ctypes.c_long(len(x)), *(a.ctypes.data_as(dp) for a in (x, e, g, r)))
+    for v, f, t in ((e, libm.exp, x / 1000.0), (g, libm.log, x + 1e5), (r, libm.sqrt, x + 1e5)):
+        assert _ulp(v, np.array([f(y) for y in t])).max() <= 4.0
 
 
 def test_the_library_is_built_with_the_flags_the_file_states():

@@ -4,9 +4,11 @@
  * (structure of arrays), one `omp simd` loop over the lanes runs the straight-line program into
  * lane rows of the outputs (one row per distinct output), which are transposed back (with AVX:
  * 8x8 and 4x4 blocks in vector registers, the next block's output lines prefetched for
- * writing); what reads no state is computed once, before the loop.  The n mod W states left
- * are run by the scalar functions of anadyn_telegin_fig1.h.
- * Equal to those up to rounding (libmvec's vector sin, cos, ...: <= 4 ulp; fused multiply-adds).
+ * writing); what reads no state is computed once, before the loop.  The n mod W states left,
+ * and a block with an argument of sin or cos past ANADYN_TRIG_MAX, are run by the scalar
+ * functions of anadyn_telegin_fig1.h.
+ * Equal to those up to rounding (the inline sin, cos: <= 2 ulp; libmvec's exp, log, ...:
+ * <= 4 ulp; fused multiply-adds).
  *
  * Written for:  cc -std=gnu99 -O3 -march=native -fopenmp-simd ... -lmvec -lm
  */
@@ -17,8 +19,8 @@
 #define W 8
 
 /* libm's functions under names of their own, with vector variants (glibc's libmvec:
- * _ZGVdN4v_sin, _ZGVeN8v_sin, ...); not GCC's built-ins, which it would fuse into a sincos call
- * that it does not vectorise */
+ * _ZGVdN4v_exp, _ZGVeN8v_exp, ...); not GCC's built-ins (it would fuse sin x and cos x into a
+ * sincos call that it does not vectorise); sin and cos as such only outside the loops */
 #pragma omp declare simd notinbranch
 extern double anadyn_vsin(double) __asm__("sin");
 #pragma omp declare simd notinbranch
@@ -32,6 +34,64 @@ extern double anadyn_vlog(double) __asm__("log");
 #pragma omp declare simd notinbranch
 extern double anadyn_vpow(double, double) __asm__("pow");
 #define anadyn_vsqrt(x) anadyn_vpow((x), 0.5)
+
+/* sin x and cos x inside the vector loops, inlined (no call, which would spill every vector
+ * register; sin x and cos x of one x share the reduction and the polynomials): x = k pi/2 + r
+ * with k the nearest integer to 2x/pi (by the 1.5 * 2^52 rounding trick: its low bits are k's),
+ * r = x - k pi/2 with pi/2 in four pieces (Cody-Waite; fdlibm's 33-bit pieces, k times the
+ * first three exact for |k| < 2^20), fdlibm's minimax polynomials of sin and cos on
+ * |r| <= pi/4 (__kernel_sin, __kernel_cos), and the quadrant k mod 4 by bit operations (no
+ * branch); within 2 ulp of libm's for |x| <= ANADYN_TRIG_MAX, where each loop checks its
+ * arguments: a block with one past it (or a NaN) is run by the scalar functions */
+#define ANADYN_TRIG_MAX 1e5
+static inline __attribute__((always_inline)) double anadyn_reduce(double x, double k)
+{
+    return (((x - k * 1.57079632673412561417e+00) - k * 6.07710050630396597660e-11)
+            - k * 2.02226624871116645580e-21) - k * 8.47842766036889956997e-32;
+}
+static inline __attribute__((always_inline)) double anadyn_ksin(double r)
+{
+    const double z = r * r;
+    return r + (r * z) * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03 +
+        z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06 +
+        z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+}
+static inline __attribute__((always_inline)) double anadyn_kcos(double r)
+{
+    const double z = r * r, hz = 0.5 * z, w = 1.0 - hz;
+    return w + (((1.0 - w) - hz) + (z * z) * (4.16666666666666019037e-02 +
+        z * (-1.38888888888741095749e-03 + z * (2.48015872894767294178e-05 +
+        z * (-2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 +
+        z * -1.13596475577881948265e-11))))));
+}
+/* a if the quadrant n is even, else b; negated if n & 2 */
+static inline __attribute__((always_inline)) double anadyn_quadrant(double a, double b,
+                                                                    long long n)
+{
+    long long ba, bb, m = -(n & 1);
+    double v;
+    memcpy(&ba, &a, sizeof ba);
+    memcpy(&bb, &b, sizeof bb);
+    ba = ((ba & ~m) | (bb & m)) ^ ((n & 2) << 62);
+    memcpy(&v, &ba, sizeof v);
+    return v;
+}
+static inline __attribute__((always_inline)) double anadyn_sin(double x)
+{
+    const double t = x * 6.36619772367581382433e-01 + 6755399441055744.0;
+    const double r = anadyn_reduce(x, t - 6755399441055744.0);
+    long long n;
+    memcpy(&n, &t, sizeof n);
+    return anadyn_quadrant(anadyn_ksin(r), anadyn_kcos(r), n);
+}
+static inline __attribute__((always_inline)) double anadyn_cos(double x)
+{
+    const double t = x * 6.36619772367581382433e-01 + 6755399441055744.0;
+    const double r = anadyn_reduce(x, t - 6755399441055744.0);
+    long long n;
+    memcpy(&n, &t, sizeof n);
+    return anadyn_quadrant(anadyn_ksin(r), anadyn_kcos(r), n + 1);
+}
 #ifdef __AVX__
 
 /* lane rows back to row-major outputs in vector registers (GNU C vector extensions): 4x4
@@ -144,6 +204,7 @@ static inline __attribute__((always_inline)) void anadyn_transpose8(
 void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const double *ddq, double *out, const double *p)
 {
     long i, j, l;
+    long big;
     double q_[6][W];
     double dq_[6][W];
     double ddq_[6][W];
@@ -183,7 +244,8 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
             }
         }
 #endif
-#pragma omp simd simdlen(W)
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
@@ -197,12 +259,12 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
             const double ddq4 = ddq_[3][l];
             const double ddq5 = ddq_[4][l];
             const double ddq6 = ddq_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
-            const double s6 = anadyn_vsin(q6);
-            const double c6 = anadyn_vcos(q6);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
+            const double s6 = anadyn_sin(q6);
+            const double c6 = anadyn_cos(q6);
             const double ddr3x = -s3*ddq1 + c3*ddq2;
             const double ddr3z = c3*ddq1 + s3*ddq2;
             const double ddr4y = -ddq4 + g;
@@ -245,6 +307,15 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
             o_[3][l] = -F4y_2;
             o_[4][l] = M5z;
             o_[5][l] = M6y;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q6) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_tau(q + (i + l) * 6, dq + (i + l) * 6, ddq + (i + l) * 6, out + (i + l) * 6, p);
+            }
+            continue;
         }
 #ifdef __AVX__
         anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], out + i * 6 + 0, 6, 4);
@@ -270,6 +341,7 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
 void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
 {
     long i, j, l;
+    long big;
     double q_[6][W];
     double o_[13][W] __attribute__((aligned(64)));
     const double I3y = p[7];
@@ -317,14 +389,15 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
             }
         }
 #endif
-#pragma omp simd simdlen(W)
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
             const double mb4x = s5*mc56;
             const double mb2z = -s3*mb4x;
             const double M6y_a3 = c5*I6y;
@@ -342,6 +415,14 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
             o_[7][l] = Ic3yy;
             o_[8][l] = M6y_a3;
             o_[10][l] = x3;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_H(q + (i + l) * 6, out + (i + l) * 36, p);
+            }
+            continue;
         }
 #ifdef __AVX__
         anadyn_transpose8(o_[0], o_[1], o_[2], o_[1], o_[3], o_[1], o_[1], o_[4], out + i * 36 + 0, 36);
@@ -399,6 +480,7 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
 void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out, const double *p)
 {
     long i, j, l;
+    long big;
     double q_[6][W];
     double dq_[6][W];
     double o_[6][W] __attribute__((aligned(64)));
@@ -425,7 +507,8 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
             }
         }
 #endif
-#pragma omp simd simdlen(W)
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
@@ -433,12 +516,12 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
             const double dq3 = dq_[2][l];
             const double dq5 = dq_[4][l];
             const double dq6 = dq_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
-            const double s6 = anadyn_vsin(q6);
-            const double c6 = anadyn_vcos(q6);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
+            const double s6 = anadyn_sin(q6);
+            const double c6 = anadyn_cos(q6);
             const double w5x = s5*dq3;
             const double w5y = c5*dq3;
             const double w6x = c6*w5x - s6*dq5;
@@ -473,6 +556,15 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
             o_[3][l] = -F4yh_2;
             o_[4][l] = M5zh;
             o_[5][l] = M6yh;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q6) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_h(q + (i + l) * 6, dq + (i + l) * 6, out + (i + l) * 6, p);
+            }
+            continue;
         }
 #ifdef __AVX__
         anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], out + i * 6 + 0, 6, 4);
@@ -498,6 +590,7 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
 void telegin_fig1_G_batch(long n, const double *q, double *out, const double *p)
 {
     long i, j, l;
+    long big;
     double q_[6][W];
     double o_[3][W] __attribute__((aligned(64)));
     const double g = p[16];
@@ -525,11 +618,19 @@ void telegin_fig1_G_batch(long n, const double *q, double *out, const double *p)
             }
         }
 #endif
-#pragma omp simd simdlen(W)
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q5 = q_[4][l];
-            const double s5 = anadyn_vsin(q5);
+            const double s5 = anadyn_sin(q5);
             o_[2][l] = g*s5*mc56;
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_G(q + (i + l) * 6, out + (i + l) * 6, p);
+            }
+            continue;
         }
 #ifdef __AVX__
         anadyn_transpose4(o_[0], o_[0], o_[0], o_[1], out + i * 6 + 0, 6, 4);
@@ -555,6 +656,7 @@ void telegin_fig1_G_batch(long n, const double *q, double *out, const double *p)
 void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const double *Q, double *out, const double *p)
 {
     long i, j, l;
+    long big;
     double q_[6][W];
     double dq_[6][W];
     double Q_[6][W];
@@ -603,7 +705,8 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
             }
         }
 #endif
-#pragma omp simd simdlen(W)
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
@@ -617,12 +720,12 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
             const double fd_Q4 = Q_[3][l];
             const double fd_Q5 = Q_[4][l];
             const double fd_Q6 = Q_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
-            const double s6 = anadyn_vsin(q6);
-            const double c6 = anadyn_vcos(q6);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
+            const double s6 = anadyn_sin(q6);
+            const double c6 = anadyn_cos(q6);
             const double x1 = s5*mc56;
             const double mb4x = x1;
             const double mb2z = -s3*mb4x;
@@ -692,6 +795,15 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
             o_[3][l] = fd_x4;
             o_[4][l] = fd_x5;
             o_[5][l] = fd_x6;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q6) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_fd(q + (i + l) * 6, dq + (i + l) * 6, Q + (i + l) * 6, out + (i + l) * 6, p);
+            }
+            continue;
         }
 #ifdef __AVX__
         anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], out + i * 6 + 0, 6, 4);
@@ -717,6 +829,7 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
 void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p)
 {
     long i, j, l;
+    long big;
     double q_[6][W];
     double o_[14][W] __attribute__((aligned(64)));
     for (l = 0; l < W; ++l) {
@@ -736,7 +849,8 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
             }
         }
 #endif
-#pragma omp simd simdlen(W)
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q1 = q_[0][l];
             const double q2 = q_[1][l];
@@ -744,12 +858,12 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
             const double q4 = q_[3][l];
             const double q5 = q_[4][l];
             const double q6 = q_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
-            const double s6 = anadyn_vsin(q6);
-            const double c6 = anadyn_vcos(q6);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
+            const double s6 = anadyn_sin(q6);
+            const double c6 = anadyn_cos(q6);
             const double x5x = c5*c3;
             const double y5x = -s5*c3;
             const double x5z = -s3*c5;
@@ -772,6 +886,15 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
             o_[9][l] = y5z;
             o_[10][l] = z6z;
             o_[11][l] = q1;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q6) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_fk(q + (i + l) * 6, out + (i + l) * 16, p);
+            }
+            continue;
         }
 #ifdef __AVX__
         anadyn_transpose8(o_[0], o_[1], o_[2], o_[3], o_[4], o_[5], o_[6], o_[7], out + i * 16 + 0, 16);
@@ -805,6 +928,7 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
 void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const double *p)
 {
     long i, j, l;
+    long big;
     double q_[6][W];
     double o_[8][W] __attribute__((aligned(64)));
     for (l = 0; l < W; ++l) {
@@ -825,14 +949,15 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
             }
         }
 #endif
-#pragma omp simd simdlen(W)
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
             const double y5x = -s5*c3;
             const double y5z = s5*s3;
             o_[3][l] = s3;
@@ -840,6 +965,14 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
             o_[5][l] = c5;
             o_[6][l] = c3;
             o_[7][l] = y5z;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_jacobian(q + (i + l) * 6, out + (i + l) * 36, p);
+            }
+            continue;
         }
 #ifdef __AVX__
         anadyn_transpose8(o_[0], o_[1], o_[0], o_[0], o_[0], o_[0], o_[0], o_[0], out + i * 36 + 0, 36);
@@ -897,6 +1030,7 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
 void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *J, const double *p)
 {
     long i, j, l;
+    long big;
     double q_[6][W];
     double o_[17][W] __attribute__((aligned(64)));
     for (l = 0; l < W; ++l) {
@@ -920,7 +1054,8 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
             }
         }
 #endif
-#pragma omp simd simdlen(W)
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q1 = q_[0][l];
             const double q2 = q_[1][l];
@@ -928,12 +1063,12 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
             const double q4 = q_[3][l];
             const double q5 = q_[4][l];
             const double q6 = q_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
-            const double s6 = anadyn_vsin(q6);
-            const double c6 = anadyn_vcos(q6);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
+            const double s6 = anadyn_sin(q6);
+            const double c6 = anadyn_cos(q6);
             const double x5x = c5*c3;
             const double y5x = -s5*c3;
             const double x5z = -s3*c5;
@@ -958,6 +1093,15 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
             o_[11][l] = q1;
             o_[15][l] = s3;
             o_[16][l] = c3;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q6) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_fk_jacobian(q + (i + l) * 6, T + (i + l) * 16, J + (i + l) * 36, p);
+            }
+            continue;
         }
 #ifdef __AVX__
         anadyn_transpose8(o_[0], o_[1], o_[2], o_[3], o_[4], o_[5], o_[6], o_[7], T + i * 16 + 0, 16);
@@ -1033,6 +1177,7 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
 void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, double *out, const double *p)
 {
     long i, j, l;
+    long big;
     double q_[6][W];
     double dq_[6][W];
     double o_[4][W] __attribute__((aligned(64)));
@@ -1053,17 +1198,18 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
             }
         }
 #endif
-#pragma omp simd simdlen(W)
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
             const double dq3 = dq_[2][l];
             const double dq5 = dq_[4][l];
             const double dq6 = dq_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
             const double ds3_dt = c3*dq3;
             const double dc3_dt = -s3*dq3;
             const double ds5_dt = c5*dq5;
@@ -1073,6 +1219,14 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
             o_[1][l] = dq5*ds3_dt + dq6*dy5x_dt;
             o_[2][l] = dq6*dc5_dt;
             o_[3][l] = dq5*dc3_dt + dq6*dy5z_dt;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_Jdot_dq(q + (i + l) * 6, dq + (i + l) * 6, out + (i + l) * 6, p);
+            }
+            continue;
         }
 #ifdef __AVX__
         anadyn_transpose4(o_[0], o_[0], o_[0], o_[1], out + i * 6 + 0, 6, 4);
@@ -1098,6 +1252,7 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
 void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *dq, const double *ddq, double *dtau_dq, double *dtau_ddq, const double *p)
 {
     long i, j, l;
+    long big;
     double q_[6][W];
     double dq_[6][W];
     double ddq_[6][W];
@@ -1142,7 +1297,8 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
             }
         }
 #endif
-#pragma omp simd simdlen(W)
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
@@ -1156,12 +1312,12 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
             const double ddq4 = ddq_[3][l];
             const double ddq5 = ddq_[4][l];
             const double ddq6 = ddq_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
-            const double s6 = anadyn_vsin(q6);
-            const double c6 = anadyn_vcos(q6);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
+            const double s6 = anadyn_sin(q6);
+            const double c6 = anadyn_cos(q6);
             const double ddr3x = -s3*ddq1 + c3*ddq2;
             const double ddr3z = c3*ddq1 + s3*ddq2;
             const double ddr4y = -ddq4 + g;
@@ -1284,6 +1440,15 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
             o_[24][l] = c17_30;
             o_[25][l] = s5*c10_52;
             o_[26][l] = -w5x*I6y;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q6) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_tau_derivatives(q + (i + l) * 6, dq + (i + l) * 6, ddq + (i + l) * 6, dtau_dq + (i + l) * 36, dtau_ddq + (i + l) * 36, p);
+            }
+            continue;
         }
 #ifdef __AVX__
         anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[2], o_[0], o_[0], o_[0], dtau_dq + i * 36 + 0, 36);
@@ -1383,6 +1548,7 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
 void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq, const double *Q, double *dddq_dq, double *dddq_ddq, double *Hinv, const double *p)
 {
     long i, j, l;
+    long big;
     double q_[6][W];
     double dq_[6][W];
     double Q_[6][W];
@@ -1443,7 +1609,8 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
             }
         }
 #endif
-#pragma omp simd simdlen(W)
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
@@ -1457,12 +1624,12 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
             const double fd_Q4 = Q_[3][l];
             const double fd_Q5 = Q_[4][l];
             const double fd_Q6 = Q_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
-            const double s6 = anadyn_vsin(q6);
-            const double c6 = anadyn_vcos(q6);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
+            const double s6 = anadyn_sin(q6);
+            const double c6 = anadyn_cos(q6);
             const double x1 = s5*mc56;
             const double mb4x = x1;
             const double mb2z = -s3*mb4x;
@@ -1745,6 +1912,15 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
             o_[70][l] = c3_83;
             o_[71][l] = c81_83;
             o_[72][l] = fd_x6_d82;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q6) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_fd_derivatives(q + (i + l) * 6, dq + (i + l) * 6, Q + (i + l) * 6, dddq_dq + (i + l) * 36, dddq_ddq + (i + l) * 36, Hinv + (i + l) * 36, p);
+            }
+            continue;
         }
 #ifdef __AVX__
         anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[2], o_[3], o_[0], o_[0], dddq_dq + i * 36 + 0, 36);
