@@ -21,6 +21,16 @@ row-major arrays:
   (``__builtin_shuffle``; clang's ``__builtin_shufflevector``); the output lines of the next
   block are prefetched for writing (``__builtin_prefetch(…, 1, 3)``) before a block is
   computed, so that the write misses of its N² entries overlap the computation;
+  where a call's output is larger than ``ANADYN_STREAM_BYTES`` = 8 MiB (beyond the caches:
+  H of 10⁵ states), the transpositions write a block buffer on the stack instead, which
+  leaves by non-temporal stores of the whole 64-byte lines of the block's contiguous
+  W·size doubles (``anadyn_stream``: the lines are aligned at run time, whatever the array's
+  alignment; the partial lines at the block's ends by plain stores; one ``sfence`` after the
+  loop), and nothing is prefetched: a line overwritten whole is then never read for
+  ownership, and no 64-byte store straddles two lines (the direct stores of state k start at
+  k·size doubles, mostly mid-line).  Measured on a Zen 4, fig1's H at 10⁵ states: 25–30 →
+  13 ns/state; at 10⁴ (2.9 MB, in the caches) the buffer and the streaming were slower
+  (12–16 against 8–11 ns/state), hence the threshold;
 * without, by one store per output and state (GCC vectorises neither the shuffles nor the
   prefetch well for SSE2 alone).
 
@@ -79,7 +89,7 @@ KERNEL_NAMES = {"n", "i", "j", "l", "W", "out", "p", "o_"} | \
     {"anadyn_v4", "anadyn_i4", "anadyn_v8", "anadyn_i8", "anadyn_transpose4",
      "anadyn_transpose8", "ANADYN_SHUFFLE", "ANADYN_SHUFFLE8", "anadyn_sin", "anadyn_cos",
      "anadyn_reduce", "anadyn_ksin", "anadyn_kcos", "anadyn_quadrant", "ANADYN_TRIG_MAX",
-     "big"}
+     "big", "stream", "anadyn_stream", "ANADYN_STREAM_BYTES"}
 
 
 class SimdPrinter(CPrinter):
@@ -141,6 +151,7 @@ def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
     names = {str(s) for s, _, _ in prog.reads} | {str(s) for s, _ in prog.assignments}
     lanes = [f"{a}_" for a in prog.inputs]
     pr.avoid(C_RESERVED | KERNEL_NAMES | set(prog.inputs) | set(lanes) |
+             {f"anadyn_{x}{k}" for x in "sd" for k in range(len(prog.out_parts))} |
              {pname for pname, _ in prog.parts} |
              {f"{prefix}_{prog.name}", f"{prefix}_{prog.name}_batch"}, names)
     parts = []                                   # (output array, its size, first flat index)
@@ -188,18 +199,19 @@ def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
     # the kernels' range: an argument past it (or NaN) sends the block to the scalar function
     body += [f"big |= !(fabs({x}) <= ANADYN_TRIG_MAX);" for x in pr.trig_args]
     transposes = []                              # (rows, destination, stride, entries stored)
-    for o, n_, first in parts:
+    for k_, (o, n_, first) in enumerate(parts):
         j = 0
         while j < n_:
             w = 8 if n_ - j >= 8 else 4
             r = [row_of[first + min(j + k, n_ - 1)] for k in range(w)]
-            transposes.append((r, f"{o} + i * {n_} + {j}", n_, min(w, n_ - j)))
+            transposes.append((r, f"anadyn_d{k_} + {j}", n_, min(w, n_ - j)))
             j += w
     inputs = [a for a in prog.inputs if any(x == a and s in lane for s, x, _ in prog.reads)]
     lane_call = [c.replace("i * ", "(i + l) * ") for c in call]    # state i + l of a block
     return dict(name=prog.name, signature=f"{prefix}_{prog.name}_batch(long n, {', '.join(args)})",
                 inputs=inputs, N=N, size=size, rows=len(rows), parts=parts,
                 has_params=has_params, pre=pre, body=body, fixed=fixed, transposes=transposes,
+                out_bytes=f"{sum(n_ for _, n_, _ in parts)} * sizeof(double)",
                 stores=[f"{o}[(i + l) * {n_} + {j}] = o_[{row_of[first + j]}][l];"
                         for o, n_, first in parts for j in range(n_)],
                 scalar_call=f"{prefix}_{prog.name}({', '.join(call)})",

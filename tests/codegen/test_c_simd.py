@@ -190,6 +190,31 @@ def test_every_way_back_and_every_size(march, small_robots, tmp_path, simd_ok):
                 assert all(np.isnan(o[n]).all() for o in outs)
 
 
+@pytest.mark.parametrize("f, n", [("H", 8 * 3 + 5), ("H", 29_131), ("tau", 174_763 + 13)])
+def test_any_alignment_of_the_outputs(f, n, tmp_path_factory):
+    """Outputs at every offset from a 64-byte line (0 … 7 doubles): the plain-store path (a few
+    blocks) and, past ANADYN_STREAM_BYTES = 8 MiB of output (fig1's H: n ≥ 29 128; τ:
+    n ≥ 174 763), the block buffer leaving by non-temporal whole lines and plain stores at the
+    ends: every entry equal to the plain loop's, nothing written before or after."""
+    cache = tmp_path_factory.getbasetemp() / "simd-sizes"
+    v, s = _pair(derived("telegin-fig1"), cache)
+    q, dq, ddq = random_states(v.N, n, seed=3)
+    a = (q,) if f == "H" else (q, dq, ddq)
+    ref = getattr(s, f)(*a).reshape(n, -1)
+    fn, _, shapes = v._main.functions[f]
+    size = int(np.prod(shapes[0]))
+    dp = ctypes.POINTER(ctypes.c_double)
+    buf = np.full(n * size + 32, np.nan)
+    base = (-buf.ctypes.data // 8) % 8 + 8             # buf[base] starts a 64-byte line
+    for off in range(8):
+        buf[:] = np.nan
+        out = buf[base + off: base + off + n * size]
+        fn(n, *(np.ascontiguousarray(x).ctypes.data_as(dp) for x in a), out.ctypes.data_as(dp),
+           v.p.ctypes.data_as(dp))
+        assert _rel(out.reshape(n, size), ref) < TOL, off
+        assert np.isnan(buf[:base + off]).all() and np.isnan(buf[base + off + n * size:]).all()
+
+
 def test_form3_and_extras(tmp_path):
     v, s = _pair(derived("telegin-fig1"), tmp_path)
     q, dq, ddq = random_states(v.N, 21, seed=5)

@@ -93,6 +93,7 @@ static inline __attribute__((always_inline)) double anadyn_cos(double x)
     return anadyn_quadrant(anadyn_ksin(r), anadyn_kcos(r), n + 1);
 }
 #ifdef __AVX__
+#include <immintrin.h>
 
 /* lane rows back to row-major outputs in vector registers (GNU C vector extensions): 4x4
  * blocks by AVX's 256-bit shuffles, 8x8 blocks by AVX-512's 512-bit ones (by four 4x4 blocks
@@ -199,6 +200,33 @@ static inline __attribute__((always_inline)) void anadyn_transpose8(
     anadyn_transpose4(a4 + 4, a5 + 4, a6 + 4, a7 + 4, d + 4 + 4 * s, s, 4);
 #endif
 }
+
+/* outputs of more than ANADYN_STREAM_BYTES (beyond the caches) go through a block buffer and
+ * leave it by non-temporal stores of whole 64-byte lines (no read for ownership of lines that
+ * are entirely overwritten); the partial lines at the ends of a block by plain stores */
+#define ANADYN_STREAM_BYTES (8L << 20)
+static inline __attribute__((always_inline)) void anadyn_stream(double *d, const double *s, long m)
+{
+    long j = 0, a = (long)((64 - (unsigned long)d % 64) % 64 / sizeof(double));
+    if ((unsigned long)d % sizeof(double)) {
+        memcpy(d, s, m * sizeof(double));
+        return;
+    }
+    for (; j < a && j < m; ++j) {
+        d[j] = s[j];
+    }
+    for (; j + 8 <= m; j += 8) {
+#ifdef __AVX512F__
+        _mm512_stream_pd(d + j, _mm512_loadu_pd(s + j));
+#else
+        _mm256_stream_pd(d + j, _mm256_loadu_pd(s + j));
+        _mm256_stream_pd(d + j + 4, _mm256_loadu_pd(s + j + 4));
+#endif
+    }
+    for (; j < m; ++j) {
+        d[j] = s[j];
+    }
+}
 #endif
 
 void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const double *ddq, double *out, const double *p)
@@ -209,6 +237,10 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
     double dq_[6][W];
     double ddq_[6][W];
     double o_[6][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 6 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 6] __attribute__((aligned(64)));
+#endif
     const double I3y = p[7];
     const double I4y = p[10];
     const double I5y = p[12];
@@ -238,7 +270,7 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
             }
         }
 #ifdef __AVX__
-        if (i + 2 * W <= n) {
+        if (!stream && i + 2 * W <= n) {
             for (j = 0; j < W * 6; j += 8) {
                 __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
             }
@@ -318,10 +350,16 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
             continue;
         }
 #ifdef __AVX__
-        anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], out + i * 6 + 0, 6, 4);
-        anadyn_transpose4(o_[0] + 4, o_[1] + 4, o_[2] + 4, o_[3] + 4, out + i * 6 + 0 + 4 * 6, 6, 4);
-        anadyn_transpose4(o_[4], o_[5], o_[5], o_[5], out + i * 6 + 4, 6, 2);
-        anadyn_transpose4(o_[4] + 4, o_[5] + 4, o_[5] + 4, o_[5] + 4, out + i * 6 + 4 + 4 * 6, 6, 2);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 6;
+        anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], anadyn_d0 + 0, 6, 4);
+        anadyn_transpose4(o_[0] + 4, o_[1] + 4, o_[2] + 4, o_[3] + 4, anadyn_d0 + 0 + 4 * 6, 6, 4);
+        anadyn_transpose4(o_[4], o_[5], o_[5], o_[5], anadyn_d0 + 4, 6, 2);
+        anadyn_transpose4(o_[4] + 4, o_[5] + 4, o_[5] + 4, o_[5] + 4, anadyn_d0 + 4 + 4 * 6, 6, 2);
+        if (stream) {
+            anadyn_stream(out + i * 6, anadyn_s0, W * 6);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 6 + 0] = o_[0][l];
@@ -333,6 +371,11 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_tau(q + i * 6, dq + i * 6, ddq + i * 6, out + i * 6, p);
     }
@@ -344,6 +387,10 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
     long big;
     double q_[6][W];
     double o_[13][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 36 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 36] __attribute__((aligned(64)));
+#endif
     const double I3y = p[7];
     const double I4y = p[10];
     const double I5y = p[12];
@@ -383,7 +430,7 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
             }
         }
 #ifdef __AVX__
-        if (i + 2 * W <= n) {
+        if (!stream && i + 2 * W <= n) {
             for (j = 0; j < W * 36; j += 8) {
                 __builtin_prefetch(out + (i + W) * 36 + j, 1, 3);
             }
@@ -425,12 +472,18 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
             continue;
         }
 #ifdef __AVX__
-        anadyn_transpose8(o_[0], o_[1], o_[2], o_[1], o_[3], o_[1], o_[1], o_[4], out + i * 36 + 0, 36);
-        anadyn_transpose8(o_[5], o_[1], o_[6], o_[1], o_[2], o_[5], o_[7], o_[1], out + i * 36 + 8, 36);
-        anadyn_transpose8(o_[1], o_[8], o_[1], o_[1], o_[1], o_[9], o_[10], o_[1], out + i * 36 + 16, 36);
-        anadyn_transpose8(o_[3], o_[6], o_[1], o_[10], o_[11], o_[1], o_[1], o_[1], out + i * 36 + 24, 36);
-        anadyn_transpose4(o_[8], o_[1], o_[1], o_[12], out + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[8] + 4, o_[1] + 4, o_[1] + 4, o_[12] + 4, out + i * 36 + 32 + 4 * 36, 36, 4);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 36;
+        anadyn_transpose8(o_[0], o_[1], o_[2], o_[1], o_[3], o_[1], o_[1], o_[4], anadyn_d0 + 0, 36);
+        anadyn_transpose8(o_[5], o_[1], o_[6], o_[1], o_[2], o_[5], o_[7], o_[1], anadyn_d0 + 8, 36);
+        anadyn_transpose8(o_[1], o_[8], o_[1], o_[1], o_[1], o_[9], o_[10], o_[1], anadyn_d0 + 16, 36);
+        anadyn_transpose8(o_[3], o_[6], o_[1], o_[10], o_[11], o_[1], o_[1], o_[1], anadyn_d0 + 24, 36);
+        anadyn_transpose4(o_[8], o_[1], o_[1], o_[12], anadyn_d0 + 32, 36, 4);
+        anadyn_transpose4(o_[8] + 4, o_[1] + 4, o_[1] + 4, o_[12] + 4, anadyn_d0 + 32 + 4 * 36, 36, 4);
+        if (stream) {
+            anadyn_stream(out + i * 36, anadyn_s0, W * 36);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 36 + 0] = o_[0][l];
@@ -472,6 +525,11 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_H(q + i * 6, out + i * 36, p);
     }
@@ -484,6 +542,10 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
     double q_[6][W];
     double dq_[6][W];
     double o_[6][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 6 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 6] __attribute__((aligned(64)));
+#endif
     const double I5y = p[12];
     const double I5z = p[13];
     const double I6y = p[14];
@@ -501,7 +563,7 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
             }
         }
 #ifdef __AVX__
-        if (i + 2 * W <= n) {
+        if (!stream && i + 2 * W <= n) {
             for (j = 0; j < W * 6; j += 8) {
                 __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
             }
@@ -567,10 +629,16 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
             continue;
         }
 #ifdef __AVX__
-        anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], out + i * 6 + 0, 6, 4);
-        anadyn_transpose4(o_[0] + 4, o_[1] + 4, o_[2] + 4, o_[3] + 4, out + i * 6 + 0 + 4 * 6, 6, 4);
-        anadyn_transpose4(o_[4], o_[5], o_[5], o_[5], out + i * 6 + 4, 6, 2);
-        anadyn_transpose4(o_[4] + 4, o_[5] + 4, o_[5] + 4, o_[5] + 4, out + i * 6 + 4 + 4 * 6, 6, 2);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 6;
+        anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], anadyn_d0 + 0, 6, 4);
+        anadyn_transpose4(o_[0] + 4, o_[1] + 4, o_[2] + 4, o_[3] + 4, anadyn_d0 + 0 + 4 * 6, 6, 4);
+        anadyn_transpose4(o_[4], o_[5], o_[5], o_[5], anadyn_d0 + 4, 6, 2);
+        anadyn_transpose4(o_[4] + 4, o_[5] + 4, o_[5] + 4, o_[5] + 4, anadyn_d0 + 4 + 4 * 6, 6, 2);
+        if (stream) {
+            anadyn_stream(out + i * 6, anadyn_s0, W * 6);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 6 + 0] = o_[0][l];
@@ -582,6 +650,11 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_h(q + i * 6, dq + i * 6, out + i * 6, p);
     }
@@ -593,6 +666,10 @@ void telegin_fig1_G_batch(long n, const double *q, double *out, const double *p)
     long big;
     double q_[6][W];
     double o_[3][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 6 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 6] __attribute__((aligned(64)));
+#endif
     const double g = p[16];
     const double mc5 = p[21];
     const double mc6 = p[22];
@@ -612,7 +689,7 @@ void telegin_fig1_G_batch(long n, const double *q, double *out, const double *p)
             }
         }
 #ifdef __AVX__
-        if (i + 2 * W <= n) {
+        if (!stream && i + 2 * W <= n) {
             for (j = 0; j < W * 6; j += 8) {
                 __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
             }
@@ -633,10 +710,16 @@ void telegin_fig1_G_batch(long n, const double *q, double *out, const double *p)
             continue;
         }
 #ifdef __AVX__
-        anadyn_transpose4(o_[0], o_[0], o_[0], o_[1], out + i * 6 + 0, 6, 4);
-        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[0] + 4, o_[1] + 4, out + i * 6 + 0 + 4 * 6, 6, 4);
-        anadyn_transpose4(o_[2], o_[0], o_[0], o_[0], out + i * 6 + 4, 6, 2);
-        anadyn_transpose4(o_[2] + 4, o_[0] + 4, o_[0] + 4, o_[0] + 4, out + i * 6 + 4 + 4 * 6, 6, 2);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 6;
+        anadyn_transpose4(o_[0], o_[0], o_[0], o_[1], anadyn_d0 + 0, 6, 4);
+        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[0] + 4, o_[1] + 4, anadyn_d0 + 0 + 4 * 6, 6, 4);
+        anadyn_transpose4(o_[2], o_[0], o_[0], o_[0], anadyn_d0 + 4, 6, 2);
+        anadyn_transpose4(o_[2] + 4, o_[0] + 4, o_[0] + 4, o_[0] + 4, anadyn_d0 + 4 + 4 * 6, 6, 2);
+        if (stream) {
+            anadyn_stream(out + i * 6, anadyn_s0, W * 6);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 6 + 0] = o_[0][l];
@@ -648,6 +731,11 @@ void telegin_fig1_G_batch(long n, const double *q, double *out, const double *p)
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_G(q + i * 6, out + i * 6, p);
     }
@@ -661,6 +749,10 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
     double dq_[6][W];
     double Q_[6][W];
     double o_[6][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 6 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 6] __attribute__((aligned(64)));
+#endif
     const double I3y = p[7];
     const double I4y = p[10];
     const double I5y = p[12];
@@ -699,7 +791,7 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
             }
         }
 #ifdef __AVX__
-        if (i + 2 * W <= n) {
+        if (!stream && i + 2 * W <= n) {
             for (j = 0; j < W * 6; j += 8) {
                 __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
             }
@@ -806,10 +898,16 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
             continue;
         }
 #ifdef __AVX__
-        anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], out + i * 6 + 0, 6, 4);
-        anadyn_transpose4(o_[0] + 4, o_[1] + 4, o_[2] + 4, o_[3] + 4, out + i * 6 + 0 + 4 * 6, 6, 4);
-        anadyn_transpose4(o_[4], o_[5], o_[5], o_[5], out + i * 6 + 4, 6, 2);
-        anadyn_transpose4(o_[4] + 4, o_[5] + 4, o_[5] + 4, o_[5] + 4, out + i * 6 + 4 + 4 * 6, 6, 2);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 6;
+        anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], anadyn_d0 + 0, 6, 4);
+        anadyn_transpose4(o_[0] + 4, o_[1] + 4, o_[2] + 4, o_[3] + 4, anadyn_d0 + 0 + 4 * 6, 6, 4);
+        anadyn_transpose4(o_[4], o_[5], o_[5], o_[5], anadyn_d0 + 4, 6, 2);
+        anadyn_transpose4(o_[4] + 4, o_[5] + 4, o_[5] + 4, o_[5] + 4, anadyn_d0 + 4 + 4 * 6, 6, 2);
+        if (stream) {
+            anadyn_stream(out + i * 6, anadyn_s0, W * 6);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 6 + 0] = o_[0][l];
@@ -821,6 +919,11 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_fd(q + i * 6, dq + i * 6, Q + i * 6, out + i * 6, p);
     }
@@ -832,6 +935,10 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
     long big;
     double q_[6][W];
     double o_[14][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 16 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 16] __attribute__((aligned(64)));
+#endif
     for (l = 0; l < W; ++l) {
         o_[12][l] = 0.0;
         o_[13][l] = 1.0;
@@ -843,7 +950,7 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
             }
         }
 #ifdef __AVX__
-        if (i + 2 * W <= n) {
+        if (!stream && i + 2 * W <= n) {
             for (j = 0; j < W * 16; j += 8) {
                 __builtin_prefetch(out + (i + W) * 16 + j, 1, 3);
             }
@@ -897,8 +1004,14 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
             continue;
         }
 #ifdef __AVX__
-        anadyn_transpose8(o_[0], o_[1], o_[2], o_[3], o_[4], o_[5], o_[6], o_[7], out + i * 16 + 0, 16);
-        anadyn_transpose8(o_[8], o_[9], o_[10], o_[11], o_[12], o_[12], o_[12], o_[13], out + i * 16 + 8, 16);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 16;
+        anadyn_transpose8(o_[0], o_[1], o_[2], o_[3], o_[4], o_[5], o_[6], o_[7], anadyn_d0 + 0, 16);
+        anadyn_transpose8(o_[8], o_[9], o_[10], o_[11], o_[12], o_[12], o_[12], o_[13], anadyn_d0 + 8, 16);
+        if (stream) {
+            anadyn_stream(out + i * 16, anadyn_s0, W * 16);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 16 + 0] = o_[0][l];
@@ -920,6 +1033,11 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_fk(q + i * 6, out + i * 16, p);
     }
@@ -931,6 +1049,10 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
     long big;
     double q_[6][W];
     double o_[8][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 36 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 36] __attribute__((aligned(64)));
+#endif
     for (l = 0; l < W; ++l) {
         o_[0][l] = 0.0;
         o_[1][l] = 1.0;
@@ -943,7 +1065,7 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
             }
         }
 #ifdef __AVX__
-        if (i + 2 * W <= n) {
+        if (!stream && i + 2 * W <= n) {
             for (j = 0; j < W * 36; j += 8) {
                 __builtin_prefetch(out + (i + W) * 36 + j, 1, 3);
             }
@@ -975,12 +1097,18 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
             continue;
         }
 #ifdef __AVX__
-        anadyn_transpose8(o_[0], o_[1], o_[0], o_[0], o_[0], o_[0], o_[0], o_[0], out + i * 36 + 0, 36);
-        anadyn_transpose8(o_[0], o_[2], o_[0], o_[0], o_[1], o_[0], o_[0], o_[0], out + i * 36 + 8, 36);
-        anadyn_transpose8(o_[0], o_[0], o_[0], o_[0], o_[0], o_[0], o_[3], o_[4], out + i * 36 + 16, 36);
-        anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[0], o_[5], o_[0], o_[0], out + i * 36 + 24, 36);
-        anadyn_transpose4(o_[0], o_[0], o_[6], o_[7], out + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[6] + 4, o_[7] + 4, out + i * 36 + 32 + 4 * 36, 36, 4);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 36;
+        anadyn_transpose8(o_[0], o_[1], o_[0], o_[0], o_[0], o_[0], o_[0], o_[0], anadyn_d0 + 0, 36);
+        anadyn_transpose8(o_[0], o_[2], o_[0], o_[0], o_[1], o_[0], o_[0], o_[0], anadyn_d0 + 8, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[0], o_[0], o_[0], o_[0], o_[3], o_[4], anadyn_d0 + 16, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[0], o_[5], o_[0], o_[0], anadyn_d0 + 24, 36);
+        anadyn_transpose4(o_[0], o_[0], o_[6], o_[7], anadyn_d0 + 32, 36, 4);
+        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[6] + 4, o_[7] + 4, anadyn_d0 + 32 + 4 * 36, 36, 4);
+        if (stream) {
+            anadyn_stream(out + i * 36, anadyn_s0, W * 36);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 36 + 0] = o_[0][l];
@@ -1022,6 +1150,11 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_jacobian(q + i * 6, out + i * 36, p);
     }
@@ -1033,6 +1166,11 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
     long big;
     double q_[6][W];
     double o_[17][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 52 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 16] __attribute__((aligned(64)));
+    double anadyn_s1[W * 36] __attribute__((aligned(64)));
+#endif
     for (l = 0; l < W; ++l) {
         o_[12][l] = 0.0;
         o_[13][l] = 1.0;
@@ -1045,7 +1183,7 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
             }
         }
 #ifdef __AVX__
-        if (i + 2 * W <= n) {
+        if (!stream && i + 2 * W <= n) {
             for (j = 0; j < W * 16; j += 8) {
                 __builtin_prefetch(T + (i + W) * 16 + j, 1, 3);
             }
@@ -1104,14 +1242,22 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
             continue;
         }
 #ifdef __AVX__
-        anadyn_transpose8(o_[0], o_[1], o_[2], o_[3], o_[4], o_[5], o_[6], o_[7], T + i * 16 + 0, 16);
-        anadyn_transpose8(o_[8], o_[9], o_[10], o_[11], o_[12], o_[12], o_[12], o_[13], T + i * 16 + 8, 16);
-        anadyn_transpose8(o_[12], o_[13], o_[12], o_[12], o_[12], o_[12], o_[12], o_[12], J + i * 36 + 0, 36);
-        anadyn_transpose8(o_[12], o_[14], o_[12], o_[12], o_[13], o_[12], o_[12], o_[12], J + i * 36 + 8, 36);
-        anadyn_transpose8(o_[12], o_[12], o_[12], o_[12], o_[12], o_[12], o_[15], o_[1], J + i * 36 + 16, 36);
-        anadyn_transpose8(o_[12], o_[12], o_[13], o_[12], o_[12], o_[5], o_[12], o_[12], J + i * 36 + 24, 36);
-        anadyn_transpose4(o_[12], o_[12], o_[16], o_[9], J + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[12] + 4, o_[12] + 4, o_[16] + 4, o_[9] + 4, J + i * 36 + 32 + 4 * 36, 36, 4);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : T + i * 16;
+        double *const anadyn_d1 = stream ? anadyn_s1 : J + i * 36;
+        anadyn_transpose8(o_[0], o_[1], o_[2], o_[3], o_[4], o_[5], o_[6], o_[7], anadyn_d0 + 0, 16);
+        anadyn_transpose8(o_[8], o_[9], o_[10], o_[11], o_[12], o_[12], o_[12], o_[13], anadyn_d0 + 8, 16);
+        anadyn_transpose8(o_[12], o_[13], o_[12], o_[12], o_[12], o_[12], o_[12], o_[12], anadyn_d1 + 0, 36);
+        anadyn_transpose8(o_[12], o_[14], o_[12], o_[12], o_[13], o_[12], o_[12], o_[12], anadyn_d1 + 8, 36);
+        anadyn_transpose8(o_[12], o_[12], o_[12], o_[12], o_[12], o_[12], o_[15], o_[1], anadyn_d1 + 16, 36);
+        anadyn_transpose8(o_[12], o_[12], o_[13], o_[12], o_[12], o_[5], o_[12], o_[12], anadyn_d1 + 24, 36);
+        anadyn_transpose4(o_[12], o_[12], o_[16], o_[9], anadyn_d1 + 32, 36, 4);
+        anadyn_transpose4(o_[12] + 4, o_[12] + 4, o_[16] + 4, o_[9] + 4, anadyn_d1 + 32 + 4 * 36, 36, 4);
+        if (stream) {
+            anadyn_stream(T + i * 16, anadyn_s0, W * 16);
+            anadyn_stream(J + i * 36, anadyn_s1, W * 36);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             T[(i + l) * 16 + 0] = o_[0][l];
@@ -1169,6 +1315,11 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_fk_jacobian(q + i * 6, T + i * 16, J + i * 36, p);
     }
@@ -1181,6 +1332,10 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
     double q_[6][W];
     double dq_[6][W];
     double o_[4][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 6 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 6] __attribute__((aligned(64)));
+#endif
     for (l = 0; l < W; ++l) {
         o_[0][l] = 0.0;
     }
@@ -1192,7 +1347,7 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
             }
         }
 #ifdef __AVX__
-        if (i + 2 * W <= n) {
+        if (!stream && i + 2 * W <= n) {
             for (j = 0; j < W * 6; j += 8) {
                 __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
             }
@@ -1229,10 +1384,16 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
             continue;
         }
 #ifdef __AVX__
-        anadyn_transpose4(o_[0], o_[0], o_[0], o_[1], out + i * 6 + 0, 6, 4);
-        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[0] + 4, o_[1] + 4, out + i * 6 + 0 + 4 * 6, 6, 4);
-        anadyn_transpose4(o_[2], o_[3], o_[3], o_[3], out + i * 6 + 4, 6, 2);
-        anadyn_transpose4(o_[2] + 4, o_[3] + 4, o_[3] + 4, o_[3] + 4, out + i * 6 + 4 + 4 * 6, 6, 2);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 6;
+        anadyn_transpose4(o_[0], o_[0], o_[0], o_[1], anadyn_d0 + 0, 6, 4);
+        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[0] + 4, o_[1] + 4, anadyn_d0 + 0 + 4 * 6, 6, 4);
+        anadyn_transpose4(o_[2], o_[3], o_[3], o_[3], anadyn_d0 + 4, 6, 2);
+        anadyn_transpose4(o_[2] + 4, o_[3] + 4, o_[3] + 4, o_[3] + 4, anadyn_d0 + 4 + 4 * 6, 6, 2);
+        if (stream) {
+            anadyn_stream(out + i * 6, anadyn_s0, W * 6);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 6 + 0] = o_[0][l];
@@ -1244,6 +1405,11 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_Jdot_dq(q + i * 6, dq + i * 6, out + i * 6, p);
     }
@@ -1257,6 +1423,11 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
     double dq_[6][W];
     double ddq_[6][W];
     double o_[27][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 72 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 36] __attribute__((aligned(64)));
+    double anadyn_s1[W * 36] __attribute__((aligned(64)));
+#endif
     const double I5y = p[12];
     const double I5z = p[13];
     const double I6y = p[14];
@@ -1288,7 +1459,7 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
             }
         }
 #ifdef __AVX__
-        if (i + 2 * W <= n) {
+        if (!stream && i + 2 * W <= n) {
             for (j = 0; j < W * 36; j += 8) {
                 __builtin_prefetch(dtau_dq + (i + W) * 36 + j, 1, 3);
             }
@@ -1451,18 +1622,26 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
             continue;
         }
 #ifdef __AVX__
-        anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[2], o_[0], o_[0], o_[0], dtau_dq + i * 36 + 0, 36);
-        anadyn_transpose8(o_[3], o_[0], o_[4], o_[0], o_[0], o_[0], o_[5], o_[0], dtau_dq + i * 36 + 8, 36);
-        anadyn_transpose8(o_[6], o_[7], o_[0], o_[0], o_[0], o_[0], o_[8], o_[0], dtau_dq + i * 36 + 16, 36);
-        anadyn_transpose8(o_[0], o_[0], o_[9], o_[0], o_[10], o_[11], o_[0], o_[0], dtau_dq + i * 36 + 24, 36);
-        anadyn_transpose4(o_[0], o_[0], o_[12], o_[0], dtau_dq + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[12] + 4, o_[0] + 4, dtau_dq + i * 36 + 32 + 4 * 36, 36, 4);
-        anadyn_transpose8(o_[0], o_[0], o_[13], o_[0], o_[14], o_[0], o_[0], o_[0], dtau_ddq + i * 36 + 0, 36);
-        anadyn_transpose8(o_[15], o_[0], o_[16], o_[0], o_[0], o_[0], o_[17], o_[0], dtau_ddq + i * 36 + 8, 36);
-        anadyn_transpose8(o_[18], o_[19], o_[0], o_[0], o_[20], o_[0], o_[21], o_[0], dtau_ddq + i * 36 + 16, 36);
-        anadyn_transpose8(o_[0], o_[0], o_[22], o_[0], o_[23], o_[24], o_[0], o_[0], dtau_ddq + i * 36 + 24, 36);
-        anadyn_transpose4(o_[25], o_[0], o_[26], o_[0], dtau_ddq + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[25] + 4, o_[0] + 4, o_[26] + 4, o_[0] + 4, dtau_ddq + i * 36 + 32 + 4 * 36, 36, 4);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : dtau_dq + i * 36;
+        double *const anadyn_d1 = stream ? anadyn_s1 : dtau_ddq + i * 36;
+        anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[2], o_[0], o_[0], o_[0], anadyn_d0 + 0, 36);
+        anadyn_transpose8(o_[3], o_[0], o_[4], o_[0], o_[0], o_[0], o_[5], o_[0], anadyn_d0 + 8, 36);
+        anadyn_transpose8(o_[6], o_[7], o_[0], o_[0], o_[0], o_[0], o_[8], o_[0], anadyn_d0 + 16, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[9], o_[0], o_[10], o_[11], o_[0], o_[0], anadyn_d0 + 24, 36);
+        anadyn_transpose4(o_[0], o_[0], o_[12], o_[0], anadyn_d0 + 32, 36, 4);
+        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[12] + 4, o_[0] + 4, anadyn_d0 + 32 + 4 * 36, 36, 4);
+        anadyn_transpose8(o_[0], o_[0], o_[13], o_[0], o_[14], o_[0], o_[0], o_[0], anadyn_d1 + 0, 36);
+        anadyn_transpose8(o_[15], o_[0], o_[16], o_[0], o_[0], o_[0], o_[17], o_[0], anadyn_d1 + 8, 36);
+        anadyn_transpose8(o_[18], o_[19], o_[0], o_[0], o_[20], o_[0], o_[21], o_[0], anadyn_d1 + 16, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[22], o_[0], o_[23], o_[24], o_[0], o_[0], anadyn_d1 + 24, 36);
+        anadyn_transpose4(o_[25], o_[0], o_[26], o_[0], anadyn_d1 + 32, 36, 4);
+        anadyn_transpose4(o_[25] + 4, o_[0] + 4, o_[26] + 4, o_[0] + 4, anadyn_d1 + 32 + 4 * 36, 36, 4);
+        if (stream) {
+            anadyn_stream(dtau_dq + i * 36, anadyn_s0, W * 36);
+            anadyn_stream(dtau_ddq + i * 36, anadyn_s1, W * 36);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             dtau_dq[(i + l) * 36 + 0] = o_[0][l];
@@ -1540,6 +1719,11 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_tau_derivatives(q + i * 6, dq + i * 6, ddq + i * 6, dtau_dq + i * 36, dtau_ddq + i * 36, p);
     }
@@ -1553,6 +1737,12 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
     double dq_[6][W];
     double Q_[6][W];
     double o_[73][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 108 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 36] __attribute__((aligned(64)));
+    double anadyn_s1[W * 36] __attribute__((aligned(64)));
+    double anadyn_s2[W * 36] __attribute__((aligned(64)));
+#endif
     const double I3y = p[7];
     const double I4y = p[10];
     const double I5y = p[12];
@@ -1597,7 +1787,7 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
             }
         }
 #ifdef __AVX__
-        if (i + 2 * W <= n) {
+        if (!stream && i + 2 * W <= n) {
             for (j = 0; j < W * 36; j += 8) {
                 __builtin_prefetch(dddq_dq + (i + W) * 36 + j, 1, 3);
             }
@@ -1923,24 +2113,34 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
             continue;
         }
 #ifdef __AVX__
-        anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[2], o_[3], o_[0], o_[0], dddq_dq + i * 36 + 0, 36);
-        anadyn_transpose8(o_[4], o_[0], o_[5], o_[6], o_[0], o_[0], o_[7], o_[0], dddq_dq + i * 36 + 8, 36);
-        anadyn_transpose8(o_[8], o_[9], o_[0], o_[0], o_[10], o_[0], o_[11], o_[12], dddq_dq + i * 36 + 16, 36);
-        anadyn_transpose8(o_[0], o_[0], o_[13], o_[0], o_[14], o_[15], o_[0], o_[0], dddq_dq + i * 36 + 24, 36);
-        anadyn_transpose4(o_[16], o_[0], o_[17], o_[18], dddq_dq + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[16] + 4, o_[0] + 4, o_[17] + 4, o_[18] + 4, dddq_dq + i * 36 + 32 + 4 * 36, 36, 4);
-        anadyn_transpose8(o_[0], o_[0], o_[19], o_[0], o_[20], o_[21], o_[0], o_[0], dddq_ddq + i * 36 + 0, 36);
-        anadyn_transpose8(o_[22], o_[0], o_[23], o_[24], o_[0], o_[0], o_[25], o_[0], dddq_ddq + i * 36 + 8, 36);
-        anadyn_transpose8(o_[26], o_[27], o_[0], o_[0], o_[28], o_[0], o_[29], o_[30], dddq_ddq + i * 36 + 16, 36);
-        anadyn_transpose8(o_[0], o_[0], o_[31], o_[0], o_[32], o_[33], o_[0], o_[0], dddq_ddq + i * 36 + 24, 36);
-        anadyn_transpose4(o_[34], o_[0], o_[35], o_[36], dddq_ddq + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[34] + 4, o_[0] + 4, o_[35] + 4, o_[36] + 4, dddq_ddq + i * 36 + 32 + 4 * 36, 36, 4);
-        anadyn_transpose8(o_[37], o_[38], o_[39], o_[40], o_[41], o_[42], o_[43], o_[44], Hinv + i * 36 + 0, 36);
-        anadyn_transpose8(o_[45], o_[46], o_[47], o_[48], o_[49], o_[50], o_[51], o_[52], Hinv + i * 36 + 8, 36);
-        anadyn_transpose8(o_[53], o_[54], o_[55], o_[56], o_[57], o_[58], o_[59], o_[60], Hinv + i * 36 + 16, 36);
-        anadyn_transpose8(o_[61], o_[62], o_[63], o_[64], o_[65], o_[66], o_[67], o_[68], Hinv + i * 36 + 24, 36);
-        anadyn_transpose4(o_[69], o_[70], o_[71], o_[72], Hinv + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[69] + 4, o_[70] + 4, o_[71] + 4, o_[72] + 4, Hinv + i * 36 + 32 + 4 * 36, 36, 4);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : dddq_dq + i * 36;
+        double *const anadyn_d1 = stream ? anadyn_s1 : dddq_ddq + i * 36;
+        double *const anadyn_d2 = stream ? anadyn_s2 : Hinv + i * 36;
+        anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[2], o_[3], o_[0], o_[0], anadyn_d0 + 0, 36);
+        anadyn_transpose8(o_[4], o_[0], o_[5], o_[6], o_[0], o_[0], o_[7], o_[0], anadyn_d0 + 8, 36);
+        anadyn_transpose8(o_[8], o_[9], o_[0], o_[0], o_[10], o_[0], o_[11], o_[12], anadyn_d0 + 16, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[13], o_[0], o_[14], o_[15], o_[0], o_[0], anadyn_d0 + 24, 36);
+        anadyn_transpose4(o_[16], o_[0], o_[17], o_[18], anadyn_d0 + 32, 36, 4);
+        anadyn_transpose4(o_[16] + 4, o_[0] + 4, o_[17] + 4, o_[18] + 4, anadyn_d0 + 32 + 4 * 36, 36, 4);
+        anadyn_transpose8(o_[0], o_[0], o_[19], o_[0], o_[20], o_[21], o_[0], o_[0], anadyn_d1 + 0, 36);
+        anadyn_transpose8(o_[22], o_[0], o_[23], o_[24], o_[0], o_[0], o_[25], o_[0], anadyn_d1 + 8, 36);
+        anadyn_transpose8(o_[26], o_[27], o_[0], o_[0], o_[28], o_[0], o_[29], o_[30], anadyn_d1 + 16, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[31], o_[0], o_[32], o_[33], o_[0], o_[0], anadyn_d1 + 24, 36);
+        anadyn_transpose4(o_[34], o_[0], o_[35], o_[36], anadyn_d1 + 32, 36, 4);
+        anadyn_transpose4(o_[34] + 4, o_[0] + 4, o_[35] + 4, o_[36] + 4, anadyn_d1 + 32 + 4 * 36, 36, 4);
+        anadyn_transpose8(o_[37], o_[38], o_[39], o_[40], o_[41], o_[42], o_[43], o_[44], anadyn_d2 + 0, 36);
+        anadyn_transpose8(o_[45], o_[46], o_[47], o_[48], o_[49], o_[50], o_[51], o_[52], anadyn_d2 + 8, 36);
+        anadyn_transpose8(o_[53], o_[54], o_[55], o_[56], o_[57], o_[58], o_[59], o_[60], anadyn_d2 + 16, 36);
+        anadyn_transpose8(o_[61], o_[62], o_[63], o_[64], o_[65], o_[66], o_[67], o_[68], anadyn_d2 + 24, 36);
+        anadyn_transpose4(o_[69], o_[70], o_[71], o_[72], anadyn_d2 + 32, 36, 4);
+        anadyn_transpose4(o_[69] + 4, o_[70] + 4, o_[71] + 4, o_[72] + 4, anadyn_d2 + 32 + 4 * 36, 36, 4);
+        if (stream) {
+            anadyn_stream(dddq_dq + i * 36, anadyn_s0, W * 36);
+            anadyn_stream(dddq_ddq + i * 36, anadyn_s1, W * 36);
+            anadyn_stream(Hinv + i * 36, anadyn_s2, W * 36);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             dddq_dq[(i + l) * 36 + 0] = o_[0][l];
@@ -2054,6 +2254,11 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_fd_derivatives(q + i * 6, dq + i * 6, Q + i * 6, dddq_dq + i * 36, dddq_ddq + i * 36, Hinv + i * 36, p);
     }
