@@ -18,21 +18,32 @@ row-major arrays:
   block's eight states are one 8×8 transposition (``anadyn_transpose8``: AVX-512's 512-bit
   shuffles, else four 4×4 ones) and eight stores of a state's eight consecutive outputs, the
   last n mod 8 outputs 4×4 transpositions (``anadyn_transpose4``) — GNU C vector extensions
-  (``__builtin_shuffle``; clang's ``__builtin_shufflevector``); the output lines of the next
-  block are prefetched for writing (``__builtin_prefetch(…, 1, 3)``) before a block is
-  computed, so that the write misses of its N² entries overlap the computation;
-  where a call's output is larger than ``ANADYN_STREAM_BYTES`` = 8 MiB (beyond the caches:
-  H of 10⁵ states), the transpositions write a block buffer on the stack instead, which
-  leaves by non-temporal stores of the whole 64-byte lines of the block's contiguous
-  W·size doubles (``anadyn_stream``: the lines are aligned at run time, whatever the array's
-  alignment; the partial lines at the block's ends by plain stores; one ``sfence`` after the
-  loop), and nothing is prefetched: a line overwritten whole is then never read for
-  ownership, and no 64-byte store straddles two lines (the direct stores of state k start at
-  k·size doubles, mostly mid-line).  Measured on a Zen 4, fig1's H at 10⁵ states: 25–30 →
-  13 ns/state; at 10⁴ (2.9 MB, in the caches) the buffer and the streaming were slower
-  (12–16 against 8–11 ns/state), hence the threshold;
+  (``__builtin_shuffle``; clang's ``__builtin_shufflevector``).  Where a call's output is
+  larger than ``ANADYN_STREAM_BYTES`` = 8 MiB (beyond the caches: H of 10⁵ states), the
+  transpositions write a block buffer on the stack instead, which leaves by non-temporal
+  stores of the whole 64-byte lines of the block's contiguous W·size doubles
+  (``anadyn_stream``: the lines found at run time, whatever the array's alignment; the
+  partial lines at the block's ends by plain stores; one ``sfence`` after the loop): a line
+  overwritten whole is then never read for ownership, and no 64-byte store straddles two
+  lines (the direct stores of state k start at k·size doubles, mostly mid-line; the arrays
+  of malloc and NumPy start 16 bytes into a line).  Measured on a Zen 4 (same process,
+  interleaved, outputs 16 bytes into a line), fig1's H at 10⁵ states: 25–28 → 12–13
+  ns/state; at 10⁴ (2.9 MB, in the caches) the buffer with streaming or with plain aligned
+  stores was slower (12–16 against 8–11 ns/state), and so was streaming at 4.8 MB (τ of 10⁵
+  states): hence the threshold.  The output lines of the next block are not prefetched
+  (``__builtin_prefetch(…, 1, 3)`` of its lines before a block, as this file did before
+  streaming): below the threshold it cost fig1's H 1–3 ns/state of 11–15 at 10⁴ (PUMA's
+  H 32 → 23) and gained nothing measurable on τ and fd at 10⁵;
 * without, by one store per output and state (GCC vectorises neither the shuffles nor the
-  prefetch well for SSE2 alone).
+  streaming well for SSE2 alone).
+
+The inputs' transposition, with AVX, is the same 8×8 (4×4) one in reverse: the eight states'
+runs of eight consecutive coordinates (loads that may reach into the next state: the lane
+arrays have rows up to the next multiple of 4 or 8, and a block whose loads would pass the
+end of an array copies lane by lane instead) become eight lane rows — for the arrays where
+that takes fewer operations than the copy loop's one load and one insertion per lane of
+each coordinate the program reads (GCC drops the others): 3 of 6 and more.  On fig1's τ and
+fd (three arrays) the copy loop was ~5 ns/state of 12–17.
 
 What reads no state (parameters, numbers, and the outputs made of them) is computed once per
 call, before the loop, into lane rows the loop leaves alone.  The n mod W states after the
@@ -208,8 +219,20 @@ def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
             j += w
     inputs = [a for a in prog.inputs if any(x == a and s in lane for s, x, _ in prog.reads)]
     lane_call = [c.replace("i * ", "(i + l) * ") for c in call]    # state i + l of a block
+    in_runs, reach = [], 0                       # (first column, width) of the inputs' blocks
+    while reach < N:
+        in_runs.append((reach, 8 if N - reach > 4 else 4))
+        reach += in_runs[-1][1]
+    # an input array whose block is transposed in vector registers: where that takes fewer
+    # operations than a load and an insertion per lane of each column the program reads (the
+    # copy loop's, of which GCC keeps only those): 8 loads, 24 shuffles and 8 stores per run of
+    # 8 columns, 8, 16 and 8 per run of 4
+    cost = sum(40 if w == 8 else 32 for _, w in in_runs)
+    used = {a: len({i for s, x, i in prog.reads if x == a and s in lane}) for a in inputs}
+    vin = [a for a in inputs if 16 * used[a] > cost]
     return dict(name=prog.name, signature=f"{prefix}_{prog.name}_batch(long n, {', '.join(args)})",
-                inputs=inputs, N=N, size=size, rows=len(rows), parts=parts,
+                inputs=inputs, N=N, in_runs=in_runs, in_reach=reach, vin=vin,
+                copied=[a for a in inputs if a not in vin], size=size, rows=len(rows), parts=parts,
                 has_params=has_params, pre=pre, body=body, fixed=fixed, transposes=transposes,
                 out_bytes=f"{sum(n_ for _, n_, _ in parts)} * sizeof(double)",
                 stores=[f"{o}[(i + l) * {n_} + {j}] = o_[{row_of[first + j]}][l];"

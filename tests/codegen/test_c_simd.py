@@ -150,8 +150,8 @@ def _build(dyn, progs, folder: Path, march: str) -> ctypes.CDLL:
 def test_every_way_back_and_every_size(march, small_robots, tmp_path, simd_ok):
     """Each ``-march`` compiles the file (the AVX-512, the AVX and the plain path), and its
     batch functions equal the scalar ones state by state for n = 0, 1, 7, 8, 9, 16, 17, 23, 24
-    (no block, the remainder alone, full blocks, blocks and a remainder; the prefetch of the
-    next block's lines only where one follows), writing nothing past the n states."""
+    (no block, the remainder alone, full blocks, blocks and a remainder; the inputs' vector
+    transposition where its loads stay in the arrays), writing nothing past the n states."""
     if not simd_ok or platform.machine() not in ("x86_64", "AMD64"):
         pytest.skip("no vectorised build, or not x86-64")
     if not MARCHES[march] <= _cpu_flags():
@@ -213,6 +213,45 @@ def test_any_alignment_of_the_outputs(f, n, tmp_path_factory):
            v.p.ctypes.data_as(dp))
         assert _rel(out.reshape(n, size), ref) < TOL, off
         assert np.isnan(buf[:base + off]).all() and np.isnan(buf[base + off + n * size:]).all()
+
+
+def test_no_read_past_the_inputs(tmp_path_factory):
+    """Input arrays that end where an unreadable page begins (mmap, mprotect PROT_NONE): the
+    inputs' vector transposition, whose loads of the last state's run of 8 coordinates reach
+    2 past fig1's 6, must copy the last block lane by lane instead (else: SIGSEGV), for every
+    n from 8 to 24; the results equal the plain loop's."""
+    import mmap
+
+    if platform.system() != "Linux":
+        pytest.skip("mprotect through the C library: Linux")
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.mprotect.argtypes = [ctypes.c_void_p, ctypes.c_size_t, ctypes.c_int]
+    cache = tmp_path_factory.getbasetemp() / "simd-sizes"
+    v, s = _pair(derived("telegin-fig1"), cache)
+    fn, _, _ = v._main.functions["tau"]
+    dp = ctypes.POINTER(ctypes.c_double)
+    page = mmap.PAGESIZE
+    maps = []
+    for n in range(8, 25):
+        q, dq, ddq = random_states(v.N, n, seed=n)
+        ins = []
+        for x in (q, dq, ddq):
+            m = mmap.mmap(-1, 2 * page)
+            maps.append(m)
+            addr = ctypes.addressof(ctypes.c_char.from_buffer(m))
+            assert libc.mprotect(addr + page, page, 0) == 0       # the second page: PROT_NONE
+            a = np.frombuffer(m, dtype=np.float64, count=x.size,
+                              offset=page - x.nbytes).reshape(x.shape)
+            a[:] = x
+            ins.append(a)
+        out = np.empty((n, v.N))
+        fn(n, *(a.ctypes.data_as(dp) for a in ins), out.ctypes.data_as(dp),
+           v.p.ctypes.data_as(dp))
+        assert _rel(out, s.tau(q, dq, ddq)) < TOL, n
+        del ins, a
+    for m in maps:
+        addr = ctypes.addressof(ctypes.c_char.from_buffer(m))
+        libc.mprotect(addr + page, page, 3)                       # readable again to unmap
 
 
 def test_form3_and_extras(tmp_path):

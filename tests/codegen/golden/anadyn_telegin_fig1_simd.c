@@ -3,8 +3,8 @@
  * arrays), W = 8 states at a time: a block's inputs are transposed into lane arrays
  * (structure of arrays), one `omp simd` loop over the lanes runs the straight-line program into
  * lane rows of the outputs (one row per distinct output), which are transposed back (with AVX:
- * 8x8 and 4x4 blocks in vector registers, the next block's output lines prefetched for
- * writing); what reads no state is computed once, before the loop.  The n mod W states left,
+ * 8x8 and 4x4 blocks in vector registers; outputs past ANADYN_STREAM_BYTES through a block
+ * buffer and non-temporal stores); what reads no state is computed once, before the loop.  The n mod W states left,
  * and a block with an argument of sin or cos past ANADYN_TRIG_MAX, are run by the scalar
  * functions of anadyn_telegin_fig1.h.
  * Equal to those up to rounding (the inline sin, cos: <= 2 ulp; libmvec's exp, log, ...:
@@ -233,9 +233,9 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
 {
     long i, j, l;
     long big;
-    double q_[6][W];
-    double dq_[6][W];
-    double ddq_[6][W];
+    double q_[8][W] __attribute__((aligned(64)));
+    double dq_[8][W] __attribute__((aligned(64)));
+    double ddq_[8][W] __attribute__((aligned(64)));
     double o_[6][W] __attribute__((aligned(64)));
 #ifdef __AVX__
     const int stream = n * 6 * sizeof(double) > ANADYN_STREAM_BYTES;
@@ -262,20 +262,22 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
     const double x7 = mo6 + mo5 + mo4;
     const double x8 = mo2 + mo3;
     for (i = 0; i + W <= n; i += W) {
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                q_[j][l] = q[(i + l) * 6 + j];
-                dq_[j][l] = dq[(i + l) * 6 + j];
-                ddq_[j][l] = ddq[(i + l) * 6 + j];
-            }
-        }
 #ifdef __AVX__
-        if (!stream && i + 2 * W <= n) {
-            for (j = 0; j < W * 6; j += 8) {
-                __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
+            anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
+            anadyn_transpose8(ddq + (i + 0) * 6 + 0, ddq + (i + 1) * 6 + 0, ddq + (i + 2) * 6 + 0, ddq + (i + 3) * 6 + 0, ddq + (i + 4) * 6 + 0, ddq + (i + 5) * 6 + 0, ddq + (i + 6) * 6 + 0, ddq + (i + 7) * 6 + 0, ddq_[0], W);
+        } else
+#endif
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    q_[j][l] = q[(i + l) * 6 + j];
+                    dq_[j][l] = dq[(i + l) * 6 + j];
+                    ddq_[j][l] = ddq[(i + l) * 6 + j];
+                }
             }
         }
-#endif
         big = 0;
 #pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
@@ -385,7 +387,7 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
 {
     long i, j, l;
     long big;
-    double q_[6][W];
+    double q_[8][W] __attribute__((aligned(64)));
     double o_[13][W] __attribute__((aligned(64)));
 #ifdef __AVX__
     const int stream = n * 36 * sizeof(double) > ANADYN_STREAM_BYTES;
@@ -429,13 +431,6 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
                 q_[j][l] = q[(i + l) * 6 + j];
             }
         }
-#ifdef __AVX__
-        if (!stream && i + 2 * W <= n) {
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(out + (i + W) * 36 + j, 1, 3);
-            }
-        }
-#endif
         big = 0;
 #pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
@@ -539,8 +534,8 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
 {
     long i, j, l;
     long big;
-    double q_[6][W];
-    double dq_[6][W];
+    double q_[8][W] __attribute__((aligned(64)));
+    double dq_[8][W] __attribute__((aligned(64)));
     double o_[6][W] __attribute__((aligned(64)));
 #ifdef __AVX__
     const int stream = n * 6 * sizeof(double) > ANADYN_STREAM_BYTES;
@@ -556,19 +551,20 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
     const double x4 = x3 - I5y;
     const double x6 = -mc5 - mc6;
     for (i = 0; i + W <= n; i += W) {
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                q_[j][l] = q[(i + l) * 6 + j];
-                dq_[j][l] = dq[(i + l) * 6 + j];
-            }
-        }
 #ifdef __AVX__
-        if (!stream && i + 2 * W <= n) {
-            for (j = 0; j < W * 6; j += 8) {
-                __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
+            anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
+        } else
+#endif
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    q_[j][l] = q[(i + l) * 6 + j];
+                    dq_[j][l] = dq[(i + l) * 6 + j];
+                }
             }
         }
-#endif
         big = 0;
 #pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
@@ -664,7 +660,7 @@ void telegin_fig1_G_batch(long n, const double *q, double *out, const double *p)
 {
     long i, j, l;
     long big;
-    double q_[6][W];
+    double q_[8][W] __attribute__((aligned(64)));
     double o_[3][W] __attribute__((aligned(64)));
 #ifdef __AVX__
     const int stream = n * 6 * sizeof(double) > ANADYN_STREAM_BYTES;
@@ -688,13 +684,6 @@ void telegin_fig1_G_batch(long n, const double *q, double *out, const double *p)
                 q_[j][l] = q[(i + l) * 6 + j];
             }
         }
-#ifdef __AVX__
-        if (!stream && i + 2 * W <= n) {
-            for (j = 0; j < W * 6; j += 8) {
-                __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
-            }
-        }
-#endif
         big = 0;
 #pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
@@ -745,9 +734,9 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
 {
     long i, j, l;
     long big;
-    double q_[6][W];
-    double dq_[6][W];
-    double Q_[6][W];
+    double q_[8][W] __attribute__((aligned(64)));
+    double dq_[8][W] __attribute__((aligned(64)));
+    double Q_[8][W] __attribute__((aligned(64)));
     double o_[6][W] __attribute__((aligned(64)));
 #ifdef __AVX__
     const int stream = n * 6 * sizeof(double) > ANADYN_STREAM_BYTES;
@@ -783,20 +772,22 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
     const double x11 = 1.0/m2;
     const double x13 = 1.0/m4;
     for (i = 0; i + W <= n; i += W) {
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                q_[j][l] = q[(i + l) * 6 + j];
-                dq_[j][l] = dq[(i + l) * 6 + j];
-                Q_[j][l] = Q[(i + l) * 6 + j];
-            }
-        }
 #ifdef __AVX__
-        if (!stream && i + 2 * W <= n) {
-            for (j = 0; j < W * 6; j += 8) {
-                __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
+            anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
+            anadyn_transpose8(Q + (i + 0) * 6 + 0, Q + (i + 1) * 6 + 0, Q + (i + 2) * 6 + 0, Q + (i + 3) * 6 + 0, Q + (i + 4) * 6 + 0, Q + (i + 5) * 6 + 0, Q + (i + 6) * 6 + 0, Q + (i + 7) * 6 + 0, Q_[0], W);
+        } else
+#endif
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    q_[j][l] = q[(i + l) * 6 + j];
+                    dq_[j][l] = dq[(i + l) * 6 + j];
+                    Q_[j][l] = Q[(i + l) * 6 + j];
+                }
             }
         }
-#endif
         big = 0;
 #pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
@@ -933,7 +924,7 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
 {
     long i, j, l;
     long big;
-    double q_[6][W];
+    double q_[8][W] __attribute__((aligned(64)));
     double o_[14][W] __attribute__((aligned(64)));
 #ifdef __AVX__
     const int stream = n * 16 * sizeof(double) > ANADYN_STREAM_BYTES;
@@ -944,18 +935,18 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
         o_[13][l] = 1.0;
     }
     for (i = 0; i + W <= n; i += W) {
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                q_[j][l] = q[(i + l) * 6 + j];
-            }
-        }
 #ifdef __AVX__
-        if (!stream && i + 2 * W <= n) {
-            for (j = 0; j < W * 16; j += 8) {
-                __builtin_prefetch(out + (i + W) * 16 + j, 1, 3);
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
+        } else
+#endif
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    q_[j][l] = q[(i + l) * 6 + j];
+                }
             }
         }
-#endif
         big = 0;
 #pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
@@ -1047,7 +1038,7 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
 {
     long i, j, l;
     long big;
-    double q_[6][W];
+    double q_[8][W] __attribute__((aligned(64)));
     double o_[8][W] __attribute__((aligned(64)));
 #ifdef __AVX__
     const int stream = n * 36 * sizeof(double) > ANADYN_STREAM_BYTES;
@@ -1064,13 +1055,6 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
                 q_[j][l] = q[(i + l) * 6 + j];
             }
         }
-#ifdef __AVX__
-        if (!stream && i + 2 * W <= n) {
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(out + (i + W) * 36 + j, 1, 3);
-            }
-        }
-#endif
         big = 0;
 #pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
@@ -1164,7 +1148,7 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
 {
     long i, j, l;
     long big;
-    double q_[6][W];
+    double q_[8][W] __attribute__((aligned(64)));
     double o_[17][W] __attribute__((aligned(64)));
 #ifdef __AVX__
     const int stream = n * 52 * sizeof(double) > ANADYN_STREAM_BYTES;
@@ -1177,21 +1161,18 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
         o_[14][l] = -1.0;
     }
     for (i = 0; i + W <= n; i += W) {
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                q_[j][l] = q[(i + l) * 6 + j];
-            }
-        }
 #ifdef __AVX__
-        if (!stream && i + 2 * W <= n) {
-            for (j = 0; j < W * 16; j += 8) {
-                __builtin_prefetch(T + (i + W) * 16 + j, 1, 3);
-            }
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(J + (i + W) * 36 + j, 1, 3);
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
+        } else
+#endif
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    q_[j][l] = q[(i + l) * 6 + j];
+                }
             }
         }
-#endif
         big = 0;
 #pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
@@ -1329,8 +1310,8 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
 {
     long i, j, l;
     long big;
-    double q_[6][W];
-    double dq_[6][W];
+    double q_[8][W] __attribute__((aligned(64)));
+    double dq_[8][W] __attribute__((aligned(64)));
     double o_[4][W] __attribute__((aligned(64)));
 #ifdef __AVX__
     const int stream = n * 6 * sizeof(double) > ANADYN_STREAM_BYTES;
@@ -1340,19 +1321,23 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
         o_[0][l] = 0.0;
     }
     for (i = 0; i + W <= n; i += W) {
+#ifdef __AVX__
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
+        } else
+#endif
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    dq_[j][l] = dq[(i + l) * 6 + j];
+                }
+            }
+        }
         for (l = 0; l < W; ++l) {
             for (j = 0; j < 6; ++j) {
                 q_[j][l] = q[(i + l) * 6 + j];
-                dq_[j][l] = dq[(i + l) * 6 + j];
             }
         }
-#ifdef __AVX__
-        if (!stream && i + 2 * W <= n) {
-            for (j = 0; j < W * 6; j += 8) {
-                __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
-            }
-        }
-#endif
         big = 0;
 #pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
@@ -1419,9 +1404,9 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
 {
     long i, j, l;
     long big;
-    double q_[6][W];
-    double dq_[6][W];
-    double ddq_[6][W];
+    double q_[8][W] __attribute__((aligned(64)));
+    double dq_[8][W] __attribute__((aligned(64)));
+    double ddq_[8][W] __attribute__((aligned(64)));
     double o_[27][W] __attribute__((aligned(64)));
 #ifdef __AVX__
     const int stream = n * 72 * sizeof(double) > ANADYN_STREAM_BYTES;
@@ -1451,23 +1436,22 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
         o_[0][l] = 0.0;
     }
     for (i = 0; i + W <= n; i += W) {
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                q_[j][l] = q[(i + l) * 6 + j];
-                dq_[j][l] = dq[(i + l) * 6 + j];
-                ddq_[j][l] = ddq[(i + l) * 6 + j];
-            }
-        }
 #ifdef __AVX__
-        if (!stream && i + 2 * W <= n) {
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(dtau_dq + (i + W) * 36 + j, 1, 3);
-            }
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(dtau_ddq + (i + W) * 36 + j, 1, 3);
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
+            anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
+            anadyn_transpose8(ddq + (i + 0) * 6 + 0, ddq + (i + 1) * 6 + 0, ddq + (i + 2) * 6 + 0, ddq + (i + 3) * 6 + 0, ddq + (i + 4) * 6 + 0, ddq + (i + 5) * 6 + 0, ddq + (i + 6) * 6 + 0, ddq + (i + 7) * 6 + 0, ddq_[0], W);
+        } else
+#endif
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    q_[j][l] = q[(i + l) * 6 + j];
+                    dq_[j][l] = dq[(i + l) * 6 + j];
+                    ddq_[j][l] = ddq[(i + l) * 6 + j];
+                }
             }
         }
-#endif
         big = 0;
 #pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
@@ -1733,9 +1717,9 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
 {
     long i, j, l;
     long big;
-    double q_[6][W];
-    double dq_[6][W];
-    double Q_[6][W];
+    double q_[8][W] __attribute__((aligned(64)));
+    double dq_[8][W] __attribute__((aligned(64)));
+    double Q_[8][W] __attribute__((aligned(64)));
     double o_[73][W] __attribute__((aligned(64)));
 #ifdef __AVX__
     const int stream = n * 108 * sizeof(double) > ANADYN_STREAM_BYTES;
@@ -1779,26 +1763,22 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
         o_[0][l] = 0.0;
     }
     for (i = 0; i + W <= n; i += W) {
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                q_[j][l] = q[(i + l) * 6 + j];
-                dq_[j][l] = dq[(i + l) * 6 + j];
-                Q_[j][l] = Q[(i + l) * 6 + j];
-            }
-        }
 #ifdef __AVX__
-        if (!stream && i + 2 * W <= n) {
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(dddq_dq + (i + W) * 36 + j, 1, 3);
-            }
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(dddq_ddq + (i + W) * 36 + j, 1, 3);
-            }
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(Hinv + (i + W) * 36 + j, 1, 3);
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
+            anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
+            anadyn_transpose8(Q + (i + 0) * 6 + 0, Q + (i + 1) * 6 + 0, Q + (i + 2) * 6 + 0, Q + (i + 3) * 6 + 0, Q + (i + 4) * 6 + 0, Q + (i + 5) * 6 + 0, Q + (i + 6) * 6 + 0, Q + (i + 7) * 6 + 0, Q_[0], W);
+        } else
+#endif
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    q_[j][l] = q[(i + l) * 6 + j];
+                    dq_[j][l] = dq[(i + l) * 6 + j];
+                    Q_[j][l] = Q[(i + l) * 6 + j];
+                }
             }
         }
-#endif
         big = 0;
 #pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
