@@ -37,13 +37,15 @@ row-major arrays:
 * without, by one store per output and state (GCC vectorises neither the shuffles nor the
   streaming well for SSE2 alone).
 
-The inputs' transposition, with AVX, is the same 8×8 (4×4) one in reverse: the eight states'
-runs of eight consecutive coordinates (loads that may reach into the next state: the lane
-arrays have rows up to the next multiple of 4 or 8, and a block whose loads would pass the
-end of an array copies lane by lane instead) become eight lane rows — for the arrays where
-that takes fewer operations than the copy loop's one load and one insertion per lane of
-each coordinate the program reads (GCC drops the others): 3 of 6 and more.  On fig1's τ and
-fd (three arrays) the copy loop was ~5 ns/state of 12–17.
+The inputs' transposition, with AVX-512, is the same 8×8 (4×4) one in reverse: the eight
+states' runs of eight consecutive coordinates (loads that may reach into the next state: the
+lane arrays have rows up to the next multiple of 4 or 8, and a block whose loads would pass
+the end of an array copies lane by lane instead) become eight lane rows — for the arrays
+where that takes fewer operations than the copy loop's one load and one insertion per lane
+of each coordinate the program reads (GCC drops the others): 3 of 6 and more.  On fig1's τ
+and fd (three arrays) the copy loop was ~5 ns/state of 12–17.  With AVX2 alone (four 4×4
+transpositions per 8×8) it was slower than the copy loop (fig1's τ 19 → 24 ns/state,
+-march=x86-64-v3 on the same Zen 4), so there the copy loop stays.
 
 What reads no state (parameters, numbers, and the outputs made of them) is computed once per
 call, before the loop, into lane rows the loop leaves alone.  The n mod W states after the

@@ -262,7 +262,7 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
     const double x7 = mo6 + mo5 + mo4;
     const double x8 = mo2 + mo3;
     for (i = 0; i + W <= n; i += W) {
-#ifdef __AVX__
+#ifdef __AVX512F__
         if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
             anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
             anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
@@ -551,7 +551,7 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
     const double x4 = x3 - I5y;
     const double x6 = -mc5 - mc6;
     for (i = 0; i + W <= n; i += W) {
-#ifdef __AVX__
+#ifdef __AVX512F__
         if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
             anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
             anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
@@ -772,7 +772,7 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
     const double x11 = 1.0/m2;
     const double x13 = 1.0/m4;
     for (i = 0; i + W <= n; i += W) {
-#ifdef __AVX__
+#ifdef __AVX512F__
         if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
             anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
             anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
@@ -935,7 +935,7 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
         o_[13][l] = 1.0;
     }
     for (i = 0; i + W <= n; i += W) {
-#ifdef __AVX__
+#ifdef __AVX512F__
         if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
             anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
         } else
@@ -1161,7 +1161,7 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
         o_[14][l] = -1.0;
     }
     for (i = 0; i + W <= n; i += W) {
-#ifdef __AVX__
+#ifdef __AVX512F__
         if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
             anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
         } else
@@ -1321,7 +1321,7 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
         o_[0][l] = 0.0;
     }
     for (i = 0; i + W <= n; i += W) {
-#ifdef __AVX__
+#ifdef __AVX512F__
         if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
             anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
         } else
@@ -1436,7 +1436,7 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
         o_[0][l] = 0.0;
     }
     for (i = 0; i + W <= n; i += W) {
-#ifdef __AVX__
+#ifdef __AVX512F__
         if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
             anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
             anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
@@ -1763,7 +1763,7 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
         o_[0][l] = 0.0;
     }
     for (i = 0; i + W <= n; i += W) {
-#ifdef __AVX__
+#ifdef __AVX512F__
         if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
             anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
             anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
