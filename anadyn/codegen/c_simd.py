@@ -18,31 +18,68 @@ row-major arrays:
   block's eight states are one 8×8 transposition (``anadyn_transpose8``: AVX-512's 512-bit
   shuffles, else four 4×4 ones) and eight stores of a state's eight consecutive outputs, the
   last n mod 8 outputs 4×4 transpositions (``anadyn_transpose4``) — GNU C vector extensions
-  (``__builtin_shuffle``; clang's ``__builtin_shufflevector``); the output lines of the next
-  block are prefetched for writing (``__builtin_prefetch(…, 1, 3)``) before a block is
-  computed, so that the write misses of its N² entries overlap the computation;
+  (``__builtin_shuffle``; clang's ``__builtin_shufflevector``).  Where a call's output is
+  larger than ``ANADYN_STREAM_BYTES`` = 8 MiB (beyond the caches: H of 10⁵ states), the
+  transpositions write a block buffer on the stack instead, which leaves by non-temporal
+  stores of the whole 64-byte lines of the block's contiguous W·size doubles
+  (``anadyn_stream``: the lines found at run time, whatever the array's alignment; the
+  partial lines at the block's ends by plain stores; one ``sfence`` after the loop): a line
+  overwritten whole is then never read for ownership, and no 64-byte store straddles two
+  lines (the direct stores of state k start at k·size doubles, mostly mid-line; the arrays
+  of malloc and NumPy start 16 bytes into a line).  Measured on a Zen 4 (same process,
+  interleaved, outputs 16 bytes into a line), fig1's H at 10⁵ states: 25–28 → 12–13
+  ns/state; at 10⁴ (2.9 MB, in the caches) the buffer with streaming or with plain aligned
+  stores was slower (12–16 against 8–11 ns/state), and so was streaming at 4.8 MB (τ of 10⁵
+  states): hence the threshold.  The output lines of the next block are not prefetched
+  (``__builtin_prefetch(…, 1, 3)`` of its lines before a block, as this file did before
+  streaming): below the threshold it cost fig1's H 1–3 ns/state of 11–15 at 10⁴ (PUMA's
+  H 32 → 23) and gained nothing measurable on τ and fd at 10⁵;
 * without, by one store per output and state (GCC vectorises neither the shuffles nor the
-  prefetch well for SSE2 alone).
+  streaming well for SSE2 alone).
+
+The inputs' transposition, with AVX-512, is the same 8×8 (4×4) one in reverse: the eight
+states' runs of eight consecutive coordinates (loads that may reach into the next state: the
+lane arrays have rows up to the next multiple of 4 or 8, and a block whose loads would pass
+the end of an array copies lane by lane instead) become eight lane rows — for the arrays
+where that takes fewer operations than the copy loop's one load and one insertion per lane
+of each coordinate the program reads (GCC drops the others): 3 of 6 and more.  On fig1's τ
+and fd (three arrays) the copy loop was ~5 ns/state of 12–17.  With AVX2 alone (four 4×4
+transpositions per 8×8) it was slower than the copy loop (fig1's τ 19 → 24 ns/state,
+-march=x86-64-v3 on the same Zen 4), so there the copy loop stays.
 
 What reads no state (parameters, numbers, and the outputs made of them) is computed once per
 call, before the loop, into lane rows the loop leaves alone.  The n mod W states after the
 last full block go through the scalar function ``<name>_<f>`` (the library holds both).
 
-libm's ``sin``, ``cos``, ``tan``, ``exp``, ``log`` and ``pow`` are declared ``#pragma omp
-declare simd notinbranch`` under names of their own bound to libm's symbols (``anadyn_vsin``
-… ``__asm__("sin")``): GCC then calls glibc's vector math library libmvec inside the loop
-(``_ZGVeN8v_sin`` with AVX-512, ``_ZGVdN4v_sin`` twice with AVX2, …; glibc documents ≤ 4 ulp
-for them, and the tests measure it), without treating them as its built-ins (it would fuse
-sin x and cos x into one ``sincos``, which it does not vectorise).  √x is x^0.5 through the
-vector pow (libm's ``sqrt`` may set errno, which keeps the loop scalar), and sign x is printed
-``(double)((x > 0.0) - (x < 0.0))``, which GCC if-converts.
+sin and cos, in the loop, are the file's own inline functions ``anadyn_sin`` / ``anadyn_cos``:
+x = k·π/2 + r, k the nearest integer to 2x/π (x·2/π + 1.5·2⁵², whose low mantissa bits are k's),
+r = x − k·π/2 with π/2 in fdlibm's four pieces (Cody–Waite; k times the first three exact for
+|k| < 2²⁰), fdlibm's minimax polynomials of sin and cos on |r| ≤ π/4, the quadrant k mod 4 by
+bit operations (a select and a sign flip, no branch).  Inlined, they cost no call — a call to
+libmvec clobbers every vector register, so that everything live is spilled around it — and
+sin x and cos x of one x share the reduction and both polynomials (GCC's CSE: the same pure
+expressions), which the two libmvec calls did not: on fig1's H (sin and cos of two angles per
+state) that was ~40% of the time.  Within 2 ulp of libm's for |x| ≤ ``ANADYN_TRIG_MAX`` = 10⁵
+(the tests measure it); the loop ORs ``!(fabs(x) <= ANADYN_TRIG_MAX)`` over its arguments (a
+``reduction(|:big)`` of a ``long``: 64-bit lanes like the doubles', else GCC 12 picks 256-bit
+vectors), and a block with one past it, or a NaN, is run by the scalar functions instead.
+What reads no state (parameters) takes libm's sin and cos, once per call.
+
+libm's ``tan``, ``exp``, ``log`` and ``pow`` are declared ``#pragma omp declare simd
+notinbranch`` under names of their own bound to libm's symbols (``anadyn_vexp`` …
+``__asm__("exp")``): GCC then calls glibc's vector math library libmvec inside the loop
+(``_ZGVeN8v_exp`` with AVX-512, ``_ZGVdN4v_exp`` twice with AVX2, …; glibc documents ≤ 4 ulp
+for them, and the tests measure it), without treating them as its built-ins.  √x is x^0.5
+through the vector pow (libm's ``sqrt`` may set errno, which keeps the loop scalar), and sign x
+is printed ``(double)((x > 0.0) - (x < 0.0))``, which GCC if-converts.
 
 Written for (the file's header states it): ``cc -std=gnu99 -O3 -march=native -fopenmp-simd``
 and ``-lmvec -lm`` (GCC ≥ 6 on x86-64 with glibc ≥ 2.22; tan ≥ 2.35) — GNU C rather than C99
 for the contraction of ``a*b + c`` into fused multiply–adds.  Where the compiler lacks these
 flags or libmvec, :mod:`anadyn.numeric.compiled` compiles the plain loop instead.  The results
-are those of the scalar functions up to rounding (the vector sin/cos differ from libm's in
-the last bits; fused multiply–adds); the tests hold them to 1e-12 relative.
+are those of the scalar functions up to rounding (the inline sin/cos and libmvec's functions
+differ from libm's in the last bits; fused multiply–adds); the tests hold them to 1e-12
+relative.
 """
 from __future__ import annotations
 
@@ -63,15 +100,27 @@ VECTOR_MATH = {"sin": 1, "cos": 1, "tan": 1, "exp": 1, "log": 1, "pow": 2}
 KERNEL_NAMES = {"n", "i", "j", "l", "W", "out", "p", "o_"} | \
     {f"anadyn_v{f}" for f in [*VECTOR_MATH, "sqrt"]} | \
     {"anadyn_v4", "anadyn_i4", "anadyn_v8", "anadyn_i8", "anadyn_transpose4",
-     "anadyn_transpose8", "ANADYN_SHUFFLE", "ANADYN_SHUFFLE8"}
+     "anadyn_transpose8", "ANADYN_SHUFFLE", "ANADYN_SHUFFLE8", "anadyn_sin", "anadyn_cos",
+     "anadyn_reduce", "anadyn_ksin", "anadyn_kcos", "anadyn_quadrant", "ANADYN_TRIG_MAX",
+     "big", "stream", "anadyn_stream", "ANADYN_STREAM_BYTES"}
 
 
 class SimdPrinter(CPrinter):
     """The C printer with libm's functions through their vector declarations
     (``anadyn_vsin`` …, :data:`VECTOR_MATH`), powers above 4 and real powers through the vector
-    pow, √x as ``anadyn_vsqrt(x)`` (a macro: x^0.5 by the vector pow)."""
+    pow, √x as ``anadyn_vsqrt(x)`` (a macro: x^0.5 by the vector pow).
+
+    With ``lanes`` (the body of the vector loop), sin and cos are the file's inline kernels
+    ``anadyn_sin`` / ``anadyn_cos`` instead, and the text of each distinct argument is kept in
+    ``trig_args`` (in order of appearance): the kernels hold for |x| ≤ ``ANADYN_TRIG_MAX``, and
+    the loop checks its arguments against it."""
 
     funcs = {**{f: f"anadyn_v{f}" for f in VECTOR_MATH}, "sqrt": "anadyn_vsqrt"}
+    lanes = False
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.trig_args: list[str] = []
 
     def power(self, base: str, k: int) -> str:
         return "*".join([base] * k) if k <= 4 else f"anadyn_vpow({base}, {k}.0)"
@@ -82,11 +131,17 @@ class SimdPrinter(CPrinter):
     def print(self, e) -> str:
         """As :meth:`CPrinter.print`, with sign x as ``((double)((x > 0.0) - (x < 0.0)))``: the
         same +1, −1, 0, as one integer difference GCC vectorises (the scalar form, a difference
-        of two converted comparisons, keeps it from if-converting the loop)."""
+        of two converted comparisons, keeps it from if-converting the loop); in the loop's body,
+        sin x and cos x as ``anadyn_sin(x)`` and ``anadyn_cos(x)``."""
         if e.is_Function and type(e).__name__ == "sign":
             x = self.print(e.args[0])
             x = x if e.args[0].is_Atom else f"({x})"
             return f"((double)(({x} > 0.0) - ({x} < 0.0)))"
+        if self.lanes and e.is_Function and type(e).__name__ in ("sin", "cos"):
+            x = self.print(e.args[0])
+            if x not in self.trig_args:
+                self.trig_args.append(x)
+            return f"anadyn_{type(e).__name__}({x})"
         return super().print(e)
 
 
@@ -109,6 +164,7 @@ def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
     names = {str(s) for s, _, _ in prog.reads} | {str(s) for s, _ in prog.assignments}
     lanes = [f"{a}_" for a in prog.inputs]
     pr.avoid(C_RESERVED | KERNEL_NAMES | set(prog.inputs) | set(lanes) |
+             {f"anadyn_{x}{k}" for x in "sd" for k in range(len(prog.out_parts))} |
              {pname for pname, _ in prog.parts} |
              {f"{prefix}_{prog.name}", f"{prefix}_{prog.name}_batch"}, names)
     parts = []                                   # (output array, its size, first flat index)
@@ -129,10 +185,18 @@ def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
             pre.append(f"const double {pr(s)} = p[{i}];")
         else:
             body.append(f"const double {pr(s)} = {a}_[{i}][l];")
+
+    def lanewise(e) -> str:
+        pr.lanes = True
+        try:
+            return pr(e)
+        finally:
+            pr.lanes = False
+
     for s, e in prog.assignments:
         if e.free_symbols & lane:
             lane.add(s)
-            body.append(f"const double {pr(s)} = {pr(e)};")
+            body.append(f"const double {pr(s)} = {lanewise(e)};")
         else:
             pre.append(f"const double {pr(s)} = {pr(e)};")
     rows: dict = {}                              # output expression -> its lane row
@@ -140,23 +204,43 @@ def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
     for e in prog.outputs:
         if e not in rows:
             rows[e] = len(rows)
-            (body if e.free_symbols & lane else fixed).append(f"o_[{rows[e]}][l] = {pr(e)};")
+            if e.free_symbols & lane:
+                body.append(f"o_[{rows[e]}][l] = {lanewise(e)};")
+            else:
+                fixed.append(f"o_[{rows[e]}][l] = {pr(e)};")
         row_of.append(rows[e])
+    # the kernels' range: an argument past it (or NaN) sends the block to the scalar function
+    body += [f"big |= !(fabs({x}) <= ANADYN_TRIG_MAX);" for x in pr.trig_args]
     transposes = []                              # (rows, destination, stride, entries stored)
-    for o, n_, first in parts:
+    for k_, (o, n_, first) in enumerate(parts):
         j = 0
         while j < n_:
             w = 8 if n_ - j >= 8 else 4
             r = [row_of[first + min(j + k, n_ - 1)] for k in range(w)]
-            transposes.append((r, f"{o} + i * {n_} + {j}", n_, min(w, n_ - j)))
+            transposes.append((r, f"anadyn_d{k_} + {j}", n_, min(w, n_ - j)))
             j += w
     inputs = [a for a in prog.inputs if any(x == a and s in lane for s, x, _ in prog.reads)]
+    lane_call = [c.replace("i * ", "(i + l) * ") for c in call]    # state i + l of a block
+    in_runs, reach = [], 0                       # (first column, width) of the inputs' blocks
+    while reach < N:
+        in_runs.append((reach, 8 if N - reach > 4 else 4))
+        reach += in_runs[-1][1]
+    # an input array whose block is transposed in vector registers: where that takes fewer
+    # operations than a load and an insertion per lane of each column the program reads (the
+    # copy loop's, of which GCC keeps only those): 8 loads, 24 shuffles and 8 stores per run of
+    # 8 columns, 8, 16 and 8 per run of 4
+    cost = sum(40 if w == 8 else 32 for _, w in in_runs)
+    used = {a: len({i for s, x, i in prog.reads if x == a and s in lane}) for a in inputs}
+    vin = [a for a in inputs if 16 * used[a] > cost]
     return dict(name=prog.name, signature=f"{prefix}_{prog.name}_batch(long n, {', '.join(args)})",
-                inputs=inputs, N=N, size=size, rows=len(rows), parts=parts,
+                inputs=inputs, N=N, in_runs=in_runs, in_reach=reach, vin=vin,
+                copied=[a for a in inputs if a not in vin], size=size, rows=len(rows), parts=parts,
                 has_params=has_params, pre=pre, body=body, fixed=fixed, transposes=transposes,
+                out_bytes=f"{sum(n_ for _, n_, _ in parts)} * sizeof(double)",
                 stores=[f"{o}[(i + l) * {n_} + {j}] = o_[{row_of[first + j]}][l];"
                         for o, n_, first in parts for j in range(n_)],
-                scalar_call=f"{prefix}_{prog.name}({', '.join(call)})")
+                scalar_call=f"{prefix}_{prog.name}({', '.join(call)})",
+                trig=bool(pr.trig_args), block_call=f"{prefix}_{prog.name}({', '.join(lane_call)})")
 
 
 def render(dyn, progs, stem: str) -> str:

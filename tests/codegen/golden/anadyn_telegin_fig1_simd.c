@@ -3,10 +3,12 @@
  * arrays), W = 8 states at a time: a block's inputs are transposed into lane arrays
  * (structure of arrays), one `omp simd` loop over the lanes runs the straight-line program into
  * lane rows of the outputs (one row per distinct output), which are transposed back (with AVX:
- * 8x8 and 4x4 blocks in vector registers, the next block's output lines prefetched for
- * writing); what reads no state is computed once, before the loop.  The n mod W states left
- * are run by the scalar functions of anadyn_telegin_fig1.h.
- * Equal to those up to rounding (libmvec's vector sin, cos, ...: <= 4 ulp; fused multiply-adds).
+ * 8x8 and 4x4 blocks in vector registers; outputs past ANADYN_STREAM_BYTES through a block
+ * buffer and non-temporal stores); what reads no state is computed once, before the loop.  The n mod W states left,
+ * and a block with an argument of sin or cos past ANADYN_TRIG_MAX, are run by the scalar
+ * functions of anadyn_telegin_fig1.h.
+ * Equal to those up to rounding (the inline sin, cos: <= 2 ulp; libmvec's exp, log, ...:
+ * <= 4 ulp; fused multiply-adds).
  *
  * Written for:  cc -std=gnu99 -O3 -march=native -fopenmp-simd ... -lmvec -lm
  */
@@ -17,8 +19,8 @@
 #define W 8
 
 /* libm's functions under names of their own, with vector variants (glibc's libmvec:
- * _ZGVdN4v_sin, _ZGVeN8v_sin, ...); not GCC's built-ins, which it would fuse into a sincos call
- * that it does not vectorise */
+ * _ZGVdN4v_exp, _ZGVeN8v_exp, ...); not GCC's built-ins (it would fuse sin x and cos x into a
+ * sincos call that it does not vectorise); sin and cos as such only outside the loops */
 #pragma omp declare simd notinbranch
 extern double anadyn_vsin(double) __asm__("sin");
 #pragma omp declare simd notinbranch
@@ -32,7 +34,66 @@ extern double anadyn_vlog(double) __asm__("log");
 #pragma omp declare simd notinbranch
 extern double anadyn_vpow(double, double) __asm__("pow");
 #define anadyn_vsqrt(x) anadyn_vpow((x), 0.5)
+
+/* sin x and cos x inside the vector loops, inlined (no call, which would spill every vector
+ * register; sin x and cos x of one x share the reduction and the polynomials): x = k pi/2 + r
+ * with k the nearest integer to 2x/pi (by the 1.5 * 2^52 rounding trick: its low bits are k's),
+ * r = x - k pi/2 with pi/2 in four pieces (Cody-Waite; fdlibm's 33-bit pieces, k times the
+ * first three exact for |k| < 2^20), fdlibm's minimax polynomials of sin and cos on
+ * |r| <= pi/4 (__kernel_sin, __kernel_cos), and the quadrant k mod 4 by bit operations (no
+ * branch); within 2 ulp of libm's for |x| <= ANADYN_TRIG_MAX, where each loop checks its
+ * arguments: a block with one past it (or a NaN) is run by the scalar functions */
+#define ANADYN_TRIG_MAX 1e5
+static inline __attribute__((always_inline)) double anadyn_reduce(double x, double k)
+{
+    return (((x - k * 1.57079632673412561417e+00) - k * 6.07710050630396597660e-11)
+            - k * 2.02226624871116645580e-21) - k * 8.47842766036889956997e-32;
+}
+static inline __attribute__((always_inline)) double anadyn_ksin(double r)
+{
+    const double z = r * r;
+    return r + (r * z) * (-1.66666666666666324348e-01 + z * (8.33333333332248946124e-03 +
+        z * (-1.98412698298579493134e-04 + z * (2.75573137070700676789e-06 +
+        z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+}
+static inline __attribute__((always_inline)) double anadyn_kcos(double r)
+{
+    const double z = r * r, hz = 0.5 * z, w = 1.0 - hz;
+    return w + (((1.0 - w) - hz) + (z * z) * (4.16666666666666019037e-02 +
+        z * (-1.38888888888741095749e-03 + z * (2.48015872894767294178e-05 +
+        z * (-2.75573143513906633035e-07 + z * (2.08757232129817482790e-09 +
+        z * -1.13596475577881948265e-11))))));
+}
+/* a if the quadrant n is even, else b; negated if n & 2 */
+static inline __attribute__((always_inline)) double anadyn_quadrant(double a, double b,
+                                                                    long long n)
+{
+    long long ba, bb, m = -(n & 1);
+    double v;
+    memcpy(&ba, &a, sizeof ba);
+    memcpy(&bb, &b, sizeof bb);
+    ba = ((ba & ~m) | (bb & m)) ^ ((n & 2) << 62);
+    memcpy(&v, &ba, sizeof v);
+    return v;
+}
+static inline __attribute__((always_inline)) double anadyn_sin(double x)
+{
+    const double t = x * 6.36619772367581382433e-01 + 6755399441055744.0;
+    const double r = anadyn_reduce(x, t - 6755399441055744.0);
+    long long n;
+    memcpy(&n, &t, sizeof n);
+    return anadyn_quadrant(anadyn_ksin(r), anadyn_kcos(r), n);
+}
+static inline __attribute__((always_inline)) double anadyn_cos(double x)
+{
+    const double t = x * 6.36619772367581382433e-01 + 6755399441055744.0;
+    const double r = anadyn_reduce(x, t - 6755399441055744.0);
+    long long n;
+    memcpy(&n, &t, sizeof n);
+    return anadyn_quadrant(anadyn_ksin(r), anadyn_kcos(r), n + 1);
+}
 #ifdef __AVX__
+#include <immintrin.h>
 
 /* lane rows back to row-major outputs in vector registers (GNU C vector extensions): 4x4
  * blocks by AVX's 256-bit shuffles, 8x8 blocks by AVX-512's 512-bit ones (by four 4x4 blocks
@@ -139,15 +200,47 @@ static inline __attribute__((always_inline)) void anadyn_transpose8(
     anadyn_transpose4(a4 + 4, a5 + 4, a6 + 4, a7 + 4, d + 4 + 4 * s, s, 4);
 #endif
 }
+
+/* outputs of more than ANADYN_STREAM_BYTES (beyond the caches) go through a block buffer and
+ * leave it by non-temporal stores of whole 64-byte lines (no read for ownership of lines that
+ * are entirely overwritten); the partial lines at the ends of a block by plain stores */
+#define ANADYN_STREAM_BYTES (8L << 20)
+static inline __attribute__((always_inline)) void anadyn_stream(double *d, const double *s, long m)
+{
+    long j = 0, a = (long)((64 - (unsigned long)d % 64) % 64 / sizeof(double));
+    if ((unsigned long)d % sizeof(double)) {
+        memcpy(d, s, m * sizeof(double));
+        return;
+    }
+    for (; j < a && j < m; ++j) {
+        d[j] = s[j];
+    }
+    for (; j + 8 <= m; j += 8) {
+#ifdef __AVX512F__
+        _mm512_stream_pd(d + j, _mm512_loadu_pd(s + j));
+#else
+        _mm256_stream_pd(d + j, _mm256_loadu_pd(s + j));
+        _mm256_stream_pd(d + j + 4, _mm256_loadu_pd(s + j + 4));
+#endif
+    }
+    for (; j < m; ++j) {
+        d[j] = s[j];
+    }
+}
 #endif
 
 void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const double *ddq, double *out, const double *p)
 {
     long i, j, l;
-    double q_[6][W];
-    double dq_[6][W];
-    double ddq_[6][W];
+    long big;
+    double q_[8][W] __attribute__((aligned(64)));
+    double dq_[8][W] __attribute__((aligned(64)));
+    double ddq_[8][W] __attribute__((aligned(64)));
     double o_[6][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 6 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 6] __attribute__((aligned(64)));
+#endif
     const double I3y = p[7];
     const double I4y = p[10];
     const double I5y = p[12];
@@ -169,21 +262,24 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
     const double x7 = mo6 + mo5 + mo4;
     const double x8 = mo2 + mo3;
     for (i = 0; i + W <= n; i += W) {
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                q_[j][l] = q[(i + l) * 6 + j];
-                dq_[j][l] = dq[(i + l) * 6 + j];
-                ddq_[j][l] = ddq[(i + l) * 6 + j];
-            }
-        }
-#ifdef __AVX__
-        if (i + 2 * W <= n) {
-            for (j = 0; j < W * 6; j += 8) {
-                __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
-            }
-        }
+#ifdef __AVX512F__
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
+            anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
+            anadyn_transpose8(ddq + (i + 0) * 6 + 0, ddq + (i + 1) * 6 + 0, ddq + (i + 2) * 6 + 0, ddq + (i + 3) * 6 + 0, ddq + (i + 4) * 6 + 0, ddq + (i + 5) * 6 + 0, ddq + (i + 6) * 6 + 0, ddq + (i + 7) * 6 + 0, ddq_[0], W);
+        } else
 #endif
-#pragma omp simd simdlen(W)
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    q_[j][l] = q[(i + l) * 6 + j];
+                    dq_[j][l] = dq[(i + l) * 6 + j];
+                    ddq_[j][l] = ddq[(i + l) * 6 + j];
+                }
+            }
+        }
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
@@ -197,12 +293,12 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
             const double ddq4 = ddq_[3][l];
             const double ddq5 = ddq_[4][l];
             const double ddq6 = ddq_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
-            const double s6 = anadyn_vsin(q6);
-            const double c6 = anadyn_vcos(q6);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
+            const double s6 = anadyn_sin(q6);
+            const double c6 = anadyn_cos(q6);
             const double ddr3x = -s3*ddq1 + c3*ddq2;
             const double ddr3z = c3*ddq1 + s3*ddq2;
             const double ddr4y = -ddq4 + g;
@@ -245,12 +341,27 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
             o_[3][l] = -F4y_2;
             o_[4][l] = M5z;
             o_[5][l] = M6y;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q6) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_tau(q + (i + l) * 6, dq + (i + l) * 6, ddq + (i + l) * 6, out + (i + l) * 6, p);
+            }
+            continue;
         }
 #ifdef __AVX__
-        anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], out + i * 6 + 0, 6, 4);
-        anadyn_transpose4(o_[0] + 4, o_[1] + 4, o_[2] + 4, o_[3] + 4, out + i * 6 + 0 + 4 * 6, 6, 4);
-        anadyn_transpose4(o_[4], o_[5], o_[5], o_[5], out + i * 6 + 4, 6, 2);
-        anadyn_transpose4(o_[4] + 4, o_[5] + 4, o_[5] + 4, o_[5] + 4, out + i * 6 + 4 + 4 * 6, 6, 2);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 6;
+        anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], anadyn_d0 + 0, 6, 4);
+        anadyn_transpose4(o_[0] + 4, o_[1] + 4, o_[2] + 4, o_[3] + 4, anadyn_d0 + 0 + 4 * 6, 6, 4);
+        anadyn_transpose4(o_[4], o_[5], o_[5], o_[5], anadyn_d0 + 4, 6, 2);
+        anadyn_transpose4(o_[4] + 4, o_[5] + 4, o_[5] + 4, o_[5] + 4, anadyn_d0 + 4 + 4 * 6, 6, 2);
+        if (stream) {
+            anadyn_stream(out + i * 6, anadyn_s0, W * 6);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 6 + 0] = o_[0][l];
@@ -262,6 +373,11 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_tau(q + i * 6, dq + i * 6, ddq + i * 6, out + i * 6, p);
     }
@@ -270,8 +386,13 @@ void telegin_fig1_tau_batch(long n, const double *q, const double *dq, const dou
 void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
 {
     long i, j, l;
-    double q_[6][W];
+    long big;
+    double q_[8][W] __attribute__((aligned(64)));
     double o_[13][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 36 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 36] __attribute__((aligned(64)));
+#endif
     const double I3y = p[7];
     const double I4y = p[10];
     const double I5y = p[12];
@@ -310,21 +431,15 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
                 q_[j][l] = q[(i + l) * 6 + j];
             }
         }
-#ifdef __AVX__
-        if (i + 2 * W <= n) {
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(out + (i + W) * 36 + j, 1, 3);
-            }
-        }
-#endif
-#pragma omp simd simdlen(W)
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
             const double mb4x = s5*mc56;
             const double mb2z = -s3*mb4x;
             const double M6y_a3 = c5*I6y;
@@ -342,14 +457,28 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
             o_[7][l] = Ic3yy;
             o_[8][l] = M6y_a3;
             o_[10][l] = x3;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_H(q + (i + l) * 6, out + (i + l) * 36, p);
+            }
+            continue;
         }
 #ifdef __AVX__
-        anadyn_transpose8(o_[0], o_[1], o_[2], o_[1], o_[3], o_[1], o_[1], o_[4], out + i * 36 + 0, 36);
-        anadyn_transpose8(o_[5], o_[1], o_[6], o_[1], o_[2], o_[5], o_[7], o_[1], out + i * 36 + 8, 36);
-        anadyn_transpose8(o_[1], o_[8], o_[1], o_[1], o_[1], o_[9], o_[10], o_[1], out + i * 36 + 16, 36);
-        anadyn_transpose8(o_[3], o_[6], o_[1], o_[10], o_[11], o_[1], o_[1], o_[1], out + i * 36 + 24, 36);
-        anadyn_transpose4(o_[8], o_[1], o_[1], o_[12], out + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[8] + 4, o_[1] + 4, o_[1] + 4, o_[12] + 4, out + i * 36 + 32 + 4 * 36, 36, 4);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 36;
+        anadyn_transpose8(o_[0], o_[1], o_[2], o_[1], o_[3], o_[1], o_[1], o_[4], anadyn_d0 + 0, 36);
+        anadyn_transpose8(o_[5], o_[1], o_[6], o_[1], o_[2], o_[5], o_[7], o_[1], anadyn_d0 + 8, 36);
+        anadyn_transpose8(o_[1], o_[8], o_[1], o_[1], o_[1], o_[9], o_[10], o_[1], anadyn_d0 + 16, 36);
+        anadyn_transpose8(o_[3], o_[6], o_[1], o_[10], o_[11], o_[1], o_[1], o_[1], anadyn_d0 + 24, 36);
+        anadyn_transpose4(o_[8], o_[1], o_[1], o_[12], anadyn_d0 + 32, 36, 4);
+        anadyn_transpose4(o_[8] + 4, o_[1] + 4, o_[1] + 4, o_[12] + 4, anadyn_d0 + 32 + 4 * 36, 36, 4);
+        if (stream) {
+            anadyn_stream(out + i * 36, anadyn_s0, W * 36);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 36 + 0] = o_[0][l];
@@ -391,6 +520,11 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_H(q + i * 6, out + i * 36, p);
     }
@@ -399,9 +533,14 @@ void telegin_fig1_H_batch(long n, const double *q, double *out, const double *p)
 void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out, const double *p)
 {
     long i, j, l;
-    double q_[6][W];
-    double dq_[6][W];
+    long big;
+    double q_[8][W] __attribute__((aligned(64)));
+    double dq_[8][W] __attribute__((aligned(64)));
     double o_[6][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 6 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 6] __attribute__((aligned(64)));
+#endif
     const double I5y = p[12];
     const double I5z = p[13];
     const double I6y = p[14];
@@ -412,20 +551,22 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
     const double x4 = x3 - I5y;
     const double x6 = -mc5 - mc6;
     for (i = 0; i + W <= n; i += W) {
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                q_[j][l] = q[(i + l) * 6 + j];
-                dq_[j][l] = dq[(i + l) * 6 + j];
-            }
-        }
-#ifdef __AVX__
-        if (i + 2 * W <= n) {
-            for (j = 0; j < W * 6; j += 8) {
-                __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
-            }
-        }
+#ifdef __AVX512F__
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
+            anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
+        } else
 #endif
-#pragma omp simd simdlen(W)
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    q_[j][l] = q[(i + l) * 6 + j];
+                    dq_[j][l] = dq[(i + l) * 6 + j];
+                }
+            }
+        }
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
@@ -433,12 +574,12 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
             const double dq3 = dq_[2][l];
             const double dq5 = dq_[4][l];
             const double dq6 = dq_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
-            const double s6 = anadyn_vsin(q6);
-            const double c6 = anadyn_vcos(q6);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
+            const double s6 = anadyn_sin(q6);
+            const double c6 = anadyn_cos(q6);
             const double w5x = s5*dq3;
             const double w5y = c5*dq3;
             const double w6x = c6*w5x - s6*dq5;
@@ -473,12 +614,27 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
             o_[3][l] = -F4yh_2;
             o_[4][l] = M5zh;
             o_[5][l] = M6yh;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q6) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_h(q + (i + l) * 6, dq + (i + l) * 6, out + (i + l) * 6, p);
+            }
+            continue;
         }
 #ifdef __AVX__
-        anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], out + i * 6 + 0, 6, 4);
-        anadyn_transpose4(o_[0] + 4, o_[1] + 4, o_[2] + 4, o_[3] + 4, out + i * 6 + 0 + 4 * 6, 6, 4);
-        anadyn_transpose4(o_[4], o_[5], o_[5], o_[5], out + i * 6 + 4, 6, 2);
-        anadyn_transpose4(o_[4] + 4, o_[5] + 4, o_[5] + 4, o_[5] + 4, out + i * 6 + 4 + 4 * 6, 6, 2);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 6;
+        anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], anadyn_d0 + 0, 6, 4);
+        anadyn_transpose4(o_[0] + 4, o_[1] + 4, o_[2] + 4, o_[3] + 4, anadyn_d0 + 0 + 4 * 6, 6, 4);
+        anadyn_transpose4(o_[4], o_[5], o_[5], o_[5], anadyn_d0 + 4, 6, 2);
+        anadyn_transpose4(o_[4] + 4, o_[5] + 4, o_[5] + 4, o_[5] + 4, anadyn_d0 + 4 + 4 * 6, 6, 2);
+        if (stream) {
+            anadyn_stream(out + i * 6, anadyn_s0, W * 6);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 6 + 0] = o_[0][l];
@@ -490,6 +646,11 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_h(q + i * 6, dq + i * 6, out + i * 6, p);
     }
@@ -498,8 +659,13 @@ void telegin_fig1_h_batch(long n, const double *q, const double *dq, double *out
 void telegin_fig1_G_batch(long n, const double *q, double *out, const double *p)
 {
     long i, j, l;
-    double q_[6][W];
+    long big;
+    double q_[8][W] __attribute__((aligned(64)));
     double o_[3][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 6 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 6] __attribute__((aligned(64)));
+#endif
     const double g = p[16];
     const double mc5 = p[21];
     const double mc6 = p[22];
@@ -518,24 +684,31 @@ void telegin_fig1_G_batch(long n, const double *q, double *out, const double *p)
                 q_[j][l] = q[(i + l) * 6 + j];
             }
         }
-#ifdef __AVX__
-        if (i + 2 * W <= n) {
-            for (j = 0; j < W * 6; j += 8) {
-                __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
-            }
-        }
-#endif
-#pragma omp simd simdlen(W)
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q5 = q_[4][l];
-            const double s5 = anadyn_vsin(q5);
+            const double s5 = anadyn_sin(q5);
             o_[2][l] = g*s5*mc56;
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_G(q + (i + l) * 6, out + (i + l) * 6, p);
+            }
+            continue;
         }
 #ifdef __AVX__
-        anadyn_transpose4(o_[0], o_[0], o_[0], o_[1], out + i * 6 + 0, 6, 4);
-        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[0] + 4, o_[1] + 4, out + i * 6 + 0 + 4 * 6, 6, 4);
-        anadyn_transpose4(o_[2], o_[0], o_[0], o_[0], out + i * 6 + 4, 6, 2);
-        anadyn_transpose4(o_[2] + 4, o_[0] + 4, o_[0] + 4, o_[0] + 4, out + i * 6 + 4 + 4 * 6, 6, 2);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 6;
+        anadyn_transpose4(o_[0], o_[0], o_[0], o_[1], anadyn_d0 + 0, 6, 4);
+        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[0] + 4, o_[1] + 4, anadyn_d0 + 0 + 4 * 6, 6, 4);
+        anadyn_transpose4(o_[2], o_[0], o_[0], o_[0], anadyn_d0 + 4, 6, 2);
+        anadyn_transpose4(o_[2] + 4, o_[0] + 4, o_[0] + 4, o_[0] + 4, anadyn_d0 + 4 + 4 * 6, 6, 2);
+        if (stream) {
+            anadyn_stream(out + i * 6, anadyn_s0, W * 6);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 6 + 0] = o_[0][l];
@@ -547,6 +720,11 @@ void telegin_fig1_G_batch(long n, const double *q, double *out, const double *p)
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_G(q + i * 6, out + i * 6, p);
     }
@@ -555,10 +733,15 @@ void telegin_fig1_G_batch(long n, const double *q, double *out, const double *p)
 void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const double *Q, double *out, const double *p)
 {
     long i, j, l;
-    double q_[6][W];
-    double dq_[6][W];
-    double Q_[6][W];
+    long big;
+    double q_[8][W] __attribute__((aligned(64)));
+    double dq_[8][W] __attribute__((aligned(64)));
+    double Q_[8][W] __attribute__((aligned(64)));
     double o_[6][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 6 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 6] __attribute__((aligned(64)));
+#endif
     const double I3y = p[7];
     const double I4y = p[10];
     const double I5y = p[12];
@@ -589,21 +772,24 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
     const double x11 = 1.0/m2;
     const double x13 = 1.0/m4;
     for (i = 0; i + W <= n; i += W) {
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                q_[j][l] = q[(i + l) * 6 + j];
-                dq_[j][l] = dq[(i + l) * 6 + j];
-                Q_[j][l] = Q[(i + l) * 6 + j];
-            }
-        }
-#ifdef __AVX__
-        if (i + 2 * W <= n) {
-            for (j = 0; j < W * 6; j += 8) {
-                __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
-            }
-        }
+#ifdef __AVX512F__
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
+            anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
+            anadyn_transpose8(Q + (i + 0) * 6 + 0, Q + (i + 1) * 6 + 0, Q + (i + 2) * 6 + 0, Q + (i + 3) * 6 + 0, Q + (i + 4) * 6 + 0, Q + (i + 5) * 6 + 0, Q + (i + 6) * 6 + 0, Q + (i + 7) * 6 + 0, Q_[0], W);
+        } else
 #endif
-#pragma omp simd simdlen(W)
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    q_[j][l] = q[(i + l) * 6 + j];
+                    dq_[j][l] = dq[(i + l) * 6 + j];
+                    Q_[j][l] = Q[(i + l) * 6 + j];
+                }
+            }
+        }
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
@@ -617,12 +803,12 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
             const double fd_Q4 = Q_[3][l];
             const double fd_Q5 = Q_[4][l];
             const double fd_Q6 = Q_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
-            const double s6 = anadyn_vsin(q6);
-            const double c6 = anadyn_vcos(q6);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
+            const double s6 = anadyn_sin(q6);
+            const double c6 = anadyn_cos(q6);
             const double x1 = s5*mc56;
             const double mb4x = x1;
             const double mb2z = -s3*mb4x;
@@ -692,12 +878,27 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
             o_[3][l] = fd_x4;
             o_[4][l] = fd_x5;
             o_[5][l] = fd_x6;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q6) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_fd(q + (i + l) * 6, dq + (i + l) * 6, Q + (i + l) * 6, out + (i + l) * 6, p);
+            }
+            continue;
         }
 #ifdef __AVX__
-        anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], out + i * 6 + 0, 6, 4);
-        anadyn_transpose4(o_[0] + 4, o_[1] + 4, o_[2] + 4, o_[3] + 4, out + i * 6 + 0 + 4 * 6, 6, 4);
-        anadyn_transpose4(o_[4], o_[5], o_[5], o_[5], out + i * 6 + 4, 6, 2);
-        anadyn_transpose4(o_[4] + 4, o_[5] + 4, o_[5] + 4, o_[5] + 4, out + i * 6 + 4 + 4 * 6, 6, 2);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 6;
+        anadyn_transpose4(o_[0], o_[1], o_[2], o_[3], anadyn_d0 + 0, 6, 4);
+        anadyn_transpose4(o_[0] + 4, o_[1] + 4, o_[2] + 4, o_[3] + 4, anadyn_d0 + 0 + 4 * 6, 6, 4);
+        anadyn_transpose4(o_[4], o_[5], o_[5], o_[5], anadyn_d0 + 4, 6, 2);
+        anadyn_transpose4(o_[4] + 4, o_[5] + 4, o_[5] + 4, o_[5] + 4, anadyn_d0 + 4 + 4 * 6, 6, 2);
+        if (stream) {
+            anadyn_stream(out + i * 6, anadyn_s0, W * 6);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 6 + 0] = o_[0][l];
@@ -709,6 +910,11 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_fd(q + i * 6, dq + i * 6, Q + i * 6, out + i * 6, p);
     }
@@ -717,26 +923,32 @@ void telegin_fig1_fd_batch(long n, const double *q, const double *dq, const doub
 void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p)
 {
     long i, j, l;
-    double q_[6][W];
+    long big;
+    double q_[8][W] __attribute__((aligned(64)));
     double o_[14][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 16 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 16] __attribute__((aligned(64)));
+#endif
     for (l = 0; l < W; ++l) {
         o_[12][l] = 0.0;
         o_[13][l] = 1.0;
     }
     for (i = 0; i + W <= n; i += W) {
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                q_[j][l] = q[(i + l) * 6 + j];
-            }
-        }
-#ifdef __AVX__
-        if (i + 2 * W <= n) {
-            for (j = 0; j < W * 16; j += 8) {
-                __builtin_prefetch(out + (i + W) * 16 + j, 1, 3);
-            }
-        }
+#ifdef __AVX512F__
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
+        } else
 #endif
-#pragma omp simd simdlen(W)
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    q_[j][l] = q[(i + l) * 6 + j];
+                }
+            }
+        }
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q1 = q_[0][l];
             const double q2 = q_[1][l];
@@ -744,12 +956,12 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
             const double q4 = q_[3][l];
             const double q5 = q_[4][l];
             const double q6 = q_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
-            const double s6 = anadyn_vsin(q6);
-            const double c6 = anadyn_vcos(q6);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
+            const double s6 = anadyn_sin(q6);
+            const double c6 = anadyn_cos(q6);
             const double x5x = c5*c3;
             const double y5x = -s5*c3;
             const double x5z = -s3*c5;
@@ -772,10 +984,25 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
             o_[9][l] = y5z;
             o_[10][l] = z6z;
             o_[11][l] = q1;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q6) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_fk(q + (i + l) * 6, out + (i + l) * 16, p);
+            }
+            continue;
         }
 #ifdef __AVX__
-        anadyn_transpose8(o_[0], o_[1], o_[2], o_[3], o_[4], o_[5], o_[6], o_[7], out + i * 16 + 0, 16);
-        anadyn_transpose8(o_[8], o_[9], o_[10], o_[11], o_[12], o_[12], o_[12], o_[13], out + i * 16 + 8, 16);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 16;
+        anadyn_transpose8(o_[0], o_[1], o_[2], o_[3], o_[4], o_[5], o_[6], o_[7], anadyn_d0 + 0, 16);
+        anadyn_transpose8(o_[8], o_[9], o_[10], o_[11], o_[12], o_[12], o_[12], o_[13], anadyn_d0 + 8, 16);
+        if (stream) {
+            anadyn_stream(out + i * 16, anadyn_s0, W * 16);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 16 + 0] = o_[0][l];
@@ -797,6 +1024,11 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_fk(q + i * 6, out + i * 16, p);
     }
@@ -805,8 +1037,13 @@ void telegin_fig1_fk_batch(long n, const double *q, double *out, const double *p
 void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const double *p)
 {
     long i, j, l;
-    double q_[6][W];
+    long big;
+    double q_[8][W] __attribute__((aligned(64)));
     double o_[8][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 36 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 36] __attribute__((aligned(64)));
+#endif
     for (l = 0; l < W; ++l) {
         o_[0][l] = 0.0;
         o_[1][l] = 1.0;
@@ -818,21 +1055,15 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
                 q_[j][l] = q[(i + l) * 6 + j];
             }
         }
-#ifdef __AVX__
-        if (i + 2 * W <= n) {
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(out + (i + W) * 36 + j, 1, 3);
-            }
-        }
-#endif
-#pragma omp simd simdlen(W)
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
             const double y5x = -s5*c3;
             const double y5z = s5*s3;
             o_[3][l] = s3;
@@ -840,14 +1071,28 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
             o_[5][l] = c5;
             o_[6][l] = c3;
             o_[7][l] = y5z;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_jacobian(q + (i + l) * 6, out + (i + l) * 36, p);
+            }
+            continue;
         }
 #ifdef __AVX__
-        anadyn_transpose8(o_[0], o_[1], o_[0], o_[0], o_[0], o_[0], o_[0], o_[0], out + i * 36 + 0, 36);
-        anadyn_transpose8(o_[0], o_[2], o_[0], o_[0], o_[1], o_[0], o_[0], o_[0], out + i * 36 + 8, 36);
-        anadyn_transpose8(o_[0], o_[0], o_[0], o_[0], o_[0], o_[0], o_[3], o_[4], out + i * 36 + 16, 36);
-        anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[0], o_[5], o_[0], o_[0], out + i * 36 + 24, 36);
-        anadyn_transpose4(o_[0], o_[0], o_[6], o_[7], out + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[6] + 4, o_[7] + 4, out + i * 36 + 32 + 4 * 36, 36, 4);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 36;
+        anadyn_transpose8(o_[0], o_[1], o_[0], o_[0], o_[0], o_[0], o_[0], o_[0], anadyn_d0 + 0, 36);
+        anadyn_transpose8(o_[0], o_[2], o_[0], o_[0], o_[1], o_[0], o_[0], o_[0], anadyn_d0 + 8, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[0], o_[0], o_[0], o_[0], o_[3], o_[4], anadyn_d0 + 16, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[0], o_[5], o_[0], o_[0], anadyn_d0 + 24, 36);
+        anadyn_transpose4(o_[0], o_[0], o_[6], o_[7], anadyn_d0 + 32, 36, 4);
+        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[6] + 4, o_[7] + 4, anadyn_d0 + 32 + 4 * 36, 36, 4);
+        if (stream) {
+            anadyn_stream(out + i * 36, anadyn_s0, W * 36);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 36 + 0] = o_[0][l];
@@ -889,6 +1134,11 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_jacobian(q + i * 6, out + i * 36, p);
     }
@@ -897,30 +1147,34 @@ void telegin_fig1_jacobian_batch(long n, const double *q, double *out, const dou
 void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *J, const double *p)
 {
     long i, j, l;
-    double q_[6][W];
+    long big;
+    double q_[8][W] __attribute__((aligned(64)));
     double o_[17][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 52 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 16] __attribute__((aligned(64)));
+    double anadyn_s1[W * 36] __attribute__((aligned(64)));
+#endif
     for (l = 0; l < W; ++l) {
         o_[12][l] = 0.0;
         o_[13][l] = 1.0;
         o_[14][l] = -1.0;
     }
     for (i = 0; i + W <= n; i += W) {
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                q_[j][l] = q[(i + l) * 6 + j];
-            }
-        }
-#ifdef __AVX__
-        if (i + 2 * W <= n) {
-            for (j = 0; j < W * 16; j += 8) {
-                __builtin_prefetch(T + (i + W) * 16 + j, 1, 3);
-            }
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(J + (i + W) * 36 + j, 1, 3);
-            }
-        }
+#ifdef __AVX512F__
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
+        } else
 #endif
-#pragma omp simd simdlen(W)
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    q_[j][l] = q[(i + l) * 6 + j];
+                }
+            }
+        }
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q1 = q_[0][l];
             const double q2 = q_[1][l];
@@ -928,12 +1182,12 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
             const double q4 = q_[3][l];
             const double q5 = q_[4][l];
             const double q6 = q_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
-            const double s6 = anadyn_vsin(q6);
-            const double c6 = anadyn_vcos(q6);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
+            const double s6 = anadyn_sin(q6);
+            const double c6 = anadyn_cos(q6);
             const double x5x = c5*c3;
             const double y5x = -s5*c3;
             const double x5z = -s3*c5;
@@ -958,16 +1212,33 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
             o_[11][l] = q1;
             o_[15][l] = s3;
             o_[16][l] = c3;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q6) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_fk_jacobian(q + (i + l) * 6, T + (i + l) * 16, J + (i + l) * 36, p);
+            }
+            continue;
         }
 #ifdef __AVX__
-        anadyn_transpose8(o_[0], o_[1], o_[2], o_[3], o_[4], o_[5], o_[6], o_[7], T + i * 16 + 0, 16);
-        anadyn_transpose8(o_[8], o_[9], o_[10], o_[11], o_[12], o_[12], o_[12], o_[13], T + i * 16 + 8, 16);
-        anadyn_transpose8(o_[12], o_[13], o_[12], o_[12], o_[12], o_[12], o_[12], o_[12], J + i * 36 + 0, 36);
-        anadyn_transpose8(o_[12], o_[14], o_[12], o_[12], o_[13], o_[12], o_[12], o_[12], J + i * 36 + 8, 36);
-        anadyn_transpose8(o_[12], o_[12], o_[12], o_[12], o_[12], o_[12], o_[15], o_[1], J + i * 36 + 16, 36);
-        anadyn_transpose8(o_[12], o_[12], o_[13], o_[12], o_[12], o_[5], o_[12], o_[12], J + i * 36 + 24, 36);
-        anadyn_transpose4(o_[12], o_[12], o_[16], o_[9], J + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[12] + 4, o_[12] + 4, o_[16] + 4, o_[9] + 4, J + i * 36 + 32 + 4 * 36, 36, 4);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : T + i * 16;
+        double *const anadyn_d1 = stream ? anadyn_s1 : J + i * 36;
+        anadyn_transpose8(o_[0], o_[1], o_[2], o_[3], o_[4], o_[5], o_[6], o_[7], anadyn_d0 + 0, 16);
+        anadyn_transpose8(o_[8], o_[9], o_[10], o_[11], o_[12], o_[12], o_[12], o_[13], anadyn_d0 + 8, 16);
+        anadyn_transpose8(o_[12], o_[13], o_[12], o_[12], o_[12], o_[12], o_[12], o_[12], anadyn_d1 + 0, 36);
+        anadyn_transpose8(o_[12], o_[14], o_[12], o_[12], o_[13], o_[12], o_[12], o_[12], anadyn_d1 + 8, 36);
+        anadyn_transpose8(o_[12], o_[12], o_[12], o_[12], o_[12], o_[12], o_[15], o_[1], anadyn_d1 + 16, 36);
+        anadyn_transpose8(o_[12], o_[12], o_[13], o_[12], o_[12], o_[5], o_[12], o_[12], anadyn_d1 + 24, 36);
+        anadyn_transpose4(o_[12], o_[12], o_[16], o_[9], anadyn_d1 + 32, 36, 4);
+        anadyn_transpose4(o_[12] + 4, o_[12] + 4, o_[16] + 4, o_[9] + 4, anadyn_d1 + 32 + 4 * 36, 36, 4);
+        if (stream) {
+            anadyn_stream(T + i * 16, anadyn_s0, W * 16);
+            anadyn_stream(J + i * 36, anadyn_s1, W * 36);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             T[(i + l) * 16 + 0] = o_[0][l];
@@ -1025,6 +1296,11 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_fk_jacobian(q + i * 6, T + i * 16, J + i * 36, p);
     }
@@ -1033,37 +1309,47 @@ void telegin_fig1_fk_jacobian_batch(long n, const double *q, double *T, double *
 void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, double *out, const double *p)
 {
     long i, j, l;
-    double q_[6][W];
-    double dq_[6][W];
+    long big;
+    double q_[8][W] __attribute__((aligned(64)));
+    double dq_[8][W] __attribute__((aligned(64)));
     double o_[4][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 6 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 6] __attribute__((aligned(64)));
+#endif
     for (l = 0; l < W; ++l) {
         o_[0][l] = 0.0;
     }
     for (i = 0; i + W <= n; i += W) {
+#ifdef __AVX512F__
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
+        } else
+#endif
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    dq_[j][l] = dq[(i + l) * 6 + j];
+                }
+            }
+        }
         for (l = 0; l < W; ++l) {
             for (j = 0; j < 6; ++j) {
                 q_[j][l] = q[(i + l) * 6 + j];
-                dq_[j][l] = dq[(i + l) * 6 + j];
             }
         }
-#ifdef __AVX__
-        if (i + 2 * W <= n) {
-            for (j = 0; j < W * 6; j += 8) {
-                __builtin_prefetch(out + (i + W) * 6 + j, 1, 3);
-            }
-        }
-#endif
-#pragma omp simd simdlen(W)
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
             const double dq3 = dq_[2][l];
             const double dq5 = dq_[4][l];
             const double dq6 = dq_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
             const double ds3_dt = c3*dq3;
             const double dc3_dt = -s3*dq3;
             const double ds5_dt = c5*dq5;
@@ -1073,12 +1359,26 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
             o_[1][l] = dq5*ds3_dt + dq6*dy5x_dt;
             o_[2][l] = dq6*dc5_dt;
             o_[3][l] = dq5*dc3_dt + dq6*dy5z_dt;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_Jdot_dq(q + (i + l) * 6, dq + (i + l) * 6, out + (i + l) * 6, p);
+            }
+            continue;
         }
 #ifdef __AVX__
-        anadyn_transpose4(o_[0], o_[0], o_[0], o_[1], out + i * 6 + 0, 6, 4);
-        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[0] + 4, o_[1] + 4, out + i * 6 + 0 + 4 * 6, 6, 4);
-        anadyn_transpose4(o_[2], o_[3], o_[3], o_[3], out + i * 6 + 4, 6, 2);
-        anadyn_transpose4(o_[2] + 4, o_[3] + 4, o_[3] + 4, o_[3] + 4, out + i * 6 + 4 + 4 * 6, 6, 2);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : out + i * 6;
+        anadyn_transpose4(o_[0], o_[0], o_[0], o_[1], anadyn_d0 + 0, 6, 4);
+        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[0] + 4, o_[1] + 4, anadyn_d0 + 0 + 4 * 6, 6, 4);
+        anadyn_transpose4(o_[2], o_[3], o_[3], o_[3], anadyn_d0 + 4, 6, 2);
+        anadyn_transpose4(o_[2] + 4, o_[3] + 4, o_[3] + 4, o_[3] + 4, anadyn_d0 + 4 + 4 * 6, 6, 2);
+        if (stream) {
+            anadyn_stream(out + i * 6, anadyn_s0, W * 6);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             out[(i + l) * 6 + 0] = o_[0][l];
@@ -1090,6 +1390,11 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_Jdot_dq(q + i * 6, dq + i * 6, out + i * 6, p);
     }
@@ -1098,10 +1403,16 @@ void telegin_fig1_Jdot_dq_batch(long n, const double *q, const double *dq, doubl
 void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *dq, const double *ddq, double *dtau_dq, double *dtau_ddq, const double *p)
 {
     long i, j, l;
-    double q_[6][W];
-    double dq_[6][W];
-    double ddq_[6][W];
+    long big;
+    double q_[8][W] __attribute__((aligned(64)));
+    double dq_[8][W] __attribute__((aligned(64)));
+    double ddq_[8][W] __attribute__((aligned(64)));
     double o_[27][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 72 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 36] __attribute__((aligned(64)));
+    double anadyn_s1[W * 36] __attribute__((aligned(64)));
+#endif
     const double I5y = p[12];
     const double I5z = p[13];
     const double I6y = p[14];
@@ -1125,24 +1436,24 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
         o_[0][l] = 0.0;
     }
     for (i = 0; i + W <= n; i += W) {
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                q_[j][l] = q[(i + l) * 6 + j];
-                dq_[j][l] = dq[(i + l) * 6 + j];
-                ddq_[j][l] = ddq[(i + l) * 6 + j];
-            }
-        }
-#ifdef __AVX__
-        if (i + 2 * W <= n) {
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(dtau_dq + (i + W) * 36 + j, 1, 3);
-            }
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(dtau_ddq + (i + W) * 36 + j, 1, 3);
-            }
-        }
+#ifdef __AVX512F__
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
+            anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
+            anadyn_transpose8(ddq + (i + 0) * 6 + 0, ddq + (i + 1) * 6 + 0, ddq + (i + 2) * 6 + 0, ddq + (i + 3) * 6 + 0, ddq + (i + 4) * 6 + 0, ddq + (i + 5) * 6 + 0, ddq + (i + 6) * 6 + 0, ddq + (i + 7) * 6 + 0, ddq_[0], W);
+        } else
 #endif
-#pragma omp simd simdlen(W)
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    q_[j][l] = q[(i + l) * 6 + j];
+                    dq_[j][l] = dq[(i + l) * 6 + j];
+                    ddq_[j][l] = ddq[(i + l) * 6 + j];
+                }
+            }
+        }
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
@@ -1156,12 +1467,12 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
             const double ddq4 = ddq_[3][l];
             const double ddq5 = ddq_[4][l];
             const double ddq6 = ddq_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
-            const double s6 = anadyn_vsin(q6);
-            const double c6 = anadyn_vcos(q6);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
+            const double s6 = anadyn_sin(q6);
+            const double c6 = anadyn_cos(q6);
             const double ddr3x = -s3*ddq1 + c3*ddq2;
             const double ddr3z = c3*ddq1 + s3*ddq2;
             const double ddr4y = -ddq4 + g;
@@ -1284,20 +1595,37 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
             o_[24][l] = c17_30;
             o_[25][l] = s5*c10_52;
             o_[26][l] = -w5x*I6y;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q6) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_tau_derivatives(q + (i + l) * 6, dq + (i + l) * 6, ddq + (i + l) * 6, dtau_dq + (i + l) * 36, dtau_ddq + (i + l) * 36, p);
+            }
+            continue;
         }
 #ifdef __AVX__
-        anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[2], o_[0], o_[0], o_[0], dtau_dq + i * 36 + 0, 36);
-        anadyn_transpose8(o_[3], o_[0], o_[4], o_[0], o_[0], o_[0], o_[5], o_[0], dtau_dq + i * 36 + 8, 36);
-        anadyn_transpose8(o_[6], o_[7], o_[0], o_[0], o_[0], o_[0], o_[8], o_[0], dtau_dq + i * 36 + 16, 36);
-        anadyn_transpose8(o_[0], o_[0], o_[9], o_[0], o_[10], o_[11], o_[0], o_[0], dtau_dq + i * 36 + 24, 36);
-        anadyn_transpose4(o_[0], o_[0], o_[12], o_[0], dtau_dq + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[12] + 4, o_[0] + 4, dtau_dq + i * 36 + 32 + 4 * 36, 36, 4);
-        anadyn_transpose8(o_[0], o_[0], o_[13], o_[0], o_[14], o_[0], o_[0], o_[0], dtau_ddq + i * 36 + 0, 36);
-        anadyn_transpose8(o_[15], o_[0], o_[16], o_[0], o_[0], o_[0], o_[17], o_[0], dtau_ddq + i * 36 + 8, 36);
-        anadyn_transpose8(o_[18], o_[19], o_[0], o_[0], o_[20], o_[0], o_[21], o_[0], dtau_ddq + i * 36 + 16, 36);
-        anadyn_transpose8(o_[0], o_[0], o_[22], o_[0], o_[23], o_[24], o_[0], o_[0], dtau_ddq + i * 36 + 24, 36);
-        anadyn_transpose4(o_[25], o_[0], o_[26], o_[0], dtau_ddq + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[25] + 4, o_[0] + 4, o_[26] + 4, o_[0] + 4, dtau_ddq + i * 36 + 32 + 4 * 36, 36, 4);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : dtau_dq + i * 36;
+        double *const anadyn_d1 = stream ? anadyn_s1 : dtau_ddq + i * 36;
+        anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[2], o_[0], o_[0], o_[0], anadyn_d0 + 0, 36);
+        anadyn_transpose8(o_[3], o_[0], o_[4], o_[0], o_[0], o_[0], o_[5], o_[0], anadyn_d0 + 8, 36);
+        anadyn_transpose8(o_[6], o_[7], o_[0], o_[0], o_[0], o_[0], o_[8], o_[0], anadyn_d0 + 16, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[9], o_[0], o_[10], o_[11], o_[0], o_[0], anadyn_d0 + 24, 36);
+        anadyn_transpose4(o_[0], o_[0], o_[12], o_[0], anadyn_d0 + 32, 36, 4);
+        anadyn_transpose4(o_[0] + 4, o_[0] + 4, o_[12] + 4, o_[0] + 4, anadyn_d0 + 32 + 4 * 36, 36, 4);
+        anadyn_transpose8(o_[0], o_[0], o_[13], o_[0], o_[14], o_[0], o_[0], o_[0], anadyn_d1 + 0, 36);
+        anadyn_transpose8(o_[15], o_[0], o_[16], o_[0], o_[0], o_[0], o_[17], o_[0], anadyn_d1 + 8, 36);
+        anadyn_transpose8(o_[18], o_[19], o_[0], o_[0], o_[20], o_[0], o_[21], o_[0], anadyn_d1 + 16, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[22], o_[0], o_[23], o_[24], o_[0], o_[0], anadyn_d1 + 24, 36);
+        anadyn_transpose4(o_[25], o_[0], o_[26], o_[0], anadyn_d1 + 32, 36, 4);
+        anadyn_transpose4(o_[25] + 4, o_[0] + 4, o_[26] + 4, o_[0] + 4, anadyn_d1 + 32 + 4 * 36, 36, 4);
+        if (stream) {
+            anadyn_stream(dtau_dq + i * 36, anadyn_s0, W * 36);
+            anadyn_stream(dtau_ddq + i * 36, anadyn_s1, W * 36);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             dtau_dq[(i + l) * 36 + 0] = o_[0][l];
@@ -1375,6 +1703,11 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_tau_derivatives(q + i * 6, dq + i * 6, ddq + i * 6, dtau_dq + i * 36, dtau_ddq + i * 36, p);
     }
@@ -1383,10 +1716,17 @@ void telegin_fig1_tau_derivatives_batch(long n, const double *q, const double *d
 void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq, const double *Q, double *dddq_dq, double *dddq_ddq, double *Hinv, const double *p)
 {
     long i, j, l;
-    double q_[6][W];
-    double dq_[6][W];
-    double Q_[6][W];
+    long big;
+    double q_[8][W] __attribute__((aligned(64)));
+    double dq_[8][W] __attribute__((aligned(64)));
+    double Q_[8][W] __attribute__((aligned(64)));
     double o_[73][W] __attribute__((aligned(64)));
+#ifdef __AVX__
+    const int stream = n * 108 * sizeof(double) > ANADYN_STREAM_BYTES;
+    double anadyn_s0[W * 36] __attribute__((aligned(64)));
+    double anadyn_s1[W * 36] __attribute__((aligned(64)));
+    double anadyn_s2[W * 36] __attribute__((aligned(64)));
+#endif
     const double I3y = p[7];
     const double I4y = p[10];
     const double I5y = p[12];
@@ -1423,27 +1763,24 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
         o_[0][l] = 0.0;
     }
     for (i = 0; i + W <= n; i += W) {
-        for (l = 0; l < W; ++l) {
-            for (j = 0; j < 6; ++j) {
-                q_[j][l] = q[(i + l) * 6 + j];
-                dq_[j][l] = dq[(i + l) * 6 + j];
-                Q_[j][l] = Q[(i + l) * 6 + j];
-            }
-        }
-#ifdef __AVX__
-        if (i + 2 * W <= n) {
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(dddq_dq + (i + W) * 36 + j, 1, 3);
-            }
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(dddq_ddq + (i + W) * 36 + j, 1, 3);
-            }
-            for (j = 0; j < W * 36; j += 8) {
-                __builtin_prefetch(Hinv + (i + W) * 36 + j, 1, 3);
-            }
-        }
+#ifdef __AVX512F__
+        if ((i + W - 1) * 6 + 8 <= n * 6) {    /* no read past the arrays */
+            anadyn_transpose8(q + (i + 0) * 6 + 0, q + (i + 1) * 6 + 0, q + (i + 2) * 6 + 0, q + (i + 3) * 6 + 0, q + (i + 4) * 6 + 0, q + (i + 5) * 6 + 0, q + (i + 6) * 6 + 0, q + (i + 7) * 6 + 0, q_[0], W);
+            anadyn_transpose8(dq + (i + 0) * 6 + 0, dq + (i + 1) * 6 + 0, dq + (i + 2) * 6 + 0, dq + (i + 3) * 6 + 0, dq + (i + 4) * 6 + 0, dq + (i + 5) * 6 + 0, dq + (i + 6) * 6 + 0, dq + (i + 7) * 6 + 0, dq_[0], W);
+            anadyn_transpose8(Q + (i + 0) * 6 + 0, Q + (i + 1) * 6 + 0, Q + (i + 2) * 6 + 0, Q + (i + 3) * 6 + 0, Q + (i + 4) * 6 + 0, Q + (i + 5) * 6 + 0, Q + (i + 6) * 6 + 0, Q + (i + 7) * 6 + 0, Q_[0], W);
+        } else
 #endif
-#pragma omp simd simdlen(W)
+        {
+            for (l = 0; l < W; ++l) {
+                for (j = 0; j < 6; ++j) {
+                    q_[j][l] = q[(i + l) * 6 + j];
+                    dq_[j][l] = dq[(i + l) * 6 + j];
+                    Q_[j][l] = Q[(i + l) * 6 + j];
+                }
+            }
+        }
+        big = 0;
+#pragma omp simd simdlen(W) reduction(|:big)
         for (l = 0; l < W; ++l) {
             const double q3 = q_[2][l];
             const double q5 = q_[4][l];
@@ -1457,12 +1794,12 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
             const double fd_Q4 = Q_[3][l];
             const double fd_Q5 = Q_[4][l];
             const double fd_Q6 = Q_[5][l];
-            const double s3 = anadyn_vsin(q3);
-            const double c3 = anadyn_vcos(q3);
-            const double s5 = anadyn_vsin(q5);
-            const double c5 = anadyn_vcos(q5);
-            const double s6 = anadyn_vsin(q6);
-            const double c6 = anadyn_vcos(q6);
+            const double s3 = anadyn_sin(q3);
+            const double c3 = anadyn_cos(q3);
+            const double s5 = anadyn_sin(q5);
+            const double c5 = anadyn_cos(q5);
+            const double s6 = anadyn_sin(q6);
+            const double c6 = anadyn_cos(q6);
             const double x1 = s5*mc56;
             const double mb4x = x1;
             const double mb2z = -s3*mb4x;
@@ -1745,26 +2082,45 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
             o_[70][l] = c3_83;
             o_[71][l] = c81_83;
             o_[72][l] = fd_x6_d82;
+            big |= !(fabs(q3) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q5) <= ANADYN_TRIG_MAX);
+            big |= !(fabs(q6) <= ANADYN_TRIG_MAX);
+        }
+        if (big) {
+            for (l = 0; l < W; ++l) {
+                telegin_fig1_fd_derivatives(q + (i + l) * 6, dq + (i + l) * 6, Q + (i + l) * 6, dddq_dq + (i + l) * 36, dddq_ddq + (i + l) * 36, Hinv + (i + l) * 36, p);
+            }
+            continue;
         }
 #ifdef __AVX__
-        anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[2], o_[3], o_[0], o_[0], dddq_dq + i * 36 + 0, 36);
-        anadyn_transpose8(o_[4], o_[0], o_[5], o_[6], o_[0], o_[0], o_[7], o_[0], dddq_dq + i * 36 + 8, 36);
-        anadyn_transpose8(o_[8], o_[9], o_[0], o_[0], o_[10], o_[0], o_[11], o_[12], dddq_dq + i * 36 + 16, 36);
-        anadyn_transpose8(o_[0], o_[0], o_[13], o_[0], o_[14], o_[15], o_[0], o_[0], dddq_dq + i * 36 + 24, 36);
-        anadyn_transpose4(o_[16], o_[0], o_[17], o_[18], dddq_dq + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[16] + 4, o_[0] + 4, o_[17] + 4, o_[18] + 4, dddq_dq + i * 36 + 32 + 4 * 36, 36, 4);
-        anadyn_transpose8(o_[0], o_[0], o_[19], o_[0], o_[20], o_[21], o_[0], o_[0], dddq_ddq + i * 36 + 0, 36);
-        anadyn_transpose8(o_[22], o_[0], o_[23], o_[24], o_[0], o_[0], o_[25], o_[0], dddq_ddq + i * 36 + 8, 36);
-        anadyn_transpose8(o_[26], o_[27], o_[0], o_[0], o_[28], o_[0], o_[29], o_[30], dddq_ddq + i * 36 + 16, 36);
-        anadyn_transpose8(o_[0], o_[0], o_[31], o_[0], o_[32], o_[33], o_[0], o_[0], dddq_ddq + i * 36 + 24, 36);
-        anadyn_transpose4(o_[34], o_[0], o_[35], o_[36], dddq_ddq + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[34] + 4, o_[0] + 4, o_[35] + 4, o_[36] + 4, dddq_ddq + i * 36 + 32 + 4 * 36, 36, 4);
-        anadyn_transpose8(o_[37], o_[38], o_[39], o_[40], o_[41], o_[42], o_[43], o_[44], Hinv + i * 36 + 0, 36);
-        anadyn_transpose8(o_[45], o_[46], o_[47], o_[48], o_[49], o_[50], o_[51], o_[52], Hinv + i * 36 + 8, 36);
-        anadyn_transpose8(o_[53], o_[54], o_[55], o_[56], o_[57], o_[58], o_[59], o_[60], Hinv + i * 36 + 16, 36);
-        anadyn_transpose8(o_[61], o_[62], o_[63], o_[64], o_[65], o_[66], o_[67], o_[68], Hinv + i * 36 + 24, 36);
-        anadyn_transpose4(o_[69], o_[70], o_[71], o_[72], Hinv + i * 36 + 32, 36, 4);
-        anadyn_transpose4(o_[69] + 4, o_[70] + 4, o_[71] + 4, o_[72] + 4, Hinv + i * 36 + 32 + 4 * 36, 36, 4);
+        {
+        double *const anadyn_d0 = stream ? anadyn_s0 : dddq_dq + i * 36;
+        double *const anadyn_d1 = stream ? anadyn_s1 : dddq_ddq + i * 36;
+        double *const anadyn_d2 = stream ? anadyn_s2 : Hinv + i * 36;
+        anadyn_transpose8(o_[0], o_[0], o_[1], o_[0], o_[2], o_[3], o_[0], o_[0], anadyn_d0 + 0, 36);
+        anadyn_transpose8(o_[4], o_[0], o_[5], o_[6], o_[0], o_[0], o_[7], o_[0], anadyn_d0 + 8, 36);
+        anadyn_transpose8(o_[8], o_[9], o_[0], o_[0], o_[10], o_[0], o_[11], o_[12], anadyn_d0 + 16, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[13], o_[0], o_[14], o_[15], o_[0], o_[0], anadyn_d0 + 24, 36);
+        anadyn_transpose4(o_[16], o_[0], o_[17], o_[18], anadyn_d0 + 32, 36, 4);
+        anadyn_transpose4(o_[16] + 4, o_[0] + 4, o_[17] + 4, o_[18] + 4, anadyn_d0 + 32 + 4 * 36, 36, 4);
+        anadyn_transpose8(o_[0], o_[0], o_[19], o_[0], o_[20], o_[21], o_[0], o_[0], anadyn_d1 + 0, 36);
+        anadyn_transpose8(o_[22], o_[0], o_[23], o_[24], o_[0], o_[0], o_[25], o_[0], anadyn_d1 + 8, 36);
+        anadyn_transpose8(o_[26], o_[27], o_[0], o_[0], o_[28], o_[0], o_[29], o_[30], anadyn_d1 + 16, 36);
+        anadyn_transpose8(o_[0], o_[0], o_[31], o_[0], o_[32], o_[33], o_[0], o_[0], anadyn_d1 + 24, 36);
+        anadyn_transpose4(o_[34], o_[0], o_[35], o_[36], anadyn_d1 + 32, 36, 4);
+        anadyn_transpose4(o_[34] + 4, o_[0] + 4, o_[35] + 4, o_[36] + 4, anadyn_d1 + 32 + 4 * 36, 36, 4);
+        anadyn_transpose8(o_[37], o_[38], o_[39], o_[40], o_[41], o_[42], o_[43], o_[44], anadyn_d2 + 0, 36);
+        anadyn_transpose8(o_[45], o_[46], o_[47], o_[48], o_[49], o_[50], o_[51], o_[52], anadyn_d2 + 8, 36);
+        anadyn_transpose8(o_[53], o_[54], o_[55], o_[56], o_[57], o_[58], o_[59], o_[60], anadyn_d2 + 16, 36);
+        anadyn_transpose8(o_[61], o_[62], o_[63], o_[64], o_[65], o_[66], o_[67], o_[68], anadyn_d2 + 24, 36);
+        anadyn_transpose4(o_[69], o_[70], o_[71], o_[72], anadyn_d2 + 32, 36, 4);
+        anadyn_transpose4(o_[69] + 4, o_[70] + 4, o_[71] + 4, o_[72] + 4, anadyn_d2 + 32 + 4 * 36, 36, 4);
+        if (stream) {
+            anadyn_stream(dddq_dq + i * 36, anadyn_s0, W * 36);
+            anadyn_stream(dddq_ddq + i * 36, anadyn_s1, W * 36);
+            anadyn_stream(Hinv + i * 36, anadyn_s2, W * 36);
+        }
+        }
 #else
         for (l = 0; l < W; ++l) {
             dddq_dq[(i + l) * 36 + 0] = o_[0][l];
@@ -1878,6 +2234,11 @@ void telegin_fig1_fd_derivatives_batch(long n, const double *q, const double *dq
         }
 #endif
     }
+#ifdef __AVX__
+    if (stream) {
+        _mm_sfence();
+    }
+#endif
     for (; i < n; ++i) {
         telegin_fig1_fd_derivatives(q + i * 6, dq + i * 6, Q + i * 6, dddq_dq + i * 36, dddq_ddq + i * 36, Hinv + i * 36, p);
     }
