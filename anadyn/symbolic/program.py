@@ -163,8 +163,9 @@ def build_together(dyn, fs, *, params=None) -> tuple:
 def eliminate_common(exprs, taken, tail=()) -> tuple[list, list]:
     """SymEngine's CSE over ``exprs``: (temporaries ((symbol, expr), …), reduced expressions).
     SymEngine names its temporaries x0, x1, …; they are renamed t0, t1, … only where a name
-    clashes with one in ``taken`` or with a symbol of ``exprs`` (rare: renaming large
-    expressions is slow).  A list longer than CSE_BLOCK is eliminated in pieces
+    clashes with one in ``taken`` or with a symbol of ``exprs`` (the derivative of a program
+    whose own temporaries are x0, x1, …: each expression is handed only the renamings of the
+    symbols it has, :func:`_renamed`).  A list longer than CSE_BLOCK is eliminated in pieces
     (:func:`_eliminate_by_blocks`; ``tail``: the lengths of the last pieces, there)."""
     if not exprs:
         return [], []
@@ -183,9 +184,18 @@ def eliminate_common(exprs, taken, tail=()) -> tuple[list, list]:
                 k += 1
             ren[sym] = se.Symbol(f"t{k}")
             k += 1
-        repl = [(ren.get(s, s), e.xreplace(ren)) for s, e in repl]
-        reduced = [e.xreplace(ren) for e in reduced]
+        repl = [(ren.get(s, s), _renamed(e, ren)) for s, e in repl]
+        reduced = [_renamed(e, ren) for e in reduced]
     return list(repl), list(reduced)
+
+
+def _renamed(e, ren: dict):
+    """``e.xreplace(ren)`` for ``ren`` a dict of symbols, passed only the symbols ``e`` has (the
+    same expression: a key that is a symbol matches only a symbol of ``e``; xreplace converts
+    its whole dict at every call, so the full one made renaming the reduced expressions of a
+    large CSE quadratic).  It is called even where ``e`` has none of them: xreplace rebuilds
+    every sum, which sets the order of its terms, and that order is printed."""
+    return e.xreplace({x: ren[x] for x in e.free_symbols if x in ren})
 
 
 # SymEngine's CSE (its pass over the arguments of every sum and product) takes time growing
