@@ -25,13 +25,18 @@ was printed before.  The order is
    (:mod:`anadyn.kinematics.tip`);
 7. the derivatives: ∂τ/∂q, ∂τ/∂q̇ the cheapest of the derivatives of the programs of τ (the
    Jacobian accumulated by forward, reverse or vertex elimination in greedy orders,
-   :mod:`anadyn.symbolic.tangent`) and the adjoints of the twins' recursions
+   :mod:`anadyn.symbolic.tangent` — from ORDERS_FROM bodies on in those of DTAU_ORDERS only:
+   reverse and the eliminations markowitz-fill-reverse, markowitz-fill2(-reverse) and
+   markowitz-fill4(-reverse), the orders that ever won on random chains of 8 to 20 bodies) and
+   the adjoints of the twins' recursions
    (:mod:`anadyn.dynamics.recursive_derivatives`) — below DTAU_SEARCH_BELOW bodies, for a chain
    without oblique rotating axes, the derivative of the program of τ whose greedy orders won
    being the cheaper of those and of DTAU_SEARCH seeded perturbed orders (the searched
    elimination, :func:`~anadyn.symbolic.tangent.searched`), unless an adjoint already beats it
    by more than SEARCH_MARGIN; ∂q̈/∂q, ∂q̈/∂q̇ and H⁻¹ from them and the program of q̈
-   (:mod:`anadyn.dynamics.derivatives`);
+   (:mod:`anadyn.dynamics.derivatives`; H⁻¹ = ∂q̈/∂Q the cheapest of every order, from
+   ORDERS_FROM bodies on of those of HINV_ORDERS: markowitz, markowitz-fill2 and
+   markowitz-fill4);
 
 then the definitions are sealed.  Extras (energy, power, joint reactions) are computed by their
 own functions into a child layer of the definitions and returned as their own result objects.
@@ -462,6 +467,26 @@ DTAU_SEARCH_BELOW = 8
 SEARCH_MARGIN = 1.06
 
 
+#: From ORDERS_FROM bodies on, the Jacobians of the derivative programs are accumulated in the
+#: orders of DTAU_ORDERS (∂τ/∂q, ∂τ/∂q̇ through a program of τ) and HINV_ORDERS (H⁻¹ = ∂q̈/∂Q
+#: through the program of q̈) only, not in every one of :data:`~anadyn.symbolic.tangent.MODES`:
+#: the orders that won (the first of the cheapest, as mode "auto" ranks them) on every program
+#: of τ and of q̈ that the derivation differentiates, for random chains of seeds 1–6 at 8, 10, 12
+#: and 14 bodies with the axes drawn aligned with probability 1/2 and 1, and of seed 2026 at 20
+#: bodies (``bench/elimination_study.py``): ∂τ, 67 programs — markowitz-fill4-reverse 25,
+#: markowitz-fill4 20, markowitz-fill2-reverse 10, reverse 6, markowitz-fill-reverse 3,
+#: markowitz-fill2 3 (the last two on chains without oblique axes only), never forward,
+#: markowitz(-reverse) or markowitz-fill; H⁻¹, 50 programs — markowitz 46 (with oblique axes
+#: always, every elimination tied with it), markowitz-fill2 3, markowitz-fill4 1.  Where the
+#: winner among all orders is one of these, the program is the one they all give; at 20 bodies
+#: (seed 2026) the derivative stage took about a third less time.  Every built-in robot has
+#: fewer bodies (compared in every order, as always).
+ORDERS_FROM = 8
+DTAU_ORDERS = ("reverse", "markowitz-fill-reverse", "markowitz-fill2", "markowitz-fill2-reverse",
+               "markowitz-fill4", "markowitz-fill4-reverse")
+HINV_ORDERS = ("markowitz", "markowitz-fill2", "markowitz-fill4")
+
+
 def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tuple:
     """``tau_derivatives`` and ``fd_derivatives`` (:mod:`anadyn.dynamics.derivatives`) from the
     chosen programs of τ and q̈: ∂τ/∂q, ∂τ/∂q̇ the cheapest (by
@@ -480,15 +505,19 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     of programs of τ is the cheaper of its greedy vertex eliminations' best and DTAU_SEARCH
     perturbed ones' (:func:`~anadyn.symbolic.tangent.searched`; the former, already computed, is
     handed to the search, not accumulated again) — for a chain without oblique rotating axes,
-    unless an adjoint is cheaper than the former by more than SEARCH_MARGIN."""
+    unless an adjoint is cheaper than the former by more than SEARCH_MARGIN.  The Jacobians
+    are accumulated in every order of :data:`~anadyn.symbolic.tangent.MODES` below ORDERS_FROM
+    bodies, from there on in those of DTAU_ORDERS (∂τ) and HINV_ORDERS (H⁻¹) only."""
     from anadyn.dynamics.derivatives import fd_derivatives, tau_derivatives
     from anadyn.dynamics.recursive_derivatives import recursive_tau_derivatives
     from anadyn.dynamics.regroup import has_oblique_axes
     from anadyn.symbolic.program import build, weight
+    from anadyn.symbolic.tangent import MODES
 
     by = {p.name: p for p in programs}
     taus = [by["tau"]] + ([second] if second is not None else [])
-    ads = [tau_derivatives(t) for t in taus]
+    big = st.N >= ORDERS_FROM
+    ads = [tau_derivatives(t, modes=DTAU_ORDERS if big else MODES) for t in taus]
     best = min(range(len(ads)), key=lambda k: weight(ads[k]))     # the first of the cheapest
     adjoints = [build(rec, recursive_tau_derivatives(rec), params=st.params)
                 for rec in (recursions if st.N < TWIN_ONLY_FROM else recursions[-1:])]
@@ -501,7 +530,8 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
         if weight(b) < weight(dtau):
             dtau = b
     bases = [dtau] + ([a for a in ads if a is not dtau] if st.N < TWIN_ONLY_FROM else [])
-    fds = [fd_derivatives(by["fd"], d, st.ddq) for d in bases]
+    fds = [fd_derivatives(by["fd"], d, st.ddq, modes=HINV_ORDERS if big else MODES)
+           for d in bases]
     return dtau, min(fds, key=weight)
 
 

@@ -189,8 +189,8 @@ def test_the_searched_elimination_starts_from_the_greedy_one(monkeypatch):
     calls = []
     plain = dv.tau_derivatives
 
-    def recorded(tau, search=0, greedy=None):
-        out = plain(tau, search, greedy)
+    def recorded(tau, search=0, greedy=None, **kw):
+        out = plain(tau, search, greedy, **kw)
         calls.append((tau, search, greedy, out))
         return out
 
@@ -204,3 +204,34 @@ def test_the_searched_elimination_starts_from_the_greedy_one(monkeypatch):
     assert any(c[0] is tau and not c[1] and c[3] is greedy for c in calls)
     alone = plain(tau, DTAU_SEARCH)
     assert (alone.assignments, alone.outputs) == (out.assignments, out.outputs)
+
+
+@pytest.mark.parametrize("seed, aligned", [(4, 0.5), (1, 1.0)])
+def test_from_orders_from_bodies_on_the_orders_compared_are_those_that_won(monkeypatch, seed,
+                                                                           aligned):
+    # two 8-body chains of bench/elimination_study.py: ∂τ won by markowitz-fill2-reverse (seed 4,
+    # oblique axes) and markowitz-fill4-reverse, H⁻¹ by markowitz (every elimination tied with
+    # it) and markowitz-fill4 (seed 1, aligned axes); the derivatives compared only in
+    # DTAU_ORDERS and HINV_ORDERS are those of every order
+    import anadyn.dynamics.derivatives as dv
+    from anadyn.derivation import DTAU_ORDERS, HINV_ORDERS, ORDERS_FROM
+    from anadyn.symbolic.tangent import MODES
+    from anadyn.verify.random_robots import random_model
+
+    calls = []
+    plain = dv.differentiate
+
+    def recorded(prog, wrt, **kw):
+        out = plain(prog, wrt, **kw)
+        calls.append((prog, wrt, kw, out))
+        return out
+
+    monkeypatch.setattr(dv, "differentiate", recorded)
+    model = random_model(np.random.default_rng(seed), 8, aligned_axes_prob=aligned)
+    assert model.N >= ORDERS_FROM
+    derive(model)
+    assert sorted({(c[1], c[2]["modes"]) for c in calls}) == \
+        [(("Q",), HINV_ORDERS), (("q", "dq"), DTAU_ORDERS)]
+    for prog, wrt, kw, out in calls:
+        every = plain(prog, wrt, **{**kw, "modes": MODES})
+        assert (every.assignments, every.outputs) == (out.assignments, out.outputs), wrt

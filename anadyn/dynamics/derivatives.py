@@ -26,30 +26,33 @@ from __future__ import annotations
 import symengine as se
 
 from anadyn.symbolic.program import Program, _live
-from anadyn.symbolic.tangent import _assemble, _Namer, differentiate
+from anadyn.symbolic.tangent import MODES, _assemble, _Namer, differentiate
 
 TAU_PARTS = ("dtau_dq", "dtau_ddq")          # ∂τ/∂q, ∂τ/∂q̇ (C names of the issue's API)
 FD_PARTS = ("dddq_dq", "dddq_ddq", "Hinv")    # ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂Q = H⁻¹
 
 
-def tau_derivatives(tau: Program, search: int = 0, greedy: Program | None = None) -> Program:
+def tau_derivatives(tau: Program, search: int = 0, greedy: Program | None = None,
+                    modes=MODES) -> Program:
     """The program ``tau_derivatives(q, dq, ddq)`` → (∂τ/∂q, ∂τ/∂q̇), each N×N row-major
-    (module docstring), accumulated through the program ``tau``; ``search``: that many
+    (module docstring), accumulated through the program ``tau`` in the cheapest of the orders
+    ``modes`` (:func:`~anadyn.symbolic.tangent.differentiate`); ``search``: that many
     perturbed vertex eliminations compared too (:func:`~anadyn.symbolic.tangent.searched`), with
     the greedy accumulations' best ``greedy`` (``tau_derivatives(tau)``) when already computed."""
     return differentiate(tau, ("q", "dq"), name="tau_derivatives", parts=TAU_PARTS, search=search,
-                         greedy=greedy,
+                         greedy=greedy, modes=modes,
                          doc="Derivatives of inverse dynamics: dtau_dq[i,k] = d tau_i / d q_k, "
                              "dtau_ddq[i,k] = d tau_i / d dq_k (d tau / d ddq = H; Coulomb "
                              "friction's derivative taken as zero).")
 
 
-def fd_derivatives(fd: Program, dtau: Program, ddq) -> Program:
+def fd_derivatives(fd: Program, dtau: Program, ddq, modes=MODES) -> Program:
     """The program ``fd_derivatives(q, dq, Q)`` → (∂q̈/∂q, ∂q̈/∂q̇, H⁻¹), each N×N row-major
     (module docstring): ``fd`` the program of forward dynamics, ``dtau`` that of
-    :func:`tau_derivatives`, ``ddq`` the symbols q̈_j that ``dtau`` reads."""
+    :func:`tau_derivatives`, ``ddq`` the symbols q̈_j that ``dtau`` reads; H⁻¹ = ∂q̈/∂Q
+    accumulated in the cheapest of the orders ``modes``."""
     N = fd.n_joints
-    inv = differentiate(fd, ("Q",), name="fd_derivatives", parts=("Hinv",), doc="")
+    inv = differentiate(fd, ("Q",), name="fd_derivatives", parts=("Hinv",), doc="", modes=modes)
     mine = {s for s, _ in fd.assignments}        # all of fd's (q̈ too), then the tangents
     assignments = list(fd.assignments) + [(s, e) for s, e in inv.assignments if s not in mine]
     fresh = _Namer({str(s) for s, _ in assignments} | {str(s) for s, _, _ in inv.reads})

@@ -549,7 +549,7 @@ MODES = ("forward", "reverse") + tuple(k + r for k in ELIMINATIONS for r in ("",
 
 def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
                   directional: dict | None = None, mode: str = "auto",
-                  search: int = 0, greedy: Program | None = None) -> Program:
+                  search: int = 0, greedy: Program | None = None, modes=MODES) -> Program:
     """The program of the derivatives of ``prog``'s outputs.
 
     ``wrt``: input names among ``prog.inputs`` (``("q", "dq")``): the outputs are, for each
@@ -561,9 +561,11 @@ def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
 
     ``mode``: how the Jacobian is accumulated, one of :data:`MODES` — ``"forward"``
     (:func:`tangents`), ``"reverse"`` (:func:`adjoints`) or a vertex elimination
-    (:func:`eliminated`) — or ``"auto"``: every one of :data:`MODES`, and the program of the
-    one whose new assignments and outputs have the fewest operations before CSE (the first of
-    equals; the ranking that CSE leaves, to within a few operations) CSE'd.  A directional
+    (:func:`eliminated`) — or ``"auto"``: every one of ``modes`` (default :data:`MODES`; a
+    subset of them, taken in the order of :data:`MODES`), and the program of the one whose new
+    assignments and outputs have the fewest operations before CSE (the first of equals; the
+    ranking that CSE leaves, to within a few operations) CSE'd: where the one that wins among
+    all of :data:`MODES` is in ``modes``, the same program as with all of them.  A directional
     derivative is always forward.  ``search`` (mode ``"auto"``): that many perturbed
     eliminations more (:func:`searched`), the cheapest of them CSE'd too, and of the two
     programs the one of the lower :func:`~anadyn.symbolic.program.weight` kept (the first of
@@ -601,8 +603,12 @@ def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
             raise ValueError(f"the greedy program {greedy.name!r} is not this derivative's")
         out = greedy
     else:
-        options = [_accumulated(prog, seeds, len(wrt) * N, suffix, taken, m) for m in MODES[:2]]
-        options += _accumulated(prog, seeds, len(wrt) * N, suffix, taken, MODES[2:])
+        wanted = _modes(modes)
+        simple = tuple(m for m in wanted if m in MODES[:2])
+        orders = tuple(m for m in wanted if m not in MODES[:2])
+        options = [_accumulated(prog, seeds, len(wrt) * N, suffix, taken, m) for m in simple]
+        if orders:
+            options += _accumulated(prog, seeds, len(wrt) * N, suffix, taken, orders)
         costs = [_cost(*o, memo) for o in options]
         out = finished(*options[costs.index(min(costs))])
     if search:
@@ -615,6 +621,16 @@ def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
         if weight(other) < weight(out):
             out = other
     return out
+
+
+def _modes(modes) -> tuple:
+    """``modes``, names of :data:`MODES`, in the order of :data:`MODES` (so that the first of
+    equals is the one it is among all of them); ValueError for none or an unknown one."""
+    unknown = set(modes) - set(MODES)
+    if unknown or not modes:
+        raise ValueError(f"no accumulation to compare: {sorted(unknown) or 'none given'}; "
+                         f"the modes are {', '.join(MODES)}")
+    return tuple(m for m in MODES if m in modes)
 
 
 def _accumulated(prog, seeds, n_dirs, suffix, taken, mode) -> tuple:

@@ -315,3 +315,49 @@ def test_a_search_given_the_greedy_best_gives_what_it_gives_alone(monkeypatch):
     with pytest.raises(ValueError):
         differentiate(tau, ("q", "dq"), name="other", doc="", search=12, greedy=greedy)
     monkeypatch.setattr(tg, "_accumulated", accumulated)
+
+
+def _costs(prog: Program) -> list:
+    """Mode "auto"'s ranking: the operations before CSE of each order of MODES on ``prog``."""
+    import anadyn.symbolic.tangent as tg
+
+    ranked = []
+    accumulated = tg._accumulated
+
+    def recorded(*a):
+        got = accumulated(*a)
+        ranked.extend(got if isinstance(a[-1], tuple) else [got])
+        return got
+
+    tg._accumulated = recorded
+    try:
+        differentiate(prog, ("q", "dq"), name="d", doc="")
+    finally:
+        tg._accumulated = accumulated
+    memo: dict = {}
+    return [_cost(*o, memo) for o in ranked]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_orders_compared_can_be_fewer(seed):
+    # mode "auto" over a subset of MODES holding the winner among all of them gives the program
+    # of all of them, whatever the order the subset is given in; without the winner, the
+    # program of the cheapest of the subset's; an unknown order or none is refused
+    prog = _random_program(np.random.default_rng(60 + seed), n=2 + seed % 2)
+    costs = _costs(prog)
+    assert len(costs) == len(MODES)
+    win = costs.index(min(costs))
+    full = differentiate(prog, ("q", "dq"), name="d", doc="")
+    others = [m for k, m in enumerate(MODES) if k != win]
+    for subset in ((MODES[win],), (MODES[win],) + tuple(others[::2]),
+                   tuple(others[1::2]) + (MODES[win],)):
+        got = differentiate(prog, ("q", "dq"), name="d", doc="", modes=subset)
+        assert (got.assignments, got.outputs) == (full.assignments, full.outputs), subset
+    rest = [costs[MODES.index(m)] for m in others]
+    second = others[rest.index(min(rest))]
+    got = differentiate(prog, ("q", "dq"), name="d", doc="", modes=tuple(others))
+    alone = differentiate(prog, ("q", "dq"), name="d", doc="", mode=second)
+    assert (got.assignments, got.outputs) == (alone.assignments, alone.outputs)
+    for bad in ((), ("markowitz", "markowitz-fill3"), "reverse"):
+        with pytest.raises(ValueError):
+            differentiate(prog, ("q", "dq"), name="d", doc="", modes=bad)
