@@ -126,3 +126,24 @@ def test_without_a_tail_the_blocks_are_of_cse_block(monkeypatch):
     got = _values(program._order(temps, [], reduced), reduced, point)
     for x, y in zip(got, _values([], exprs, point)):
         assert abs(x - y) <= 1e-12 * max(1.0, abs(y))
+
+
+def test_clashing_temporaries_are_renamed_as_by_the_whole_renaming(monkeypatch):
+    # temporaries named as symbols that are taken (x0, x1, … of a program being differentiated)
+    # become t0, t1, …: each expression renamed through the renamings of its own symbols only is
+    # the expression the whole renaming gives, its sums' terms in the same order; every
+    # expression goes through xreplace, one with none of them too
+    exprs = _expressions(11, 40)
+    taken = {f"x{k}" for k in range(200)}
+    calls = []
+    renamed = program._renamed
+    monkeypatch.setattr(program, "_renamed", lambda e, ren: calls.append(ren) or renamed(e, ren))
+    temps, reduced = program.eliminate_common(exprs, taken)
+    repl, red = se.cse(list(exprs))
+    assert len(calls) == len(repl) + len(red) and len(repl) > 3
+    ren = calls[0]
+    assert sorted(map(str, ren.values())) == sorted(f"t{k}" for k in range(len(ren)))
+    want = [(ren.get(s, s), e.xreplace(ren)) for s, e in repl], [e.xreplace(ren) for e in red]
+    assert [(str(s), str(e)) for s, e in temps] == [(str(s), str(e)) for s, e in want[0]]
+    assert [str(e) for e in reduced] == [str(e) for e in want[1]]
+    assert all(not str(s).startswith("x") for s, _ in temps)
