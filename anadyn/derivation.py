@@ -87,6 +87,10 @@ STAGES = ("recursion", "form 1", "channels", "form 2", "form 3", "code", "regrou
 # fewer bodies (its programs are chosen by comparison, as always).
 TWIN_ONLY = ("h3", "gyro", "C")
 TWIN_ONLY_FROM = 8
+# The functions that read neither form 1 nor h (H from the composite subsystems, G, F): a twin
+# with the spin tensors (:func:`_with_spin`, in the twin's own definitions, its H and moments
+# shared) has the very same programs of them as the twin, which are not built again.
+SPIN_FREE = ("H", "G", "F")
 
 
 @dataclass(frozen=True, eq=False)
@@ -407,8 +411,12 @@ def _programs(st: Stages, reuse, step) -> tuple:
     for i, cand in enumerate(cands):
         # form 3's long programs (O(N³)) from the first twin only: the spin tensors and the
         # slid poles change the recursion of τ and h, not the coefficients of form 3
+        # (and from a twin with the spin tensors, none of SPIN_FREE: the twin's own programs)
+        spun = i > 0 and cand.defs is cands[0].defs and cand.moments is cands[0].moments \
+            and cand.H_composite is cands[0].H_composite and cand.model is cands[0].model
         gs = standard_functions(cand, None if i == 0 else
-                                [f.name for f in fs if f.name not in TWIN_ONLY])
+                                [f.name for f in fs if f.name not in TWIN_ONLY and
+                                 not (spun and f.name in SPIN_FREE)])
         together = [g for g in gs if g.name in twin_only]
         built = dict(zip([g.name for g in together],
                          build_together(cand, together, params=st.params) if together else ()))
@@ -508,7 +516,7 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     unless an adjoint is cheaper than the former by more than SEARCH_MARGIN.  The Jacobians
     are accumulated in every order of :data:`~anadyn.symbolic.tangent.MODES` below ORDERS_FROM
     bodies, from there on in those of DTAU_ORDERS (∂τ) and HINV_ORDERS (H⁻¹) only."""
-    from anadyn.dynamics.derivatives import fd_derivatives, tau_derivatives
+    from anadyn.dynamics.derivatives import fd_derivatives, hinv, tau_derivatives
     from anadyn.dynamics.recursive_derivatives import recursive_tau_derivatives
     from anadyn.dynamics.regroup import has_oblique_axes
     from anadyn.symbolic.program import build, weight
@@ -530,8 +538,8 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
         if weight(b) < weight(dtau):
             dtau = b
     bases = [dtau] + ([a for a in ads if a is not dtau] if st.N < TWIN_ONLY_FROM else [])
-    fds = [fd_derivatives(by["fd"], d, st.ddq, modes=HINV_ORDERS if big else MODES)
-           for d in bases]
+    inv = hinv(by["fd"], HINV_ORDERS if big else MODES)     # H⁻¹ once, for every base
+    fds = [fd_derivatives(by["fd"], d, st.ddq, inv=inv) for d in bases]
     return dtau, min(fds, key=weight)
 
 

@@ -235,3 +235,51 @@ def test_from_orders_from_bodies_on_the_orders_compared_are_those_that_won(monke
     for prog, wrt, kw, out in calls:
         every = plain(prog, wrt, **{**kw, "modes": MODES})
         assert (every.assignments, every.outputs) == (out.assignments, out.outputs), wrt
+
+
+@pytest.mark.parametrize("which", ["puma560", "random-drives"])
+def test_a_twin_with_the_spin_tensors_has_the_twins_programs_of_spin_free(which):
+    # what _programs does not build again for the twin with W_j: H, G and F, the same programs
+    # as the twin's; τ and h are not (that twin is a candidate for them)
+    from anadyn.derivation import SPIN_FREE, _recursion, _with_code_parts, _with_spin
+    from anadyn.dynamics.functions import standard_functions
+    from anadyn.dynamics.regroup import regroup
+    from anadyn.symbolic.program import build
+    from anadyn.verify.random_robots import random_model, with_random_drives
+
+    rng = np.random.default_rng(3)
+    model = load(which) if which == "puma560" else with_random_drives(random_model(rng, 4), rng)
+    alt = _with_code_parts(_recursion(regroup(model), None, {}), form3=False)
+    spun = _with_spin(alt)
+    names = ("tau", "h") + SPIN_FREE
+    fs = {f.name: f for f in standard_functions(alt, names)}
+    gs = {f.name: f for f in standard_functions(spun, names)}
+    assert set(fs) == set(names) - ({"F"} if not model.has_friction else set())
+    for name in fs:
+        a, b = build(alt, fs[name]), build(spun, gs[name])
+        same = (a.assignments, a.outputs, a.reads) == (b.assignments, b.outputs, b.reads)
+        assert same == (name in SPIN_FREE), name
+
+
+def test_hinv_is_accumulated_once_for_every_base(monkeypatch):
+    # below TWIN_ONLY_FROM bodies ∂q̈ is built on several derivatives of τ: H⁻¹, the same for
+    # each, is accumulated once and handed to each; each result is the one computed from scratch
+    import anadyn.dynamics.derivatives as dv
+
+    diffs, fds = [], []
+    plain_diff, plain_fd = dv.differentiate, dv.fd_derivatives
+    monkeypatch.setattr(dv, "differentiate",
+                        lambda prog, wrt, **kw: diffs.append(wrt) or plain_diff(prog, wrt, **kw))
+
+    def recorded(fd, dtau, ddq, modes=dv.MODES, inv=None):
+        out = plain_fd(fd, dtau, ddq, modes, inv)
+        fds.append((fd, dtau, ddq, inv, out))
+        return out
+
+    monkeypatch.setattr(dv, "fd_derivatives", recorded)
+    derive(load("puma560"))
+    assert len(fds) > 1 and diffs.count(("Q",)) == 1
+    assert all(c[3] is fds[0][3] is not None for c in fds)
+    for fd, dtau, ddq, _, out in fds:
+        alone = plain_fd(fd, dtau, ddq)
+        assert (alone.assignments, alone.outputs) == (out.assignments, out.outputs)

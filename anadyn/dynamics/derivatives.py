@@ -46,13 +46,22 @@ def tau_derivatives(tau: Program, search: int = 0, greedy: Program | None = None
                              "friction's derivative taken as zero).")
 
 
-def fd_derivatives(fd: Program, dtau: Program, ddq, modes=MODES) -> Program:
+def hinv(fd: Program, modes=MODES) -> Program:
+    """The program of H⁻¹ = ∂q̈/∂Q (module docstring) that :func:`fd_derivatives` reads: the
+    derivative of the program ``fd`` of forward dynamics with respect to Q, accumulated in the
+    cheapest of the orders ``modes``."""
+    return differentiate(fd, ("Q",), name="fd_derivatives", parts=("Hinv",), doc="", modes=modes)
+
+
+def fd_derivatives(fd: Program, dtau: Program, ddq, modes=MODES,
+                   inv: Program | None = None) -> Program:
     """The program ``fd_derivatives(q, dq, Q)`` → (∂q̈/∂q, ∂q̈/∂q̇, H⁻¹), each N×N row-major
     (module docstring): ``fd`` the program of forward dynamics, ``dtau`` that of
     :func:`tau_derivatives`, ``ddq`` the symbols q̈_j that ``dtau`` reads; H⁻¹ = ∂q̈/∂Q
-    accumulated in the cheapest of the orders ``modes``."""
+    accumulated in the cheapest of the orders ``modes`` — ``inv``: ``hinv(fd, modes)`` when
+    already computed (for several ``dtau`` on one ``fd``), not accumulated again."""
     N = fd.n_joints
-    inv = differentiate(fd, ("Q",), name="fd_derivatives", parts=("Hinv",), doc="", modes=modes)
+    inv = hinv(fd, modes) if inv is None else inv
     mine = {s for s, _ in fd.assignments}        # all of fd's (q̈ too), then the tangents
     assignments = list(fd.assignments) + [(s, e) for s, e in inv.assignments if s not in mine]
     fresh = _Namer({str(s) for s, _ in assignments} | {str(s) for s, _, _ in inv.reads})
@@ -125,4 +134,4 @@ def _name(base, e, assignments, fresh, by_expr):
     return s
 
 
-__all__ = ["tau_derivatives", "fd_derivatives", "TAU_PARTS", "FD_PARTS"]
+__all__ = ["tau_derivatives", "fd_derivatives", "hinv", "TAU_PARTS", "FD_PARTS"]
