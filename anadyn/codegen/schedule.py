@@ -18,7 +18,9 @@ and a value is computed when what it frees pays for it.  The printed operations 
 in an order that respects every dependency; only the order of independent statements changes
 (the same text each run: every choice is by Δ, then by position).  Measured on the ∂τ of
 random6 (GCC 12, ``-O3 -march=native``): 1574 → 1179 stack accesses, the mean live count
-167 → 100, about 20 % less time (``bench/deriv_bench.py``).
+167 → 100, 32.5 → 26.7 KB of machine code, 0.59–0.66 → 0.44–0.49 of the time of CasADi's AD
+(``bench/deriv_bench.py``; a function longer than the instruction cache takes a time that
+follows its bytes of code).
 """
 from __future__ import annotations
 
