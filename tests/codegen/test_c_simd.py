@@ -311,6 +311,16 @@ def _ulp(v, r):
     return np.abs(v - r) / np.spacing(np.abs(r))
 
 
+def _kernel_library(src, text: str):
+    """``text`` written to ``src`` (a .c path) and built as the vectorised library is (the
+    flags and libraries of the batch C), loaded."""
+    src.write_text(text)
+    so = src.with_suffix(".so")
+    subprocess.run(["cc", *compiled.SIMD_FLAGS, str(src), "-o", str(so), *c_simd.LIBS],
+                   check=True)
+    return ctypes.CDLL(str(so))
+
+
 def test_inline_sin_cos_within_2_ulp(tmp_path, simd_ok):
     """The file's own sin and cos (``anadyn_sin``, ``anadyn_cos``: the kernels' reduction and
     polynomials), in an `omp simd` loop as the kernels call them, against libm's at 6·10⁵
@@ -320,16 +330,13 @@ def test_inline_sin_cos_within_2_ulp(tmp_path, simd_ok):
         pytest.skip("no vectorised build")
     (tmp_path / "x.h").write_text("")
     (tmp_path / "x_simd.c").write_text(c_simd.render(derived("telegin-fig1"), [], "x"))
-    src = tmp_path / "k.c"
-    src.write_text('#include "x_simd.c"\n'
-                   "void f(long n, const double *x, double *s, double *c)\n{\n    long i;\n"
-                   "#pragma omp simd simdlen(8)\n    for (i = 0; i < n; ++i) {\n"
-                   "        s[i] = anadyn_sin(x[i]);\n        c[i] = anadyn_cos(x[i]);\n"
-                   "    }\n}\n")
-    so = tmp_path / "k.so"
-    subprocess.run(["cc", *compiled.SIMD_FLAGS, str(src), "-o", str(so), *c_simd.LIBS],
-                   check=True)
-    lib = ctypes.CDLL(str(so))
+    lib = _kernel_library(
+        tmp_path / "k.c",
+        '#include "x_simd.c"\n'
+        "void f(long n, const double *x, double *s, double *c)\n{\n    long i;\n"
+        "#pragma omp simd simdlen(8)\n    for (i = 0; i < n; ++i) {\n"
+        "        s[i] = anadyn_sin(x[i]);\n        c[i] = anadyn_cos(x[i]);\n"
+        "    }\n}\n")
     libm = _libm("sin", "cos")
     rng = np.random.default_rng(0)
     k = rng.integers(-60_000, 60_000, 200_000)
@@ -364,22 +371,18 @@ def test_vector_math_within_4_ulp(tmp_path, simd_ok):
     points each: within glibc's documented bound of 4 ulp."""
     if not simd_ok:
         pytest.skip("no libmvec")
-    src = tmp_path / "v.c"
-    src.write_text("".join(f"#pragma omp declare simd notinbranch\n"
-                           f"extern double anadyn_v{f}({a}) __asm__(\"{f}\");\n"
-                           for f, a in (("exp", "double"), ("log", "double"),
-                                        ("pow", "double, double"))) +
-                   "void f(long n, const double *x, double *e, double *g, double *r)\n{\n"
-                   "    long i;\n#pragma omp simd simdlen(8)\n    for (i = 0; i < n; ++i) {\n"
-                   "        e[i] = anadyn_vexp(x[i] / 1000.0);\n"
-                   "        g[i] = anadyn_vlog(x[i] + 1e5);\n"
-                   "        r[i] = anadyn_vpow(x[i] + 1e5, 0.5);\n    }\n}\n")
-    so = tmp_path / "v.so"
-    subprocess.run(["cc", *compiled.SIMD_FLAGS, str(src), "-o", str(so), *c_simd.LIBS],
-                   check=True)
-    assert "ZGV" in subprocess.run(["nm", "-D", str(so)], capture_output=True,
+    lib = _kernel_library(
+        tmp_path / "v.c",
+        "".join(f"#pragma omp declare simd notinbranch\n"
+                f"extern double anadyn_v{f}({a}) __asm__(\"{f}\");\n"
+                for f, a in (("exp", "double"), ("log", "double"), ("pow", "double, double"))) +
+        "void f(long n, const double *x, double *e, double *g, double *r)\n{\n"
+        "    long i;\n#pragma omp simd simdlen(8)\n    for (i = 0; i < n; ++i) {\n"
+        "        e[i] = anadyn_vexp(x[i] / 1000.0);\n"
+        "        g[i] = anadyn_vlog(x[i] + 1e5);\n"
+        "        r[i] = anadyn_vpow(x[i] + 1e5, 0.5);\n    }\n}\n")
+    assert "ZGV" in subprocess.run(["nm", "-D", lib._name], capture_output=True,
                                    text=True).stdout            # the vector variants
-    lib = ctypes.CDLL(str(so))
     libm = _libm("exp", "log", "sqrt")
     x = np.random.default_rng(0).uniform(-1e5, 1e5, 200_000)
     e, g, r = (np.empty_like(x) for _ in range(3))
