@@ -72,6 +72,4 @@ def schedule(defines, reads) -> list[int]:
             waiting[u] -= 1
             if not waiting[u]:
                 heapq.heappush(heap, (delta(u), u))
-    if len(order) != n:                        # unreachable: deps point backwards only
-        raise AssertionError("the statements' dependencies are not acyclic")
     return order

@@ -90,10 +90,13 @@ def test_a_forward_reference_is_refused():
         schedule(["a", "b"], [{"b"}, {"x"}])
 
 
-def test_deterministic():
+def test_the_order_does_not_depend_on_how_the_reads_are_listed():
+    # the same statements with each one's operands listed in reverse (and repeated): the same
+    # order — nothing rests on the iteration order of a set
     rng = np.random.default_rng(9)
     defines, reads = random_program(rng, 300)
-    assert schedule(defines, reads) == schedule(list(defines), [set(r) for r in reads])
+    listed = [sorted(r, reverse=True) * 2 for r in reads]
+    assert schedule(defines, reads) == schedule(defines, listed)
 
 
 @pytest.mark.parametrize("robot", ["puma560", "telegin-fig2"])
