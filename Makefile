@@ -4,6 +4,11 @@ VENV    := .venv
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.installed
 
+# the test suite runs on every core (pytest-xdist), at most TEST_MAXWORKERS workers: each holds
+# its own derivations and compiled libraries in memory (about 1-2 GiB)
+TEST_WORKERS    ?= auto
+TEST_MAXWORKERS ?= 4
+
 .PHONY: demo test bench clean
 
 $(STAMP): pyproject.toml
@@ -18,7 +23,7 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/ruff check anadyn tests bench docs examples
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --maxprocesses $(TEST_MAXWORKERS) --dist worksteal
 
 bench: $(STAMP)
 	$(BIN)/pip install -q --prefer-binary -e '.[test,bench]'

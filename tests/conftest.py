@@ -1,8 +1,11 @@
 """Shared test fixtures.
 
-* Every test session gets its own cache folder (``ANADYN_CACHE_DIR``): nothing is read from or
-  written to the user's ``~/.cache/anadyn``, and command-line tests run in subprocesses reuse
-  the sealed derivations of earlier ones through it.
+* Every test run gets its own cache folder (``ANADYN_CACHE_DIR``), removed when the run ends:
+  nothing is read from or written to the user's ``~/.cache/anadyn``, and command-line tests run
+  in subprocesses reuse the sealed derivations of earlier ones through it.  Under pytest-xdist
+  (``make test`` runs ``-n auto``) the workers share the folder: the controller makes it before
+  it starts them (they inherit ``_ANADYN_TEST_CACHE``), and the store writes each entry whole
+  (a rename), so a worker reads either nothing or another's complete entry.
 * :func:`derived` is the session-wide cache of derivations: a sealed result is immutable, so one
   derivation of a built-in robot serves every test that only reads it.  Tests that count or
   time derivations call :func:`anadyn.derivation.derive` themselves.
@@ -11,23 +14,45 @@
 """
 import functools
 import os
+import shutil
 import tempfile
 from pathlib import Path
 
 import pytest
 
 GOLDEN = Path(__file__).parent / "golden"
-_SESSION_CACHE = tempfile.mkdtemp(prefix="anadyn-test-cache-")
+_OWNER = "_ANADYN_TEST_CACHE" not in os.environ       # the process that made the folder
+if _OWNER:
+    os.environ["_ANADYN_TEST_CACHE"] = tempfile.mkdtemp(prefix="anadyn-test-cache-")
+_SESSION_CACHE = os.environ["_ANADYN_TEST_CACHE"]
 os.environ["ANADYN_CACHE_DIR"] = _SESSION_CACHE
+
+
+def pytest_sessionfinish(session):
+    """The run's cache folder removed by the process that made it (the controller under xdist,
+    after every worker has finished)."""
+    if _OWNER and not hasattr(session.config, "workerinput"):
+        shutil.rmtree(_SESSION_CACHE, ignore_errors=True)
 
 
 @functools.lru_cache(maxsize=None)
 def derived(name: str):
-    """The sealed derivation of the built-in robot ``name``, derived once per session."""
+    """The sealed derivation of the built-in robot ``name``, derived once per run: kept in the
+    run's cache folder, so the other xdist workers and the command-line tests' subprocesses
+    read it instead of deriving it again (a read result is the fresh one, node for node:
+    :func:`anadyn.derivation._relaid`)."""
     from anadyn import load
     from anadyn.derivation import derive
 
-    return derive(load(name))
+    return derive(load(name), cache=_SESSION_CACHE)
+
+
+def derived_model(model):
+    """The sealed derivation of ``model`` (a Model), through the run's cache folder like
+    :func:`derived`: a test robot that tests of several workers only read."""
+    from anadyn.derivation import derive
+
+    return derive(model, cache=_SESSION_CACHE)
 
 
 @pytest.fixture(scope="session")

@@ -5,7 +5,7 @@ import functools
 import numpy as np
 
 from anadyn.codegen import numpy_backend
-from tests.conftest import derived
+from tests.conftest import derived, derived_model
 
 TOL = 1e-9
 # the four robots: PUMA 560 rigid arm (Pinocchio has no friction), UR5, a random chain with
@@ -23,14 +23,13 @@ def close(a, b, tol=TOL):
 def case(name):
     """(sealed derivation, the parameter values used: dict) of test robot ``name``."""
     from anadyn import load
-    from anadyn.derivation import derive
     from anadyn.verify.random_robots import random_model
 
     if name == "puma560-rigid":
-        dyn = derive(load("puma560").without_drives())
+        dyn = derived_model(load("puma560").without_drives())
     elif name == "random-hph":
-        dyn = derive(random_model(np.random.default_rng(7), 4,
-                                  joint_types=("helical", "prismatic", "revolute")))
+        dyn = derived_model(random_model(np.random.default_rng(7), 4,
+                                         joint_types=("helical", "prismatic", "revolute")))
     else:
         dyn = derived(name)
     vals = dyn.model.parameter_values() if dyn.params else {}

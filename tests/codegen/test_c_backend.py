@@ -48,7 +48,7 @@ def test_compiled_c_agrees_with_pinocchio(name, model, tmp_path):
     from anadyn.verify.pinocchio_model import (build_pinocchio, pin_crba, pin_gravity, pin_nle,
                                                pin_rnea)
 
-    dyn = derive(model)
+    dyn = derived(name) if name in PAPER + ARMS else derive(model)
     lib = c_backend.compile_shared(dyn, tmp_path)
     ev = Evaluator(dyn)
     p = ev.p

@@ -5,9 +5,10 @@ import numpy as np
 import pytest
 import symengine as se
 
-from anadyn import derive, load
+from anadyn import derive
 from anadyn.kinematics.frames import product_cosines, relative_rotation, written_rotations
 from anadyn.verify.random_robots import random_model
+from tests.conftest import derived
 
 AXES = "xyz"
 
@@ -56,7 +57,7 @@ def test_relative_rotation_is_the_product_of_the_joint_rotations(seed):
 
 @pytest.mark.parametrize("robot", ["telegin-fig1", "telegin-fig2", "puma560"])
 def test_product_cosines_are_the_named_direction_cosines(robot):
-    dyn = derive(load(robot))
+    dyn = derived(robot)
     table = product_cosines(dyn.frames, dyn.defs)
     assert table
     rng = np.random.default_rng(3)
@@ -72,7 +73,7 @@ def test_product_cosines_are_the_named_direction_cosines(robot):
 
 
 def _table(robot):
-    dyn = derive(load(robot))
+    dyn = derived(robot)
     return {str(m[0]): (m[1], {str(b) for b in m[2]}) for m in product_cosines(dyn.frames,
                                                                                dyn.defs)}
 

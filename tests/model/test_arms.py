@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from anadyn import derive
 from anadyn.model.arms import ARMS, SOURCES_DIR, arm_yaml
 from anadyn.model.library import list_robots, load_robot, robot_path
 from anadyn.verify.checks import numeric_checks
+from tests.conftest import derived
 from tests.model.urdf_helpers import PinChain, erd_robots_dir, rel, states
 
 ARM_NAMES = ["puma560", "stanford", "rx90", "ur5", "panda", "iiwa14"]
@@ -31,7 +31,7 @@ def test_arm_derives_and_checks(name):
     assert m.N == DOF[name] and m.name == name
     assert not m.parameters                       # numbers only
     assert tuple(float(x) for x in m.numeric().gravity) == (0.0, 0.0, -9.81)
-    checks = numeric_checks(derive(m), n_states=20)
+    checks = numeric_checks(derived(name), n_states=20)
     bad = [(c.name, c.error) for c in checks if not c.ok]
     assert not bad, bad
     assert any(c.name == "tau = Pinocchio rnea" for c in checks)

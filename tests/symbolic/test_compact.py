@@ -37,8 +37,8 @@ def test_angle_sums_fold_exactly():
 
 
 def test_parallel_axes_printed_with_angle_sums():
-    from anadyn import derive, load
+    from tests.conftest import derived
 
-    dyn = derive(load("ur5"))
+    dyn = derived("ur5")
     names = {str(x) for row in dyn.H for e in row for x in se.sympify(e).free_symbols}
     assert "s23" in names or "s234" in names
