@@ -21,7 +21,10 @@ inserting them in the reverse of that order.  The order in which SymEngine itera
 prints) the arguments of a sum depends on how the sum was built; a fresh derivation therefore
 returns its result rebuilt from the very bytes it keeps (:func:`decode` of :func:`encode`), so
 that a fresh and a kept result are built by the same code from the same bytes and print the
-same bytes (the text, the C, the NumPy code; tested).  Loading checks the header and the digest
+same bytes (the text, the C, the NumPy code; tested).  (:func:`relaid` makes again only what
+the rebuilding changes: the sums and what holds them; a product, a power or a function of
+symbols, numbers and such products, which SymEngine orders alike whatever their history, is
+kept as it is, the same expression in all but identity.)  Loading checks the header and the digest
 before anything is read, builds the expressions from the table with SymEngine's constructors
 (nothing is evaluated), and unpickles the rest with an allow-list (anadyn's own classes and
 plain containers), so a truncated, corrupt or foreign entry is ignored — and rebuilt by the
@@ -109,6 +112,11 @@ class _Pickler(pickle.Pickler):
         _Basic()
         self.table: list = []
         self.built: list | None = [] if build else None   # with ``build``: _build(table)
+        # with ``build``: kept[i] — built[i] is the expression first met as node i itself, not
+        # made again (:meth:`_walk`); never where a Python class of symbols other than
+        # SymEngine's Dummy exists (:func:`_plain_symbols`)
+        self.kept: list = []
+        self._keep = build and _plain_symbols()
         self._index: dict = {}        # node → its index (of the compound nodes: see _walk)
         self._merged = False          # two unequal expressions met with one node
         self._atoms: dict = {}        # symbol or integer → its index
@@ -118,13 +126,14 @@ class _Pickler(pickle.Pickler):
         """A SymEngine expression's index in the node table, None for anything else."""
         return self._node(obj) if isinstance(obj, _BASIC) else None
 
-    def _add(self, node) -> int:
+    def _add(self, node, e=None, kept: bool = False) -> int:
         i = self._index.get(node)
         if i is None:
             i = self._index[node] = len(self.table)
             self.table.append(node)
             if self.built is not None:
-                self.built.append(_made(node, self.built))
+                self.built.append(e if kept else _made(node, self.built))
+                self.kept.append(kept)
         elif not self._merged:
             # the first node of two unequal expressions (a symbol and a dummy of one name, …):
             # from now on compound nodes may repeat too, so all of them are indexed
@@ -142,22 +151,36 @@ class _Pickler(pickle.Pickler):
             tag = "+" if e.is_Add else "*" if e.is_Mul else "^"
         if tag is not None:             # sums, products and powers: most nodes
             seen, walk, ids = self._seen, self._walk, []
-            for a in e.args:
+            args = e.args
+            for a in args:
                 i = seen.get(a)
                 if i is None:
                     i = seen[a] = walk(a)
                 ids.append(i)
             node = (tag, tuple(ids))
+            built = self.built
+            # with ``build``, a product or a power is kept (built[i] is ``e`` itself, not made
+            # again) where every argument is of a class of _KEPT and its node's expression was
+            # kept: _made would make the same — equal expressions of those classes are the same
+            # but for their identity (:func:`_plain_symbols`), and SymEngine keeps the factors
+            # of a product sorted whatever the order they were multiplied in; only the order
+            # of a sum's terms is its history, so a sum, and all that holds one, is made again
+            kept = self._keep and tag != "+" and \
+                all(map(self.kept.__getitem__, ids)) and _KEPT.issuperset(map(type, args))
             if self._merged:
-                return self._add(node)
+                return self._add(node, e, kept)
             # until two unequal expressions have met with one node (:meth:`_add`), this node is
             # new: its arguments' indices stand each for one expression (up to equality), and a
             # sum, product or power is determined by its arguments in order, so an equal node
             # would be an equal expression, met before; it is appended without a look-up
-            table, built = self.table, self.built
+            table = self.table
             i = len(table)
             table.append(node)
-            if built is not None:       # _made's sum, product or power, inline
+            if kept:
+                built.append(e)
+                self.kept.append(True)
+            elif built is not None:     # _made's sum, product or power, inline
+                self.kept.append(False)
                 if tag == "*":
                     built.append(se_Mul(built[ids[1]], built[ids[0]]) if len(ids) == 2 else
                                  se_Mul(*[built[k] for k in reversed(ids)]))
@@ -171,23 +194,29 @@ class _Pickler(pickle.Pickler):
     def _other(self, e) -> int:
         # a symbol or an integer met before is looked up (equal atoms of these kinds have
         # equal nodes)
+        # (with ``build``, an atom of a class of _KEPT is the expression _made makes of its
+        # node, and so is a function of such an argument: they are kept)
+        kept = self._keep and type(e) in _KEPT
         if e.is_Symbol or e.is_Integer:
             i = self._atoms.get(e)
             if i is None:
-                i = self._atoms[e] = self._add(("s", str(e)) if e.is_Symbol else ("i", str(e)))
+                i = self._atoms[e] = self._add(("s", str(e)) if e.is_Symbol else ("i", str(e)),
+                                               e, kept)
             return i
         kind = type(e).__name__
         if e.is_Rational:
             p, q = e.get_num_den()
-            return self._add(("q", str(p), str(q)))
+            return self._add(("q", str(p), str(q)), e, kept)
         if kind == "RealDouble":
-            return self._add(("f", float(e).hex()))
+            return self._add(("f", float(e).hex()), e, kept)
         if e == _pi() or e == _E():
-            return self._add(("c", str(e)))
-        args = tuple(self._node(a) for a in e.args)
+            return self._add(("c", str(e)), e, kept)
+        a = e.args
+        args = tuple(self._node(x) for x in a)
         name = kind.lower()
         if name in _FUNCTIONS and len(args) == 1:
-            return self._add(("F", name, args))
+            return self._add(("F", name, args), e,
+                             kept and self.kept[args[0]] and type(a[0]) in _KEPT)
         raise _Unencodable(kind)
 
     def _node(self, e) -> int:
@@ -202,6 +231,10 @@ _BASIC = None
 
 
 _COMPOUND: dict = {}            # the classes of sums, products and powers → their tags
+#: the classes of the expressions that :func:`_made` makes again as they are (given their
+#: arguments as they are): products, powers, the functions of the table, symbols (not
+#: dummies, which come back as symbols), integers, rationals, floats, π and e — not sums
+_KEPT: set = set()
 se_Add = se_Mul = se_Pow = None  # their constructors (symengine imported when first needed)
 
 
@@ -210,10 +243,34 @@ def _Basic():
     import symengine
 
     _COMPOUND.update({symengine.Add: "+", symengine.Mul: "*", symengine.Pow: "^"})
+    if not _KEPT:
+        _KEPT.update({symengine.Mul, symengine.Pow, symengine.Symbol, symengine.Integer,
+                      symengine.Rational, symengine.RealDouble, type(symengine.pi),
+                      type(symengine.E)}
+                     | {type(symengine.Integer(k)) for k in (-1, 0, 1)}
+                     | {type(symengine.Rational(1, 2))}
+                     | {getattr(symengine, f) for f in _FUNCTIONS})
     global se_Add, se_Mul, se_Pow
     se_Add, se_Mul, se_Pow = symengine.Add, symengine.Mul, symengine.Pow
     _BASIC = symengine.Basic
     return _BASIC
+
+
+def _plain_symbols() -> bool:
+    """Whether SymEngine's Symbol has no Python subclass but its own Dummy.  A symbol of another
+    such class (SymEngine's PySymbol) equals the Symbol of its name, and an expression holding
+    it equals the one holding the Symbol instead; :func:`_made` makes a Symbol of it — so an
+    expression that equals one kept (:class:`_Pickler`) is the same in every respect but its
+    identity only where no such class exists."""
+    import symengine
+
+    todo, found = [symengine.Symbol], set()
+    while todo:
+        for c in todo.pop().__subclasses__():
+            if c not in found:
+                found.add(c)
+                todo.append(c)
+    return found <= {symengine.Dummy}
 
 
 def _pi():
@@ -299,7 +356,10 @@ def relaid(obj, keep: bool = True) -> tuple[object, bytes | None]:
     be rebuilt (the text holds the table's strings and integers as they are, its tuples as
     lists, which :func:`_build` reads alike), each node's expression built as soon as the walk
     appends it (the same constructors on the same arguments as :func:`_build`, in the same
-    order); without ``keep`` the bytes are not written (None)."""
+    order) — or kept, where that would make it again as it is (a product, a power or a function
+    that holds no sum, :meth:`_Pickler._walk`: the same expression but for its identity, so the
+    same printed text, the same bytes of :func:`encode`); without ``keep`` the bytes are not
+    written (None)."""
     table, pickled, nodes = _encoded(obj, build=True)
     back = _Unpickler(io.BytesIO(pickled), nodes).load()
     return back, (_written(table, pickled) if keep else None)

@@ -200,3 +200,125 @@ def test_relaid_of_a_derivation_is_decode_of_encode():
     assert data == encode(dyn) and encode(back) == encode(decode(data))
     assert text.render(dataclasses.replace(back, model=load("telegin-fig3"))) == \
         text.render(dataclasses.replace(decode(data), model=load("telegin-fig3")))
+
+
+def _layout(e):
+    """``e`` as nested (class name, its arguments' layouts in SymEngine's order), down to the
+    atoms' text: two expressions with one layout print and encode alike."""
+    if not e.args:
+        return type(e).__name__, str(e)
+    return type(e).__name__, tuple(_layout(a) for a in e.args)
+
+
+def test_relaid_keeps_what_it_would_make_again_and_makes_sums_again():
+    # a product, a power or a function of symbols, numbers and such products comes back as
+    # the very object (SymEngine sorts a product's factors whatever their history); a sum, and
+    # what holds one, is made again (here the terms' order of the rebuilt sum is not the
+    # fresh one's), and so is what holds a dummy (it comes back as the symbol of its name) —
+    # every one laid out as decode(encode(·)) lays it out
+    xs = se.symbols("a0:40")
+    s = se.Integer(0)
+    for x in xs:
+        s = s + x
+    y, z = se.symbols("y z")
+    assert _layout(decode(encode(s))) != _layout(s)       # else the test could not fail
+    kept = [se.Rational(3, 4) * y * z ** 2, se.RealDouble(0.5) * se.sin(y) * z, y ** -3,
+            se.pi * y * se.cos(z * y), se.Integer(-1) * z]
+    made = [y * s, s ** 2, s, se.Dummy("y") * z, se.sin(s) * y]
+    obj = {"k": kept, "m": made, "t": (kept[0], made[0])}
+    ref = decode(encode(obj))
+    for keep in (False, True):
+        back, data = relaid(obj, keep)
+        assert all(b is k for b, k in zip(back["k"], kept))
+        assert not any(b is m for b, m in zip(back["m"], made))
+        assert [_layout(e) for e in back["k"] + back["m"]] == \
+            [_layout(e) for e in ref["k"] + ref["m"]]
+        assert back["t"][0] is back["k"][0] and back["t"][1] is back["m"][0]
+        assert encode(back) == encode(ref) and data == (encode(obj) if keep else None)
+
+
+NAMED = r"""
+import symengine as se
+from anadyn.store import _plain_symbols, decode, encode, relaid
+
+
+class Named(se.Symbol):
+    pass
+
+
+def layout(e):
+    return (type(e).__name__, str(e)) if not e.args else \
+        (type(e).__name__, tuple(layout(a) for a in e.args))
+
+
+y, z = se.symbols("y z")
+obj = [y * z, Named("y") * z ** 2, (Named("z") * y) ** 3]
+assert Named in {type(a) for a in obj[1].args} and obj[1] == y * z ** 2
+assert not _plain_symbols()
+back, _ = relaid(obj, keep=False)
+layouts = [layout(e) for e in back]
+assert not any(b is o for b, o in zip(back, obj))
+assert layouts == [layout(e) for e in decode(encode(obj))] and "Named" not in str(layouts)
+print("ok")
+"""
+
+
+def test_relaid_keeps_nothing_where_a_python_class_of_symbols_exists():
+    # a product of a symbol of such a class (SymEngine's PySymbol) equals the product of the
+    # Symbol of its name, so a product met later could hold it where the one kept holds the
+    # Symbol: nothing is kept while such a class exists, and the symbol comes back as the
+    # Symbol, as decode makes it (in a process of its own: the class is never freed, and
+    # would keep the other tests of the session from keeping anything)
+    import subprocess
+    import sys
+
+    from anadyn.store import _plain_symbols
+
+    assert _plain_symbols()
+    p = subprocess.run([sys.executable, "-c", NAMED], capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 0 and p.stdout == "ok\n", p.stderr
+
+
+ROBOTS_RELAID = ("telegin-fig3", "puma560", "stanford", "random5")
+
+
+@pytest.mark.parametrize("name", ROBOTS_RELAID)
+def test_a_fresh_result_prints_as_the_kept_one(name, monkeypatch):
+    # the fresh result that a derivation rebuilds (relaid, with and without the bytes) is
+    # decode(encode(·)) of what it derived: the same node table and pickle (encoded again), the
+    # same C, LaTeX and text, byte for byte
+    import io
+
+    import numpy as np
+
+    from anadyn import derivation
+    from anadyn.codegen import c_backend, latex_backend
+    from anadyn.store import _Pickler
+    from anadyn.verify.random_robots import random_model
+
+    got = []
+
+    def unsealed(dyn, keep=True):
+        got.append(dyn)
+        return dyn, None
+
+    monkeypatch.setattr(derivation, "_relaid", unsealed)
+    model = load(name) if name != "random5" else \
+        random_model(np.random.default_rng(2026), 5, name="random-5")
+    derivation.derive(model)
+    fresh = dataclasses.replace(got[0], model=None)
+    data = encode(fresh)
+    walk = _Pickler(io.BytesIO(), build=True)
+    walk.dump(fresh)
+    assert any(walk.kept) and not all(walk.kept)        # some kept, some made again
+    ref = dataclasses.replace(decode(data), model=model)
+    for keep in (False, True):
+        back, kept = relaid(fresh, keep)
+        assert kept == (data if keep else None)
+        back = dataclasses.replace(back, model=model)
+        assert encode(dataclasses.replace(back, model=None)) == \
+            encode(dataclasses.replace(ref, model=None))
+        assert c_backend.render(back, extras=True) == c_backend.render(ref, extras=True)
+        assert latex_backend.render(back) == latex_backend.render(ref)
+        assert text.render(back) == text.render(ref)
