@@ -525,22 +525,33 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     by = {p.name: p for p in programs}
     taus = [by["tau"]] + ([second] if second is not None else [])
     big = st.N >= ORDERS_FROM
+    weights: dict = {}
+
+    def w(prog) -> int:
+        # the weight of each program counted once (it counts every operation of the program);
+        # the program is held with it, so that its id names no other meanwhile
+        got = weights.get(id(prog))
+        if got is None or got[0] is not prog:
+            got = weights[id(prog)] = (prog, weight(prog))
+        return got[1]
+
     ads = [tau_derivatives(t, modes=DTAU_ORDERS if big else MODES) for t in taus]
-    best = min(range(len(ads)), key=lambda k: weight(ads[k]))     # the first of the cheapest
+    # the first of the cheapest (one alone is not weighed)
+    best = 0 if len(ads) == 1 else min(range(len(ads)), key=lambda k: w(ads[k]))
     adjoints = [build(rec, recursive_tau_derivatives(rec), params=st.params)
                 for rec in (recursions if st.N < TWIN_ONLY_FROM else recursions[-1:])]
     if st.N < DTAU_SEARCH_BELOW and not has_oblique_axes(st.model) and \
-            all(weight(ads[best]) <= SEARCH_MARGIN * weight(b) for b in adjoints):
+            all(w(ads[best]) <= SEARCH_MARGIN * w(b) for b in adjoints):
         # the search on the program of τ whose greedy eliminations won (never dearer)
         ads[best] = tau_derivatives(taus[best], DTAU_SEARCH, greedy=ads[best])
     dtau = ads[best]
     for b in adjoints:
-        if weight(b) < weight(dtau):
+        if w(b) < w(dtau):
             dtau = b
     bases = [dtau] + ([a for a in ads if a is not dtau] if st.N < TWIN_ONLY_FROM else [])
     inv = hinv(by["fd"], HINV_ORDERS if big else MODES)     # H⁻¹ once, for every base
     fds = [fd_derivatives(by["fd"], d, st.ddq, inv=inv) for d in bases]
-    return dtau, min(fds, key=weight)
+    return dtau, (fds[0] if len(fds) == 1 else min(fds, key=w))
 
 
 @contextlib.contextmanager

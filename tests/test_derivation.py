@@ -283,3 +283,44 @@ def test_hinv_is_accumulated_once_for_every_base(monkeypatch):
     for fd, dtau, ddq, _, out in fds:
         alone = plain_fd(fd, dtau, ddq)
         assert (alone.assignments, alone.outputs) == (out.assignments, out.outputs)
+
+
+@pytest.mark.parametrize("name", ["puma560", "random8"])
+def test_the_derivative_programs_are_weighed_once_each_and_one_alone_not(monkeypatch, name):
+    # _derivative_programs weighs each candidate once (weight counts all of a program's
+    # operations) and a choice of one not at all (from TWIN_ONLY_FROM bodies, for a chain with
+    # oblique axes: one ∂τ, one ∂q̈); what it returns is what the first of the cheapest gives
+    import anadyn.derivation as derivation
+    import anadyn.symbolic.program as program
+    from anadyn.verify.random_robots import random_model
+
+    plain, weighed, stage = program.weight, [], []
+
+    def counted(p):
+        # the weighing of _derivative_programs itself (not that of a search, in tangent.py)
+        if stage and sys._getframe(1).f_code.co_filename == derivation.__file__:
+            weighed.append(p)
+        return plain(p)
+
+    monkeypatch.setattr(program, "weight", counted)
+    derivatives = derivation._derivative_programs
+
+    def recorded(*a):
+        stage.append(a)
+        try:
+            return derivatives(*a)
+        finally:
+            stage.clear()
+
+    monkeypatch.setattr(derivation, "_derivative_programs", recorded)
+    model = load(name) if name == "puma560" else \
+        random_model(np.random.default_rng(2026), 8, name="random-8")
+    dyn = derive(model)
+    assert len({id(p) for p in weighed}) == len(weighed)
+    if model.N >= derivation.TWIN_ONLY_FROM:
+        assert weighed == []
+    else:
+        assert len(weighed) >= 3
+    dtau, dfd = dyn.program("tau_derivatives"), dyn.program("fd_derivatives")
+    assert all(plain(dtau) <= plain(p) for p in weighed if p.name == "tau_derivatives")
+    assert all(plain(dfd) <= plain(p) for p in weighed if p.name == "fd_derivatives")

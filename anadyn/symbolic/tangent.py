@@ -609,8 +609,15 @@ def differentiate(prog: Program, wrt, *, name: str, doc: str, parts=None,
         options = [_accumulated(prog, seeds, len(wrt) * N, suffix, taken, m) for m in simple]
         if orders:
             options += _accumulated(prog, seeds, len(wrt) * N, suffix, taken, orders)
-        costs = [_cost(*o, memo) for o in options]
-        out = finished(*options[costs.index(min(costs))])
+        # each distinct accumulation costed once (eliminations in one sequence give one,
+        # :func:`_accumulated`); one alone is not costed
+        distinct = {id(o): o for o in options}
+        if len(distinct) == 1:
+            out = finished(*options[0])
+        else:
+            cost_of = {k: _cost(*o, memo) for k, o in distinct.items()}
+            costs = [cost_of[id(o)] for o in options]
+            out = finished(*options[costs.index(min(costs))])
     if search:
         from anadyn.symbolic.program import weight
 
@@ -643,7 +650,12 @@ def _accumulated(prog, seeds, n_dirs, suffix, taken, mode) -> tuple:
     if mode == "reverse":
         return spread(*adjoints(prog.assignments, prog.outputs, order, taken))
     got = eliminated(prog.assignments, prog.outputs, order, taken, mode)
-    return spread(*got) if isinstance(mode, str) else [spread(*g) for g in got]
+    if isinstance(mode, str):
+        return spread(*got)
+    # eliminations in one sequence give one result (:func:`eliminated`): one pair for them
+    spread_of: dict = {}
+    return [spread_of[id(g)] if id(g) in spread_of else spread_of.setdefault(id(g), spread(*g))
+            for g in got]
 
 
 def _spread_columns(seeds, n_dirs) -> tuple:

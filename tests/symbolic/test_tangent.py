@@ -361,3 +361,47 @@ def test_the_orders_compared_can_be_fewer(seed):
     for bad in ((), ("markowitz", "markowitz-fill3"), "reverse"):
         with pytest.raises(ValueError):
             differentiate(prog, ("q", "dq"), name="d", doc="", modes=bad)
+
+
+def test_each_distinct_accumulation_is_costed_once_and_one_alone_not_at_all(monkeypatch):
+    # eliminations in one sequence give one pair (new assignments, rows), costed once; an
+    # accumulation without a rival is not costed; the program is the first of the cheapest
+    import anadyn.symbolic.tangent as tg
+
+    costed, ranked = [], []
+    cost, accumulated = tg._cost, tg._accumulated
+    monkeypatch.setattr(tg, "_cost", lambda *a: costed.append(a[:2]) or cost(*a))
+
+    def recorded(*a):
+        got = accumulated(*a)
+        ranked.extend(got if isinstance(a[-1], tuple) else [got])
+        return got
+
+    monkeypatch.setattr(tg, "_accumulated", recorded)
+    x, dx = se.Symbol("x"), se.Symbol("dx")
+    chain = [(se.Symbol("v1"), x * x * dx)] + [(se.Symbol(f"v{i + 1}"),
+                                                se.Symbol(f"v{i}") * x + dx)
+                                               for i in range(1, 6)]
+    prog = Program("f", ("q", "dq"), ((x, "q", 0), (dx, "dq", 0)), tuple(chain),
+                   (se.Symbol("v6"),), (1,), "", n_joints=1)
+    got = differentiate(prog, ("q", "dq"), name="d", doc="", modes=MODES[2:])
+    assert len(ranked) == len(MODES) - 2 and all(o is ranked[0] for o in ranked)
+    assert costed == []                 # every elimination of a chain is one sequence
+    alone = differentiate(prog, ("q", "dq"), name="d", doc="", mode=MODES[2])
+    assert (got.assignments, got.outputs) == (alone.assignments, alone.outputs)
+    ranked.clear()
+    differentiate(prog, ("q", "dq"), name="d", doc="", modes=("reverse",))
+    assert len(ranked) == 1 and costed == []
+    for seed in range(3):
+        prog = _random_program(np.random.default_rng(80 + seed), n=3)
+        ranked.clear()
+        costed.clear()
+        got = differentiate(prog, ("q", "dq"), name="d", doc="")
+        distinct = list({id(o): o for o in ranked}.values())
+        assert len(costed) == len(distinct) and \
+            sorted(map(id, (c[0] for c in costed))) == sorted(id(o[0]) for o in distinct)
+        memo: dict = {}
+        costs = [cost(*o, memo) for o in ranked]
+        win = MODES[costs.index(min(costs))]
+        alone = differentiate(prog, ("q", "dq"), name="d", doc="", mode=win)
+        assert (got.assignments, got.outputs) == (alone.assignments, alone.outputs), seed
