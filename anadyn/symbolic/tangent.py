@@ -643,7 +643,8 @@ def _modes(modes) -> tuple:
 def _accumulated(prog, seeds, n_dirs, suffix, taken, mode) -> tuple:
     """(new assignments, the outputs' derivatives: one list of ``n_dirs`` per output) of the
     Jacobian columns ``seeds`` ({input symbol: {column: 1}}) accumulated in ``mode``; for a
-    tuple of vertex eliminations, the list of those pairs, one per elimination."""
+    tuple of vertex eliminations, the list of those pairs, one per elimination (the very same
+    pair for eliminations in one sequence)."""
     if mode == "forward":
         return tangents(prog.assignments, prog.outputs, seeds, n_dirs, taken, suffix)
     order, spread = _spread_columns(seeds, n_dirs)
