@@ -63,7 +63,7 @@ from anadyn.kinematics.frames import Frames, build_frames
 from anadyn.kinematics.quasi import forward
 from anadyn.kinematics.tip import Tip, tip_kinematics
 from anadyn.model.model import Model
-from anadyn.symbolic.algebra import ChannelAlgebra, PlainAlgebra
+from anadyn.symbolic.algebra import ChannelAlgebra, PlainAlgebra, has_float
 from anadyn.symbolic.compact import Compactor
 from anadyn.symbolic.defs import ACCEL, CONFIG, PARAM, VELOCITY, Defs
 from anadyn.symbolic.notation import joint_symbols
@@ -284,12 +284,12 @@ def _channels(st: Stages) -> tuple[tuple, tuple]:
     """Stage 3: the recursion over the channel algebra — the channel q̈_k of Q_j is H_jk, the
     channel (q̇_k, q̇_l) the coefficient of q̇_k q̇_l in h_j."""
     model, fr, defs, N = st.model, st.frames, st.defs, st.N
-    chan = ChannelAlgebra(defs, fr.pairs)
+    chan = ChannelAlgebra(defs, fr.pairs, exact=not _has_float_data(model, fr))
     fc = backward(model, fr, forward(model, fr, chan, gravity=False), chan,
                   name_prefix=("F", "M", "Q"))
     zero = se.Integer(0)
     Ia = armature(model)
-    rows = tuple(tuple(_plus(chan.simp(fc.Q[j + 1].get((st.ddq[k],), zero)),
+    rows = tuple(tuple(_plus(chan.simp(fc.Q[j + 1].get((st.ddq[k],), zero), (st.ddq[k],)),
                              Ia[j] if j == k else zero) for k in range(N))
                  for j in range(N))
     index = {s: i for i, s in enumerate(st.dq)}
@@ -298,11 +298,21 @@ def _channels(st: Stages) -> tuple[tuple, tuple]:
         cj = {}
         for key, x in fc.Q[j + 1].items():
             if len(key) == 2 and key[0] in index:
-                x = chan.simp(x)
+                x = chan.simp(x, key)
                 if x != 0:
                     cj[tuple(sorted((index[key[0]], index[key[1]])))] = x
         c.append(cj)
     return rows, tuple(c)
+
+
+def _has_float_data(model: Model, fr: Frames) -> bool:
+    """Whether a floating-point number is among what the recursions over the channel algebra
+    read: the rotations D_j (their factors too), axes, offsets R_j, ρ_j and each body's mass,
+    first moment and inertia tensor (without one, no coefficient of a channel has one:
+    :class:`~anadyn.symbolic.algebra.ChannelAlgebra` may simplify through templates)."""
+    D = [getattr(d, "factors", ()) for d in fr.D if d is not None]
+    return has_float(*[x for x in (fr.D, D, fr.axis, fr.rho, fr.R, fr.axis_up) if x],
+                     *[(b.mass, b.first_moment, b.inertia) for b in model.bodies])
 
 
 def _with_code_parts(st: Stages, form3: bool = True) -> Stages:

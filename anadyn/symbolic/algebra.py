@@ -24,9 +24,10 @@ import symengine as se
 
 from anadyn.symbolic.compact import name_param
 from anadyn.symbolic.defs import PARAM, Defs
-from anadyn.symbolic.trig import simplify
+from anadyn.symbolic.trig import simplify, simplify_renamed
 
 ZERO = se.Integer(0)
+_TEMPLATES = "templates"        # the key of the templates' choices in a shared cache
 
 
 def _cross(a, b):
@@ -109,11 +110,12 @@ class _Base:
         return simplify(e, self.pairs, self._is_slow, self._name_coeff,
                         cache=self.defs.simplify_cache)
 
-    def define(self, name, e, kind):
+    def define(self, name, e, kind, channel=None):
         """Simplify ``e`` and name it ``name`` (of ``kind``) in the definitions; a parameter-only
         result becomes a named parameter group instead
-        (:func:`~anadyn.symbolic.compact.name_param`)."""
-        e = self.simp(e)
+        (:func:`~anadyn.symbolic.compact.name_param`).  ``channel``: the channel ``e`` is a
+        coefficient of (:class:`ChannelAlgebra`)."""
+        e = self.simp(e) if channel is None else self.simp(e, channel)
         level = self.defs.level(e)
         if level == PARAM:
             return name_param(self.defs, e)
@@ -193,7 +195,92 @@ def _tag(key) -> str:
 
 
 class ChannelAlgebra(_Base):
-    """Values are dicts ``monomial → 3-tuple`` of configuration expressions."""
+    """Values are dicts ``monomial → 3-tuple`` of configuration expressions.
+
+    A coefficient is simplified through its template (:func:`~anadyn.symbolic.trig.
+    simplify_renamed`): the coefficients named here for a channel κ (``F3x_d1d2`` for κ =
+    (q̇_1, q̇_2)) are renamed, in a coefficient of a channel μ ⊇ κ, after their name's stem and
+    the places of κ's variables in μ (``F3x§0.1``), so that the same recursion step in another
+    pair of joints is one template — where the model's numbers are exact
+    (:func:`has_float`)."""
+
+    def __init__(self, defs: Defs, pairs, tag: str = "", exact: bool = False):
+        super().__init__(defs, pairs, tag)
+        #: whether no number of the recursion is a floating-point one (the caller's promise)
+        self.exact = exact
+        self._named: dict = {}          # a symbol named here → (its stem, its channel)
+        self._claimed: set = set()      # the (stem, channel) pairs of those symbols
+        self._holders: dict = {}        # (stem, places) → the template's symbol
+        holders = self._holder_set = set()
+        slow = self._is_slow
+        self._trig = {x for p in pairs for x in p}
+
+        def template_slow(s) -> bool:
+            return False if s in holders else slow(s)
+
+        template_slow.memoised = True
+        template_slow.cost_memo = {}
+        self._template_slow = template_slow
+        # the choices by template: in the derivation's shared cache, one dict per pairs
+        cache = defs.simplify_cache
+        self._templates = {} if cache is None or not exact else \
+            cache.setdefault((_TEMPLATES, tuple(pairs)), {})
+
+    def simp(self, e, channel=None):
+        """``e`` in its cheapest equivalent form (:meth:`_Base.simp`); with ``channel`` (the
+        channel's monomial, a tuple of joint variables), through its template where the numbers
+        are exact and no memo of the derivation is bound."""
+        if channel is None or not self.exact or self.defs.memo is not None:
+            return super().simp(e)
+        e = se.sympify(e)
+        if e.is_Atom:
+            return e
+        place: dict = {}
+        for x in channel:
+            if x not in place:
+                place[x] = len(place)
+        ren = {}
+        slow = []
+        named, is_slow = self._named, self._is_slow
+        for s in e.free_symbols:
+            r = named.get(s)
+            if r is None:
+                if is_slow(s):
+                    slow.append(s)
+                continue
+            stem, kappa = r
+            places = []
+            for x in kappa:
+                p = place.get(x)
+                if p is None:
+                    break
+                places.append(p)
+            else:
+                ren[s] = self._holder(stem, tuple(places))
+        if not ren:
+            return super().simp(e)
+        return simplify_renamed(e, ren, frozenset(slow), self.pairs, is_slow,
+                                self._template_slow, self._name_coeff, cache=self._templates)
+
+    def _holder(self, stem: str, places: tuple):
+        """The template's symbol for the coefficient ``stem`` of the channel whose variables
+        are at ``places`` of the channel at hand (``§`` is in no name of a derivation)."""
+        k = (stem, places)
+        h = self._holders.get(k)
+        if h is None:
+            h = self._holders[k] = se.Symbol(f"{stem}§{'.'.join(map(str, places))}")
+            self._holder_set.add(h)
+        return h
+
+    def _record(self, sym, stem: str, channel) -> None:
+        """Keep ``sym`` (just named for ``channel``) as the coefficient ``stem`` of that channel
+        for the templates: only a symbol of configuration level or above, of no pair, not kept
+        already, and the first one for (stem, channel) (the renaming stays one-to-one)."""
+        if not sym.is_Symbol or sym in self._named or sym in self._trig \
+                or (stem, channel) in self._claimed or self._is_slow(sym):
+            return
+        self._named[sym] = (stem, channel)
+        self._claimed.add((stem, channel))
 
     def zero(self):
         """The zero value (no channels)."""
@@ -276,9 +363,14 @@ class ChannelAlgebra(_Base):
         ``{base}{x|y|z}_{channel}`` (e.g. ``F3x_d1d2``); channels that vanish are dropped."""
         out = {}
         for k in sorted(v, key=lambda k: [str(s) for s in k]):
-            x = tuple(self.define(f"{base}{ax}{_tag(k)}", y, kind) for ax, y in zip("xyz", v[k]))
+            tag = _tag(k)
+            x = []
+            for ax, y in zip("xyz", v[k]):
+                z = self.define(f"{base}{ax}{tag}", y, kind, k)
+                self._record(z, f"{base}{ax}", k)
+                x.append(z)
             if any(y != 0 for y in x):
-                out[k] = x
+                out[k] = tuple(x)
         return out
 
     def name_scalar(self, s, base: str, kind: str):
@@ -286,7 +378,28 @@ class ChannelAlgebra(_Base):
         vanishing channels are dropped."""
         out = {}
         for k in sorted(s, key=lambda k: [str(x) for x in k]):
-            y = self.define(f"{base}{_tag(k)}", s[k], kind)
+            y = self.define(f"{base}{_tag(k)}", s[k], kind, k)
+            self._record(y, base, k)
             if y != 0:
                 out[k] = y
         return out
+
+
+def has_float(*values) -> bool:
+    """Whether a floating-point number is in any of ``values`` (expressions, or nested tuples
+    and lists of them, e.g. the rows of a rotation; None is skipped)."""
+    stack = list(values)
+    while stack:
+        x = stack.pop()
+        if isinstance(x, (tuple, list)):
+            stack.extend(x)
+            continue
+        if x is None:
+            continue
+        x = se.sympify(x)
+        if x.is_Number:
+            if not isinstance(x, (se.Integer, se.Rational)):
+                return True
+        elif not x.is_Atom:
+            stack.extend(x.args)
+    return False

@@ -231,6 +231,13 @@ def simplify_core(e: se.Basic, pairs: Sequence[Pair], is_slow=None,
     ``e`` itself.  A pure function of ``e`` that treats every symbol as an atom known only by its
     slowness and its (s, c) pair — which is what lets :mod:`anadyn.dynamics.reuse` keep its
     results across derivations (exactly so with exact numbers; see there for floats)."""
+    best = _choice(e, pairs, is_slow, max_size)
+    return None if best is None else canonical(best)
+
+
+def _choice(e: se.Basic, pairs: Sequence[Pair], is_slow=None, max_size: int = 400):
+    """:func:`simplify_core`'s choice as found, before it is rebuilt in canonical order (None
+    when it is ``e`` itself)."""
     ex = se.expand(e)
     if len(_terms(ex)) > max_size:
         return None
@@ -255,7 +262,41 @@ def simplify_core(e: se.Basic, pairs: Sequence[Pair], is_slow=None,
         if memo is None:
             memo = {}
         best = min(cands, key=lambda c: fast_cost(c, is_slow, memo))
-    return None if best is e else canonical(best)
+    return None if best is e else best
+
+
+def simplify_renamed(e, ren: dict, slow: frozenset, pairs: Sequence[Pair], is_slow,
+                     template_slow, name_coeff=None, max_size: int = 400,
+                     cache: dict | None = None):
+    """``simplify(e, pairs, is_slow, name_coeff, max_size)``, its choice made on the template
+    t = ``e.xreplace(ren)`` and shared by every expression with the same template.
+
+    ``ren`` renames symbols of ``e`` one-to-one ({symbol of e: new symbol}), none of them slow
+    nor of a pair of ``pairs``, into symbols that are not in ``e``; ``slow``: the slow symbols
+    of ``e`` (so of t); ``template_slow`` answers ``is_slow`` for the symbols of t (False for
+    the new ones).  :func:`simplify_core` treats every symbol as an atom known only by its
+    slowness and its (s, c) pair: with exact numbers (no floating-point number in ``e``, whose
+    sums would depend on the order SymEngine keeps the terms in, which follows the names) its
+    choice for ``e`` is its choice for t renamed back, in the canonical order of ``e``'s own
+    names.  The choice for t (not rebuilt in canonical order) is kept in ``cache`` (a dict for
+    these ``pairs`` only) under the template: the channels of a recursion
+    (:class:`~anadyn.symbolic.algebra.ChannelAlgebra`) repeat the same few shapes in every pair
+    of joints, their names apart."""
+    if e.is_Atom:
+        return e
+    t = e.xreplace(ren)
+    key = (t, slow, max_size)
+    best = _MISS if cache is None else cache.get(key, _MISS)
+    if best is _MISS:
+        best = _choice(t, pairs, template_slow, max_size)
+        if cache is not None:
+            cache[key] = best
+    if best is not None:
+        best = canonical(best.xreplace({v: k for k, v in ren.items()}))
+    return simplify_finish(e, best, is_slow, name_coeff)
+
+
+_TEMPLATE = object()
 
 
 def _distinct(cands: list) -> list:

@@ -8,6 +8,7 @@ import symengine as se
 
 import anadyn.symbolic.trig as trig
 from anadyn.derivation import derive
+from anadyn.symbolic.algebra import has_float
 from anadyn.symbolic.defs import PARAM
 from anadyn.symbolic.ops import cost
 from anadyn.symbolic.trig import fast_cost, simplify
@@ -256,3 +257,48 @@ def test_simplify_core_with_the_algebras_cost_memo_chooses_what_it_chooses_witho
         assert a == trig.simplify_core(e, pairs, plain), e
         chosen += a is not None
     assert chosen > 0 and len(alg._is_slow.cost_memo) > 0
+
+
+def _layout(e):
+    """``e`` as nested tuples in the order SymEngine iterates its arguments (which printers and
+    CSE follow; ``str`` sorts the terms of a sum itself)."""
+    if e.is_Atom:
+        return str(e)
+    return (type(e).__name__,) + tuple(_layout(a) for a in e.args)
+
+
+def test_simplify_through_a_renaming_is_simplify():
+    """``simplify_renamed`` — the choice made on the expression with some fast symbols renamed,
+    renamed back — gives simplify's result, layout included, also where the choice is that of
+    another expression with the same template (a renaming of this one, kept in the cache)."""
+    dyn = derived("stanford")
+    pairs = dyn.frames.pairs
+    trig_syms = {x for p in pairs for x in p}
+
+    def is_slow(s):
+        return not str(s).endswith("_copy") and dyn.defs.level(s) == PARAM
+
+    exprs = [se.expand(dyn.defs.inline(e, max_level=2)) for e in dyn.h_quasi]
+    exprs += [d.expr for d in dyn.defs if d.level > PARAM][:300]
+    exprs += [e * d.expr for e, d in zip(exprs[:40], list(dyn.defs)[-40:])]
+    exprs = [e for e in exprs if not e.is_Atom and not has_float(e)]
+    cache: dict = {}
+    chosen = calls = 0
+    for e in exprs:
+        fast = sorted([s for s in e.free_symbols if not is_slow(s) and s not in trig_syms],
+                      key=str)
+        if not fast:
+            continue
+        ren = {s: se.Symbol(f"t§{i}") for i, s in enumerate(fast)}
+        held = set(ren.values())
+        slow = frozenset(s for s in e.free_symbols if is_slow(s))
+        copy = {s: se.Symbol(f"{s}_copy") for s in fast}
+        for x, r in ((e, ren), (e.xreplace(copy), {copy[s]: h for s, h in ren.items()})):
+            got = trig.simplify_renamed(x, r, slow, pairs, is_slow,
+                                        lambda s: False if s in held else is_slow(s),
+                                        cache=cache)
+            want = simplify(x, pairs, is_slow)
+            assert got == want and _layout(got) == _layout(want), x
+            chosen += got is not x
+            calls += 1
+    assert chosen > 0 and len(cache) <= calls / 2
