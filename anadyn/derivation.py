@@ -679,13 +679,24 @@ def _plus(e, d):
 
 
 def _closure_cost(defs: Defs, e, memo: dict) -> int:
-    """The operations of ``e`` and of every non-parameter definition it needs (``memo``: the
-    cost of each definition already counted, {symbol: cost})."""
+    """The operations of ``e`` and of every non-parameter definition it needs, directly or
+    through other definitions (``memo``: {symbol: (the cost of its definition, 0 for one of
+    parameter level or none, the defined symbols its definition reads)} of each symbol already
+    met, shared by the calls: the entries of H read mostly the same definitions)."""
     total = cost(e)
-    for d in defs.closure([e]):
-        if d.level > PARAM:
-            c = memo.get(d.symbol)
-            if c is None:
-                c = memo[d.symbol] = cost(d.expr)
-            total += c
+    seen: set = set()
+    stack = list(se.sympify(e).free_symbols)
+    while stack:
+        s = stack.pop()
+        if s in seen:
+            continue
+        seen.add(s)
+        r = memo.get(s)
+        if r is None:
+            d = defs.get(s)
+            r = memo[s] = (0, ()) if d is None else \
+                (cost(d.expr) if d.level > PARAM else 0,
+                 tuple(x for x in d.expr.free_symbols if defs.is_defined(x)))
+        total += r[0]
+        stack.extend(r[1])
     return total

@@ -283,3 +283,24 @@ def test_hinv_is_accumulated_once_for_every_base(monkeypatch):
     for fd, dtau, ddq, _, out in fds:
         alone = plain_fd(fd, dtau, ddq)
         assert (alone.assignments, alone.outputs) == (out.assignments, out.outputs)
+
+
+def test_the_closure_cost_counts_each_needed_definition_once():
+    """``_closure_cost`` (one walk, the definitions' reads kept between calls) is the cost of
+    the expression plus that of every non-parameter definition of its closure
+    (``Defs.closure``), repeated calls with one memo included."""
+    from anadyn.derivation import _closure_cost
+    from anadyn.symbolic.defs import PARAM
+    from anadyn.symbolic.ops import cost
+
+    skipped = 0
+    for robot in ("puma560", "telegin-fig2"):
+        dyn = derive(load(robot))
+        exprs = [x for row in dyn.H_rows for x in row] + list(dyn.form2.G) + list(dyn.h_quasi)
+        memo: dict = {}
+        for e in exprs + exprs:
+            need = dyn.defs.closure([e])
+            want = cost(e) + sum(cost(d.expr) for d in need if d.level > PARAM)
+            assert _closure_cost(dyn.defs, e, memo) == want == _closure_cost(dyn.defs, e, {}), e
+            skipped += sum(1 for d in need if d.level == PARAM and cost(d.expr) > 0)
+    assert skipped > 0

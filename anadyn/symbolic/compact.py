@@ -90,8 +90,10 @@ class Compactor:
         return d is None or (d.kind in self.keep_kinds and d.kind != "dc")
 
     def size(self, e) -> int:
-        """Operations of ``e`` with the non-kept chain written out (memoised, DAG-shared)."""
-        total = cost(e)
+        """Operations of ``e`` with the non-kept chain written out (memoised, DAG-shared):
+        exactly so up to ``max_size``, else some number above it (the sum stops there, before
+        the operations of ``e`` itself are counted if its chain is too large already)."""
+        total = 0
         for s in se.sympify(e).free_symbols:
             if self._kept(s):
                 continue
@@ -99,8 +101,8 @@ class Compactor:
                 self._size[s] = self.size(self.defs.get(s).expr)
             total += self._size[s]
             if total > self.max_size:
-                break
-        return total
+                return total
+        return total + cost(e)
 
     def inline(self, e):
         """``e`` with every definition not kept substituted back, recursively (memoised)."""

@@ -42,3 +42,31 @@ def test_parallel_axes_printed_with_angle_sums():
     dyn = derive(load("ur5"))
     names = {str(x) for row in dyn.H for e in row for x in se.sympify(e).free_symbols}
     assert "s23" in names or "s234" in names
+
+
+def test_the_written_out_size_is_exact_up_to_the_bound():
+    """``Compactor.size`` (memoised per symbol, stopping above ``max_size``) is the operations
+    of the expression and, recursively, of each definition it reads that is not kept — exactly
+    where that is at most ``max_size``, and some number above it otherwise — for bounds that
+    stop it often and never."""
+    from anadyn.derivation import CONFIG_ATOMS
+    from anadyn.symbolic.compact import Compactor
+    from anadyn.symbolic.ops import cost
+    from tests.conftest import derived
+
+    dyn = derived("stanford")
+    exprs = [x for row in dyn.H_rows for x in row] + list(dyn.h_quasi)
+    exprs += [d.expr for d in dyn.defs][-200:]
+
+    def written(comp, e):
+        return cost(e) + sum(written(comp, comp.defs.get(s).expr) for s in e.free_symbols
+                             if not comp._kept(s))
+
+    outcomes = set()
+    for bound in (40, 300, 10 ** 9):
+        comp = Compactor(dyn.defs, dyn.frames.pairs, CONFIG_ATOMS, max_size=bound)
+        for e in exprs + exprs[::-1]:
+            want, got = written(comp, e), comp.size(e)
+            assert got == want if want <= bound else got > bound, e
+            outcomes.add(want <= bound)
+    assert outcomes == {True, False}
