@@ -28,6 +28,8 @@ from anadyn.symbolic.trig import simplify, simplify_renamed
 
 ZERO = se.Integer(0)
 _TEMPLATES = "templates"        # the key of the templates' choices in a shared cache
+_HOLDER_OF: dict = {}           # (stem, places) → the templates' symbol (ChannelAlgebra._holder)
+_HOLDERS: set = set()           # those symbols
 
 
 def _cross(a, b):
@@ -200,8 +202,8 @@ class ChannelAlgebra(_Base):
     A coefficient is simplified through its template (:func:`~anadyn.symbolic.trig.
     simplify_renamed`): the coefficients named here for a channel κ (``F3x_d1d2`` for κ =
     (q̇_1, q̇_2)) are renamed, in a coefficient of a channel μ ⊇ κ, after their name's stem and
-    the places of κ's variables in μ (``F3x§0.1``), so that the same recursion step in another
-    pair of joints is one template — where the model's numbers are exact
+    the places of κ's variables in μ (a dummy ``F3x_0.1``), so that the same recursion step in
+    another pair of joints is one template — where the model's numbers are exact
     (:func:`has_float`)."""
 
     def __init__(self, defs: Defs, pairs, tag: str = "", exact: bool = False):
@@ -210,9 +212,7 @@ class ChannelAlgebra(_Base):
         self.exact = exact
         self._named: dict = {}          # a symbol named here → (its stem, its channel)
         self._claimed: set = set()      # the (stem, channel) pairs of those symbols
-        self._holders: dict = {}        # (stem, places) → the template's symbol
-        holders = self._holder_set = set()
-        slow = self._is_slow
+        holders, slow = _HOLDERS, self._is_slow
         self._trig = {x for p in pairs for x in p}
 
         def template_slow(s) -> bool:
@@ -262,14 +262,16 @@ class ChannelAlgebra(_Base):
         return simplify_renamed(e, ren, frozenset(slow), self.pairs, is_slow,
                                 self._template_slow, self._name_coeff, cache=self._templates)
 
-    def _holder(self, stem: str, places: tuple):
+    @staticmethod
+    def _holder(stem: str, places: tuple):
         """The template's symbol for the coefficient ``stem`` of the channel whose variables
-        are at ``places`` of the channel at hand (``§`` is in no name of a derivation)."""
+        are at ``places`` of the channel at hand: a dummy, equal to no symbol of a derivation,
+        the same one for every channel algebra (their templates are shared)."""
         k = (stem, places)
-        h = self._holders.get(k)
+        h = _HOLDER_OF.get(k)
         if h is None:
-            h = self._holders[k] = se.Symbol(f"{stem}§{'.'.join(map(str, places))}")
-            self._holder_set.add(h)
+            h = _HOLDER_OF[k] = se.Dummy(f"{stem}_{'.'.join(map(str, places))}")
+            _HOLDERS.add(h)
         return h
 
     def _record(self, sym, stem: str, channel) -> None:

@@ -283,23 +283,16 @@ def _shared_subtrees(temps: list, reduced: list, known: dict, fresh) -> tuple[li
     temporary (outside its own assignment)."""
     seen: set = set()
     repeated: set = set()
-
-    def visit(e):
+    stack = [a for _, e in temps if not e.is_Atom for a in e.args] + list(reduced)
+    while stack:                      # the subtrees met twice (a set: the order is no matter)
+        e = stack.pop()
         if e.is_Atom or e in known:
-            return
+            continue
         if e in seen:
             repeated.add(e)
-            return
+            continue
         seen.add(e)
-        for a in e.args:
-            visit(a)
-
-    for _, e in temps:
-        if not e.is_Atom:
-            for a in e.args:
-                visit(a)
-    for e in reduced:
-        visit(e)
+        stack.extend(e.args)
     new: list = []
     done: dict = {}
 
@@ -331,7 +324,7 @@ def _shared_subtrees(temps: list, reduced: list, known: dict, fresh) -> tuple[li
 
     temps = [(s, top(e)) for s, e in temps]
     reduced = [rebuilt(e) for e in reduced]
-    visit = top = rebuilt = None    # the closures refer to each other: a cycle otherwise
+    top = rebuilt = None            # the closures refer to each other: a cycle otherwise
     return temps + new, reduced
 
 

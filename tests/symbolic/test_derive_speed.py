@@ -289,7 +289,7 @@ def test_simplify_through_a_renaming_is_simplify():
                       key=str)
         if not fast:
             continue
-        ren = {s: se.Symbol(f"t§{i}") for i, s in enumerate(fast)}
+        ren = {s: se.Dummy(f"t{i}") for i, s in enumerate(fast)}
         held = set(ren.values())
         slow = frozenset(s for s in e.free_symbols if is_slow(s))
         copy = {s: se.Symbol(f"{s}_copy") for s in fast}
