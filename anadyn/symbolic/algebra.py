@@ -277,8 +277,9 @@ class ChannelAlgebra(_Base):
     def _record(self, sym, stem: str, channel) -> None:
         """Keep ``sym`` (just named for ``channel``) as the coefficient ``stem`` of that channel
         for the templates: only a symbol of configuration level or above, of no pair, not kept
-        already, and the first one for (stem, channel) (the renaming stays one-to-one)."""
-        if not sym.is_Symbol or sym in self._named or sym in self._trig \
+        already, and the first one for (stem, channel) (the renaming stays one-to-one); none
+        where the numbers are not exact (no template is made)."""
+        if not self.exact or not sym.is_Symbol or sym in self._named or sym in self._trig \
                 or (stem, channel) in self._claimed or self._is_slow(sym):
             return
         self._named[sym] = (stem, channel)
