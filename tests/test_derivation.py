@@ -324,3 +324,25 @@ def test_the_derivative_programs_are_weighed_once_each_and_one_alone_not(monkeyp
     dtau, dfd = dyn.program("tau_derivatives"), dyn.program("fd_derivatives")
     assert all(plain(dtau) <= plain(p) for p in weighed if p.name == "tau_derivatives")
     assert all(plain(dfd) <= plain(p) for p in weighed if p.name == "fd_derivatives")
+
+
+def test_the_closure_cost_counts_each_needed_definition_once():
+    """``_closure_cost`` (one walk, the definitions' reads kept between calls) is the cost of
+    the expression plus that of every non-parameter definition of its closure
+    (``Defs.closure``), repeated calls with one memo included."""
+    from anadyn.derivation import _closure_cost
+    from anadyn.symbolic.defs import PARAM
+    from anadyn.symbolic.ops import cost
+    from tests.conftest import derived
+
+    skipped = 0
+    for robot in ("puma560", "telegin-fig2"):
+        dyn = derived(robot)
+        exprs = [x for row in dyn.H_rows for x in row] + list(dyn.form2.G) + list(dyn.h_quasi)
+        memo: dict = {}
+        for e in exprs + exprs:
+            need = dyn.defs.closure([e])
+            want = cost(e) + sum(cost(d.expr) for d in need if d.level > PARAM)
+            assert _closure_cost(dyn.defs, e, memo) == want == _closure_cost(dyn.defs, e, {}), e
+            skipped += sum(1 for d in need if d.level == PARAM and cost(d.expr) > 0)
+    assert skipped > 0

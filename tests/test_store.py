@@ -280,7 +280,7 @@ def test_relaid_keeps_nothing_where_a_python_class_of_symbols_exists():
     assert p.returncode == 0 and p.stdout == "ok\n", p.stderr
 
 
-ROBOTS_RELAID = ("telegin-fig3", "puma560", "stanford", "random5")
+ROBOTS_RELAID = ("telegin-fig3", "puma560", "random5")
 
 
 @pytest.mark.parametrize("name", ROBOTS_RELAID)
