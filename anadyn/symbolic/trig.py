@@ -296,9 +296,6 @@ def simplify_renamed(e, ren: dict, slow: frozenset, pairs: Sequence[Pair], is_sl
     return simplify_finish(e, best, is_slow, name_coeff)
 
 
-_TEMPLATE = object()
-
-
 def _distinct(cands: list) -> list:
     """``cands`` without the repeats of an earlier equal candidate (which cost the same, so
     ``min`` would never choose them): the first of equals is kept, so the choice is unchanged."""
