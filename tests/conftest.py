@@ -37,10 +37,10 @@ def pytest_sessionfinish(session):
 
 @functools.lru_cache(maxsize=None)
 def derived(name: str):
-    """The sealed derivation of the built-in robot ``name``, derived once per run: kept in the
-    run's cache folder, so the other xdist workers and the command-line tests' subprocesses
-    read it instead of deriving it again (a read result is the fresh one, node for node:
-    :func:`anadyn.derivation._relaid`)."""
+    """The sealed derivation of the built-in robot ``name``, derived at most once per worker:
+    kept in the run's cache folder, so an xdist worker that asks after another has kept it, and
+    the command-line tests' subprocesses, read it instead of deriving it again (a read result
+    is the fresh one, node for node: :func:`anadyn.derivation._relaid`)."""
     from anadyn import load
     from anadyn.derivation import derive
 
