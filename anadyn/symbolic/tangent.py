@@ -655,8 +655,10 @@ def _accumulated(prog, seeds, n_dirs, suffix, taken, mode) -> tuple:
         return spread(*got)
     # eliminations in one sequence give one result (:func:`eliminated`): one pair for them
     spread_of: dict = {}
-    return [spread_of[id(g)] if id(g) in spread_of else spread_of.setdefault(id(g), spread(*g))
-            for g in got]
+    for g in got:
+        if id(g) not in spread_of:
+            spread_of[id(g)] = spread(*g)
+    return [spread_of[id(g)] for g in got]
 
 
 def _spread_columns(seeds, n_dirs) -> tuple:
