@@ -38,7 +38,10 @@ was printed before.  The order is
    ORDERS_FROM bodies on of those of HINV_ORDERS: markowitz, markowitz-fill2 and
    markowitz-fill4);
 
-then the definitions are sealed.  Extras (energy, power, joint reactions) are computed by their
+then the definitions are sealed.  From ASIDE_FROM bodies on, the programs of TWIN_ONLY (h₃, the
+gyroscopic forces, C) are :func:`twin_form3`'s, computed alongside stages 1–7 by a second
+process where this one may use two CPUs (:mod:`anadyn.aside`; the same bytes where this one
+computes them itself).  Extras (energy, power, joint reactions) are computed by their
 own functions into a child layer of the definitions and returned as their own result objects.
 
 ``derive(model, cache=...)`` keeps the sealed result on disk (:mod:`anadyn.store`), keyed by the
@@ -76,7 +79,7 @@ ACCEL_ATOMS = VELOCITY_ATOMS + ("domega",)
 
 # the stages, in order, as the progress callback names them
 STAGES = ("recursion", "form 1", "channels", "form 2", "form 3", "code", "regrouped code",
-          "kinematics", "derivatives")
+          "kinematics", "derivatives", "twin form 3")
 
 # From TWIN_ONLY_FROM bodies on, the programs of form 3 (TWIN_ONLY: h₃, the gyroscopic forces and
 # the Christoffel matrix, O(N³) coefficients each) are the regrouped model's, built together (one
@@ -87,6 +90,14 @@ STAGES = ("recursion", "form 1", "channels", "form 2", "form 3", "code", "regrou
 # fewer bodies (its programs are chosen by comparison, as always).
 TWIN_ONLY = ("h3", "gyro", "C")
 TWIN_ONLY_FROM = 8
+# From ASIDE_FROM bodies on, the programs of TWIN_ONLY are :func:`twin_form3`'s: built from a
+# derivation of the first regrouped twin alone (its own simplifications, the model passed
+# through the store's codec), a pure function of the model, so that a second process
+# (:mod:`anadyn.aside`, where this one may use two CPUs) computes them while this one derives
+# everything else — the twin's channel recursion and the CSE of those programs, about 40 % of
+# a 20-body derivation.  The twin of this process then has no channels (only its H from the
+# composite subsystems).  The programs are the same whichever process computes them.
+ASIDE_FROM = 12
 # The functions that read neither form 1 nor h (H from the composite subsystems, G, F): a twin
 # with the spin tensors (:func:`_with_spin`, in the twin's own definitions, its H and moments
 # shared) has the very same programs of them as the twin, which are not built again.
@@ -367,7 +378,7 @@ def _written_forms(st: Stages, step) -> dict:
                 h_written=h_written, form3=Form3(c, power, gyro))
 
 
-def _programs(st: Stages, reuse, step) -> tuple:
+def _programs(st: Stages, reuse, step, aside: bool = False) -> tuple:
     """Stage 5: every standard function as the cheapest program of ``st``, of the regrouped
     model (same τ, fewer parameters) with and without the spin tensors W_j in its recursion
     (:func:`_with_spin`) and, where sliding the poles along the axes zeroes offset components,
@@ -382,7 +393,9 @@ def _programs(st: Stages, reuse, step) -> tuple:
     regrouped slid model's, led by the Denavit–Hartenberg twin's where there is one (for a chain
     with oblique axes that twin's alone, below TWIN_ONLY_FROM bodies); τ's best without the
     Denavit–Hartenberg twin where
-    that twin won τ as the extra candidate of a chain without oblique axes, else None)."""
+    that twin won τ as the extra candidate of a chain without oblique axes, else None).  With
+    ``aside`` (from ASIDE_FROM bodies on) the programs of TWIN_ONLY are None (:func:`twin_form3`'s
+    in their place, :func:`_derive_paused`) and the first twin has no channels."""
     from anadyn.dynamics.functions import standard_functions
     from anadyn.dynamics.regroup import has_oblique_axes, reframe, regroup, shift_poles
     from anadyn.symbolic.program import build, build_together, weight
@@ -399,12 +412,12 @@ def _programs(st: Stages, reuse, step) -> tuple:
     if framed is not st.model and has_oblique_axes(st.model):
         # it was the cheaper in every function against the regrouped and the slid twins on
         # random chains with oblique axes: they are left out
-        alt = _with_code_parts(_recursion(regroup(framed), None, cache))
+        alt = _with_code_parts(_recursion(regroup(framed), None, cache), form3=not aside)
         cands = [alt, _with_spin(alt, moment=True)]
         # its adjoint lost to the vertex elimination on random chains of 10 and 20 bodies
         recursions = (alt,) if st.N < TWIN_ONLY_FROM else ()
     else:
-        alt = _with_code_parts(_recursion(regroup(st.model), reuse, cache))
+        alt = _with_code_parts(_recursion(regroup(st.model), reuse, cache), form3=not aside)
         shifted = shift_poles(st.model)
         cands = [alt, _with_spin(alt)]
         recursions = (alt,)
@@ -424,7 +437,7 @@ def _programs(st: Stages, reuse, step) -> tuple:
         # (and from a twin with the spin tensors, none of SPIN_FREE: the twin's own programs)
         spun = i > 0 and cand.defs is cands[0].defs and cand.moments is cands[0].moments \
             and cand.H_composite is cands[0].H_composite and cand.model is cands[0].model
-        gs = standard_functions(cand, None if i == 0 else
+        gs = standard_functions(cand, None if i == 0 and not aside else
                                 [f.name for f in fs if f.name not in TWIN_ONLY and
                                  not (spun and f.name in SPIN_FREE)])
         together = [g for g in gs if g.name in twin_only]
@@ -532,7 +545,7 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     from anadyn.symbolic.program import build, weight
     from anadyn.symbolic.tangent import MODES
 
-    by = {p.name: p for p in programs}
+    by = {p.name: p for p in programs if p is not None}
     taus = [by["tau"]] + ([second] if second is not None else [])
     big = st.N >= ORDERS_FROM
     weights: dict = {}
@@ -591,24 +604,89 @@ def _derive(model: Model, reuse=None, progress: Callable[[str], None] | None = N
 def _derive_paused(model, reuse, progress, bound, keep) -> tuple[Dynamics, bytes | None]:
     """:func:`_derive`'s work."""
     step = progress or (lambda stage: None)
-    step("recursion")
-    st = _recursion(model, reuse, {})
-    if bound is not None:
-        bound.append(st.defs.memo)
-    written = _written_forms(st, step)
-    st = dataclasses.replace(st, H_rows=written.pop("H_rows"), c_raw=written.pop("c_raw"))
-    st = _with_code_parts(st)
-    programs, recursions, second = _programs(st, reuse, step)
-    step("kinematics")
-    tip = tip_kinematics(st.model, st.frames, st.defs)
-    programs += _kinematic_programs(st, tip)
-    step("derivatives")
-    programs += _derivative_programs(st, programs, recursions, second)
+    aside = _aside(model)
+    with aside if aside is not None else contextlib.nullcontext():
+        step("recursion")
+        st = _recursion(model, reuse, {})
+        if bound is not None:
+            bound.append(st.defs.memo)
+        written = _written_forms(st, step)
+        st = dataclasses.replace(st, H_rows=written.pop("H_rows"), c_raw=written.pop("c_raw"))
+        st = _with_code_parts(st)
+        programs, recursions, second = _programs(st, reuse, step, aside is not None)
+        step("kinematics")
+        tip = tip_kinematics(st.model, st.frames, st.defs)
+        programs += _kinematic_programs(st, tip)
+        step("derivatives")
+        programs += _derivative_programs(st, programs, recursions, second)
+        if aside is not None:
+            step("twin form 3")
+            programs = _with_twin_form3(programs, aside)
     st.defs.memo = st.defs.simplify_cache = None
     st.defs.seal()
     dyn = Dynamics(**{f.name: getattr(st, f.name) for f in dataclasses.fields(Stages)},
                    **written, programs=programs, tip=tip)
     return _relaid(dyn, keep)
+
+
+def _first_twin(model: Model) -> Model:
+    """The twin whose programs of TWIN_ONLY are built (:func:`_programs`): the regrouped model in
+    Denavit–Hartenberg frames for a chain with oblique rotating axes, else the regrouped
+    model."""
+    from anadyn.dynamics.regroup import has_oblique_axes, reframe, regroup
+
+    framed = reframe(model)
+    return regroup(framed if framed is not model and has_oblique_axes(model) else model)
+
+
+def _twin_form3_programs(model: Model) -> tuple:
+    """The programs of TWIN_ONLY of :func:`_first_twin`, from a derivation of that twin alone
+    (no reuse, its own simplifications), built together."""
+    from anadyn.dynamics.functions import standard_functions
+    from anadyn.symbolic.program import build_together
+
+    alt = _with_code_parts(_recursion(_first_twin(model), None, {}))
+    return build_together(alt, standard_functions(alt, TWIN_ONLY), params=model.parameters)
+
+
+def twin_form3(payload: bytes) -> bytes:
+    """The programs of TWIN_ONLY of the model of ``payload`` (:func:`anadyn.store.model_bytes`),
+    :func:`_twin_form3_programs`, encoded (:func:`anadyn.store.encode`; empty where an
+    expression cannot be): the task of the second process (:mod:`anadyn.aside`), a pure
+    function of its bytes."""
+    from anadyn.store import encode, model_from_bytes
+
+    with _collector_paused():
+        programs = _twin_form3_programs(model_from_bytes(payload))
+        try:
+            return encode(programs)
+        except ValueError:
+            return b""
+
+
+def _aside(model: Model):
+    """From ASIDE_FROM bodies on (and where the model can be encoded), the
+    :class:`~anadyn.aside.Aside` computing :func:`twin_form3` of ``model``; else None."""
+    from anadyn.aside import Aside
+    from anadyn.store import model_bytes
+
+    if model.N < max(ASIDE_FROM, TWIN_ONLY_FROM):
+        return None
+    try:
+        payload = model_bytes(model)
+    except ValueError:
+        return None
+    return Aside(twin_form3, payload)
+
+
+def _with_twin_form3(programs: tuple, aside) -> tuple:
+    """``programs`` with the programs of TWIN_ONLY (:func:`twin_form3`'s, decoded: the same
+    objects whichever process computed them) in their places (the Nones)."""
+    from anadyn.store import decode, model_from_bytes
+
+    data = aside.result()
+    got = iter(decode(data) if data else _twin_form3_programs(model_from_bytes(aside.payload)))
+    return tuple(next(got) if p is None else p for p in programs)
 
 
 def _relaid(dyn: Dynamics, keep: bool = True) -> tuple[Dynamics, bytes | None]:

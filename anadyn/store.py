@@ -365,6 +365,22 @@ def relaid(obj, keep: bool = True) -> tuple[object, bytes | None]:
     return back, (_written(table, pickled) if keep else None)
 
 
+def model_bytes(model) -> bytes:
+    """A :class:`~anadyn.model.model.Model` as bytes for another process (:func:`encode`, its
+    defaults as a plain dict); raises ValueError if an expression has a kind the table does
+    not know."""
+    return encode(dataclasses.replace(model, defaults=dict(model.defaults)))
+
+
+def model_from_bytes(data: bytes):
+    """The model of :func:`model_bytes` (its sums rebuilt from the table: the same model, the
+    same key, :func:`model_key`)."""
+    from types import MappingProxyType
+
+    m = decode(data)
+    return dataclasses.replace(m, defaults=MappingProxyType(dict(m.defaults)))
+
+
 class _Unpickler(pickle.Unpickler):
     """Unpickles only anadyn's own classes and plain containers; expressions come from the
     node table."""

@@ -30,7 +30,8 @@ COLUMNS = STAGES + ("seal",)
 
 
 def timed(N: int, seed: int) -> dict:
-    """{"N", "total", "cpu", "stages": {stage: wall seconds}} of one derivation of the random
+    """{"N", "total", "cpu" (its second process's too, "aside_cpu"), "stages": {stage: wall
+    seconds}} of one derivation of the random
     N-body chain of ``seed``."""
     model = random_model(np.random.default_rng(seed), N, name=f"random-{N}")
     marks: list = []
@@ -42,16 +43,26 @@ def timed(N: int, seed: int) -> dict:
 
     derivation._relaid = sealing
     try:
-        c0, t0 = time.process_time(), time.perf_counter()
+        c0, k0, t0 = time.process_time(), _children_cpu(), time.perf_counter()
         derive(model, progress=lambda stage: marks.append((stage, time.perf_counter())))
-        t1, c1 = time.perf_counter(), time.process_time()
+        t1, c1, k1 = time.perf_counter(), time.process_time(), _children_cpu()
     finally:
         derivation._relaid = relaid
     marks.append(("", t1))
     stages = {s: 0.0 for s in COLUMNS}
     for (s, a), (_, b) in zip(marks, marks[1:]):
         stages[s] += b - a
-    return {"N": N, "total": t1 - t0, "cpu": c1 - c0, "stages": stages}
+    return {"N": N, "total": t1 - t0, "cpu": c1 - c0 + k1 - k0, "aside_cpu": k1 - k0,
+            "stages": stages}
+
+
+def _children_cpu() -> float:
+    """The CPU time of this process's children that have ended (the derivation's second
+    process, :mod:`anadyn.aside`)."""
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
 
 def growth(rows, a: int = 10, b: int = 20):
@@ -68,7 +79,7 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     sizes = [int(x) for x in a.sizes.split(",")]
     short = {"regrouped code": "regroup", "derivatives": "deriv.", "kinematics": "kinem.",
-             "recursion": "recurs.", "channels": "chan."}
+             "recursion": "recurs.", "channels": "chan.", "twin form 3": "tw. f3"}
     heads = [short.get(s, s) for s in COLUMNS]
     print(f"{'N':>3s} {'total [s]':>9s} {'cpu [s]':>8s} " + " ".join(f"{h:>8s}" for h in heads))
     rows = []

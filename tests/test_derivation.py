@@ -346,3 +346,60 @@ def test_the_closure_cost_counts_each_needed_definition_once():
             assert _closure_cost(dyn.defs, e, memo) == want == _closure_cost(dyn.defs, e, {}), e
             skipped += sum(1 for d in need if d.level == PARAM and cost(d.expr) > 0)
     assert skipped > 0
+
+
+@pytest.fixture(scope="module")
+def aside_chain():
+    """A random 8-body chain with oblique axes, derived with ASIDE_FROM = 8 in one process and
+    with a second one: (the model, {jobs: (the result, its bytes)})."""
+    import anadyn.derivation as derivation
+    from anadyn.verify.random_robots import random_model
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(derivation, "ASIDE_FROM", derivation.TWIN_ONLY_FROM)
+    model = random_model(np.random.default_rng(2026), 8, name="random-8")
+    out = {}
+    try:
+        mp.setenv("ANADYN_DERIVE_JOBS", "1")
+        out[1] = derivation._derive(model)
+        mp.setenv("ANADYN_DERIVE_JOBS", "2")
+        # the second process must compute them: the parent's own way is made to fail
+        mp.setattr(derivation, "_twin_form3_programs",
+                   lambda m: pytest.fail("form 3 computed in the parent"))
+        out[2] = derivation._derive(model)
+    finally:
+        mp.undo()
+    return model, out
+
+
+def test_from_aside_from_bodies_on_either_process_gives_the_same_bytes(aside_chain):
+    # the programs of form 3 are twin_form3's, a pure function of the model: the same result,
+    # byte for byte, whether the second process computed them or this one did
+    from anadyn.dynamics.regroup import has_oblique_axes
+
+    model, out = aside_chain
+    assert has_oblique_axes(model)
+    assert out[1][1] is not None and out[1][1] == out[2][1]
+    names = [p.name for p in out[2][0].programs]
+    assert {"h3", "gyro", "C", "tau_derivatives"} <= set(names)
+    assert all(p is not None for p in out[2][0].programs)
+
+
+def test_the_programs_of_the_second_process_are_right(aside_chain):
+    # h₃, the gyroscopic forces and C from the twin of the other process against the reference
+    # recursion (h₃), zero power, Ḣ − 2C skew; and the same as built in one process without it
+    import anadyn.derivation as derivation
+    from anadyn.verify.checks import numeric_checks
+
+    model, out = aside_chain
+    dyn = out[2][0]
+    checks = {c.name: c for c in numeric_checks(dyn, n_states=12, pinocchio=False)}
+    for name in ("h (form 3) = reference", "gyroscopic power zero", "Hdot - 2C skew",
+                 "tau = reference RNEA", "H = reference"):
+        assert checks[name].ok, (name, checks[name].error)
+    before = derivation.ASIDE_FROM
+    assert before > model.N
+    alone = derivation._twin_form3_programs(model)
+    by = {p.name: p for p in dyn.programs}
+    for p in alone:
+        assert p.ops == by[p.name].ops

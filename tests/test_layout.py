@@ -1,8 +1,8 @@
 """The layout: every import points down the pipeline, function-level imports included.
 
-model → symbolic → kinematics → dynamics → derivation (and its store) → codegen → numeric →
-verify → audit → cli.  ``anadyn/__init__.py`` (the public API, imports inside its functions)
-and the bottom modules ``errors`` and ``files`` are the exceptions by design.
+model → symbolic → kinematics → dynamics → derivation (its store, its second process) → codegen →
+numeric → verify → audit → cli.  ``anadyn/__init__.py`` (the public API, imports inside its
+functions) and the bottom modules ``errors`` and ``files`` are the exceptions by design.
 """
 import ast
 from pathlib import Path
@@ -12,7 +12,8 @@ import pytest
 PKG = Path(__file__).parent.parent / "anadyn"
 LAYERS = ["errors", "files", "model", "symbolic", "kinematics", "dynamics", "derivation",
           "codegen", "numeric", "verify", "audit", "cli"]
-SAME = {"store": "derivation"}        # the store of sealed results lives with the driver
+# the store of sealed results and the second process of a derivation live with the driver
+SAME = {"store": "derivation", "aside": "derivation"}
 
 
 def _layer(module: str) -> str | None:

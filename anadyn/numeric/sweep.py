@@ -80,23 +80,17 @@ __all__ = ["sweep", "sweep_control", "cluster", "state_box", "scaled", "columns"
 # the model on the wire, and what each worker keeps
 # ----------------------------------------------------------------------------------------------
 def model_bytes(model) -> bytes:
-    """The model as bytes for a worker (the store's codec: expressions as a node table)."""
-    import dataclasses
+    """The model as bytes for a worker (:func:`anadyn.store.model_bytes`)."""
+    from anadyn.store import model_bytes as encoded
 
-    from anadyn.store import encode
-
-    return encode(dataclasses.replace(model, defaults=dict(model.defaults)))
+    return encoded(model)
 
 
 def model_from_bytes(data: bytes):
     """The model of :func:`model_bytes`."""
-    import dataclasses
-    from types import MappingProxyType
+    from anadyn.store import model_from_bytes as decoded
 
-    from anadyn.store import decode
-
-    m = decode(data)
-    return dataclasses.replace(m, defaults=MappingProxyType(dict(m.defaults)))
+    return decoded(data)
 
 
 #: per worker process: (what, model key, values, cache) → a Compiled or a Dynamics

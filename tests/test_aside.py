@@ -1,0 +1,79 @@
+"""The second process of a derivation (anadyn.aside): its answer is the task's own, computed in
+the child when it can be and here when it cannot — never a different result."""
+import hashlib
+import time
+
+import pytest
+
+import anadyn.aside as aside
+from anadyn.aside import Aside, jobs
+
+
+def test_the_child_answers_with_the_tasks_result(monkeypatch):
+    # the child computes the task (the parent's copy is made to fail after the start)
+    a = Aside(aside._digest, b"payload", start=True)
+    assert a.started
+    monkeypatch.setattr(a, "task", lambda p: pytest.fail("computed in the parent"))
+    assert a.result() == hashlib.sha256(b"payload").hexdigest().encode()
+    assert a.result() == hashlib.sha256(b"payload").hexdigest().encode()    # kept
+
+
+def test_a_long_payload_does_not_wait_for_the_child():
+    # longer than a pipe holds (64 KiB): written by a thread, the constructor returns at once
+    data = bytes(range(256)) * 4096
+    t = time.perf_counter()
+    a = Aside(aside._digest, data, start=True)
+    assert time.perf_counter() - t < 0.5
+    assert a.result() == hashlib.sha256(data).hexdigest().encode()
+
+
+@pytest.mark.parametrize("child", [
+    "import sys; sys.exit(3)",                                         # fails
+    "import sys; sys.stdout.buffer.write(b'anadyn-aside 1\\n9\\nabc')",  # a short answer
+    "import sys; sys.stdout.buffer.write(b'something else')",          # not an answer
+])
+def test_a_child_that_does_not_answer_leaves_the_task_to_the_parent(monkeypatch, child):
+    monkeypatch.setattr(aside, "_CHILD", child)
+    calls = []
+    a = Aside(aside._digest, b"x", start=True)
+    monkeypatch.setattr(a, "task", lambda p: calls.append(p) or aside._digest(p))
+    assert a.result() == aside._digest(b"x") and calls == [b"x"]
+
+
+def test_a_child_of_other_anadyn_code_does_not_answer(monkeypatch):
+    # the parent announces another fingerprint: the child refuses (exit 1), the parent computes
+    import anadyn.store as store
+
+    monkeypatch.setattr(store, "fingerprint", lambda: "0" * 64)
+    a = Aside(aside._digest, b"y", start=True)
+    monkeypatch.setattr(a, "task", lambda p: b"here")
+    assert a.result() == b"here"
+
+
+def test_leaving_the_block_kills_a_running_child(monkeypatch):
+    monkeypatch.setattr(aside, "_CHILD", "import time; time.sleep(60)")
+    with Aside(aside._digest, b"z", start=True) as a:
+        proc = a._proc
+    assert proc.returncode is not None        # killed and waited for, not left running
+
+
+def test_jobs_follows_the_environment(monkeypatch):
+    monkeypatch.setenv("ANADYN_DERIVE_JOBS", "1")
+    assert jobs() == 1 and not Aside(aside._digest, b"").started
+    monkeypatch.setenv("ANADYN_DERIVE_JOBS", "3")
+    assert jobs() == 3
+    monkeypatch.setenv("ANADYN_DERIVE_JOBS", "many")
+    assert jobs() == 1
+    monkeypatch.delenv("ANADYN_DERIVE_JOBS")
+    assert 1 <= jobs() <= 2
+
+
+def test_only_anadyns_module_level_functions_are_tasks():
+    with pytest.raises(ValueError, match="module-level function of anadyn"):
+        Aside(hashlib.sha256, b"", start=True)
+    with pytest.raises(ValueError, match="module-level function of anadyn"):
+        Aside(lambda p: p, b"", start=True)
+    with pytest.raises(ValueError, match="not a task of anadyn"):
+        aside._task("os:system")
+    with pytest.raises(ValueError, match="not a task of anadyn"):
+        aside._task("anadyn.aside:_serve()")
