@@ -112,7 +112,7 @@ def _spawn(name: str, payload: bytes) -> subprocess.Popen | None:
         # would fail the fingerprint anyway)
         proc = subprocess.Popen([sys.executable, "-P", "-c", _CHILD], stdin=subprocess.PIPE,
                                 stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, env=env)
-    except OSError:
+    except (OSError, ValueError):       # no interpreter to start (an embedded Python, …)
         return None
     # written by a thread: a payload longer than the pipe holds would otherwise wait for the
     # child to start reading it
