@@ -30,13 +30,17 @@ _MAGIC = b"anadyn-aside 1\n"
 
 def jobs() -> int:
     """How many processes a derivation may use: ``$ANADYN_DERIVE_JOBS`` if set (a positive
-    integer), else the number of CPUs this process may run on, at most 2."""
+    integer; anything else warns and gives 1), else the number of CPUs this process may run
+    on, at most 2."""
     raw = os.environ.get("ANADYN_DERIVE_JOBS", "").strip()
     if raw:
-        try:
-            return max(1, int(raw))
-        except ValueError:
-            return 1
+        if raw.isdigit() and int(raw) > 0:
+            return int(raw)
+        import warnings
+
+        warnings.warn(f"ANADYN_DERIVE_JOBS={raw!r} is not a positive integer: deriving in one "
+                      "process", stacklevel=2)
+        return 1
     try:
         n = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):

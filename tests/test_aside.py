@@ -62,8 +62,10 @@ def test_jobs_follows_the_environment(monkeypatch):
     assert jobs() == 1 and not Aside(aside._digest, b"").started
     monkeypatch.setenv("ANADYN_DERIVE_JOBS", "3")
     assert jobs() == 3
-    monkeypatch.setenv("ANADYN_DERIVE_JOBS", "many")
-    assert jobs() == 1
+    for bad in ("many", "0", "-2"):
+        monkeypatch.setenv("ANADYN_DERIVE_JOBS", bad)
+        with pytest.warns(UserWarning, match="not a positive integer"):
+            assert jobs() == 1
     monkeypatch.delenv("ANADYN_DERIVE_JOBS")
     assert 1 <= jobs() <= 2
 
