@@ -8,7 +8,8 @@ time of each stage is printed, as ``progress(stage)`` names them, with "seal" �
 sealed result and rebuilding it from those bytes — split off the last stage.  The last line is the
 growth exponent between N = 10 and N = 20, log(t20 / t10) / log 2 (the issue asks for ≤ 2.5 and
 t20 < 20 s).  Wall time counts what other processes take from this one: compare figures of one
-run only; the CPU time of the process is printed beside it.
+run only; the CPU time of the process (and of its second one, :mod:`anadyn.aside`) is printed
+beside it.
 """
 from __future__ import annotations
 
@@ -31,8 +32,7 @@ COLUMNS = STAGES + ("seal",)
 
 def timed(N: int, seed: int) -> dict:
     """{"N", "total", "cpu" (its second process's too, "aside_cpu"), "stages": {stage: wall
-    seconds}} of one derivation of the random
-    N-body chain of ``seed``."""
+    seconds}} of one derivation of the random N-body chain of ``seed``."""
     model = random_model(np.random.default_rng(seed), N, name=f"random-{N}")
     marks: list = []
     relaid = derivation._relaid

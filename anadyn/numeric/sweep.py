@@ -59,6 +59,7 @@ from typing import Callable, Iterator, Mapping, Sequence
 import numpy as np
 
 from anadyn.errors import InputError
+from anadyn.store import model_bytes, model_from_bytes
 
 FORMAT = 1
 #: |q̈| bound of a joint with no range given (rad/s², m/s²)
@@ -79,18 +80,8 @@ __all__ = ["sweep", "sweep_control", "cluster", "state_box", "scaled", "columns"
 # ----------------------------------------------------------------------------------------------
 # the model on the wire, and what each worker keeps
 # ----------------------------------------------------------------------------------------------
-def model_bytes(model) -> bytes:
-    """The model as bytes for a worker (:func:`anadyn.store.model_bytes`)."""
-    from anadyn.store import model_bytes as encoded
-
-    return encoded(model)
-
-
-def model_from_bytes(data: bytes):
-    """The model of :func:`model_bytes`."""
-    from anadyn.store import model_from_bytes as decoded
-
-    return decoded(data)
+# model_bytes, model_from_bytes (imported above): the store's codec of a model, expressions as a
+# node table
 
 
 #: per worker process: (what, model key, values, cache) → a Compiled or a Dynamics
