@@ -12,7 +12,7 @@ anadyn's own modules; it is killed if the caller leaves before asking for the re
 
 A child is started only where it can help: :func:`jobs` is at least 2, i.e. this process may
 use two or more CPUs (``os.sched_getaffinity``) and ``$ANADYN_DERIVE_JOBS`` is not 1.  On one
-CPU the child's start (about a second to import anadyn) would only be added to the task.
+CPU the child's start (an interpreter importing anadyn) would only be added to the task.
 """
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """The second process of a derivation (anadyn.aside): its answer is the task's own, computed in
 the child when it can be and here when it cannot — never a different result."""
 import hashlib
-import time
+import threading
 
 import pytest
 
@@ -18,12 +18,24 @@ def test_the_child_answers_with_the_tasks_result(monkeypatch):
     assert a.result() == hashlib.sha256(b"payload").hexdigest().encode()    # kept
 
 
-def test_a_long_payload_does_not_wait_for_the_child():
-    # longer than a pipe holds (64 KiB): written by a thread, the constructor returns at once
+def test_a_long_payload_does_not_wait_for_the_child(monkeypatch):
+    # longer than a pipe holds (64 KiB), to a child that never reads it: written by a thread,
+    # so the constructor returns (a write of its own would wait for ever)
+    monkeypatch.setattr(aside, "_CHILD", "import time; time.sleep(60)")
+    made = []
     data = bytes(range(256)) * 4096
-    t = time.perf_counter()
+    th = threading.Thread(target=lambda: made.append(Aside(aside._digest, data, start=True)),
+                          daemon=True)
+    th.start()
+    th.join(60)
+    assert made, "the constructor waited for the child to read its payload"
+    made[0].close()
+
+
+def test_a_long_payload_reaches_the_child_whole():
+    data = bytes(range(256)) * 4096 + b"end"
     a = Aside(aside._digest, data, start=True)
-    assert time.perf_counter() - t < 0.5
+    a.task = None                       # the answer must be the child's
     assert a.result() == hashlib.sha256(data).hexdigest().encode()
 
 
