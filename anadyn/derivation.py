@@ -674,7 +674,7 @@ def _aside(model: Model):
         return None
     try:
         payload = model_bytes(model)
-    except ValueError:
+    except (ValueError, TypeError):     # an expression or a field the codec cannot carry
         return None
     return Aside(twin_form3, payload)
 
