@@ -403,3 +403,24 @@ def test_the_programs_of_the_second_process_are_right(aside_chain):
     by = {p.name: p for p in dyn.programs}
     for p in alone:
         assert p.ops == by[p.name].ops
+
+
+def test_a_second_process_only_from_aside_from_bodies_on_and_for_a_model_the_codec_carries(
+        monkeypatch):
+    import anadyn.derivation as derivation
+    import anadyn.store as store
+    from anadyn.verify.random_robots import random_model
+
+    monkeypatch.setenv("ANADYN_DERIVE_JOBS", "1")       # no child: only the decision is tested
+    rng = np.random.default_rng(3)
+    small = random_model(rng, derivation.ASIDE_FROM - 1, name="small")
+    large = random_model(rng, derivation.ASIDE_FROM, name="large")
+    assert derivation._aside(small) is None
+    a = derivation._aside(large)
+    assert a is not None and not a.started and store.model_from_bytes(a.payload) is not None
+    assert store.model_key(store.model_from_bytes(a.payload)) == store.model_key(large)
+    for error in (ValueError, TypeError):
+        def refused(model, error=error):
+            raise error("cannot carry it")
+        monkeypatch.setattr(store, "model_bytes", refused)
+        assert derivation._aside(large) is None
