@@ -81,12 +81,19 @@ class Aside:
         """Whether a child was started (whether or not it gives the result)."""
         return self._proc is not None
 
+    def answer(self) -> bytes | None:
+        """The child's answer, ``task(payload)``, once it has come; None where no child gives
+        one (none started, or one that failed: the caller computes the task itself)."""
+        if self._proc is not None:
+            got = _answer(self._proc)
+            self._proc = None
+            self._result = got
+        return self._result
+
     def result(self) -> bytes:
         """``task(payload)``: the child's answer, else computed here (module docstring)."""
-        if self._result is None:
-            got = _answer(self._proc) if self._proc is not None else None
-            self._proc = None
-            self._result = got if got is not None else self.task(self.payload)
+        if self.answer() is None:
+            self._result = self.task(self.payload)
         return self._result
 
     def close(self) -> None:

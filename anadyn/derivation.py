@@ -680,13 +680,23 @@ def _aside(model: Model):
 
 
 def _with_twin_form3(programs: tuple, aside) -> tuple:
-    """``programs`` with the programs of TWIN_ONLY (:func:`twin_form3`'s, decoded: the same
-    objects whichever process computed them) in their places (the Nones)."""
-    from anadyn.store import decode, model_from_bytes
+    """``programs`` with the programs of TWIN_ONLY in their places (the Nones): the second
+    process's (:func:`twin_form3`), decoded, else this process's own, rebuilt as decoding
+    would rebuild them (:func:`anadyn.store.relaid`, without writing the bytes out) — the same
+    objects either way (as they are where they cannot be encoded, in either process)."""
+    from anadyn.store import decode, model_from_bytes, relaid
 
-    data = aside.result()
-    got = iter(decode(data) if data else _twin_form3_programs(model_from_bytes(aside.payload)))
-    return tuple(next(got) if p is None else p for p in programs)
+    data = aside.answer()
+    if data:
+        got = decode(data)
+    else:
+        got = _twin_form3_programs(model_from_bytes(aside.payload))
+        try:
+            got = relaid(got, keep=False)[0]
+        except ValueError:
+            pass
+    it = iter(got)
+    return tuple(next(it) if p is None else p for p in programs)
 
 
 def _relaid(dyn: Dynamics, keep: bool = True) -> tuple[Dynamics, bytes | None]:

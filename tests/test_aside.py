@@ -49,7 +49,9 @@ def test_a_child_that_does_not_answer_leaves_the_task_to_the_parent(monkeypatch,
     calls = []
     a = Aside(aside._digest, b"x", start=True)
     monkeypatch.setattr(a, "task", lambda p: calls.append(p) or aside._digest(p))
+    assert a.answer() is None and calls == []         # no answer: the caller's to compute
     assert a.result() == aside._digest(b"x") and calls == [b"x"]
+    assert Aside(aside._digest, b"x", start=False).answer() is None
 
 
 def test_a_child_of_other_anadyn_code_does_not_answer(monkeypatch):
