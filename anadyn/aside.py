@@ -3,7 +3,8 @@
 ``Aside(task, payload)`` starts ``python -c "…anadyn.aside…"`` (the same interpreter, the same
 anadyn: its folder first on the child's path), hands it the name of ``task`` — a function of
 an anadyn module, bytes → bytes, that depends on nothing but its argument — and ``payload``,
-and returns at once; :meth:`Aside.result` waits for the child and returns ``task(payload)``.
+and returns at once; :meth:`Aside.result` waits for the child and returns ``task(payload)``
+(:meth:`Aside.answer`: the child's answer alone, None where it gives none).
 Where the child cannot give it (no second process allowed, a child that fails, is killed or
 runs other anadyn code — the child checks :func:`anadyn.store.fingerprint`), the task is
 computed in this process instead: the result is the same bytes either way, only the wall time
