@@ -83,6 +83,8 @@ class Compactor:
         self.max_terms = max_terms
         self._size: dict = {}
         self._memo: dict = {}
+        self._slow: dict = {}           # symbol → whether it is of parameter level
+        self._cost_memo: dict = {}      # fast_cost's subtrees, shared by every call
 
     def _kept(self, sym) -> bool:
         # direction cosines are written out for simplifying and folded back afterwards
@@ -117,7 +119,15 @@ class Compactor:
         return e.xreplace(sub) if sub else e
 
     def _is_slow(self, s) -> bool:
-        return self.defs.level(s) == PARAM
+        """Whether ``s`` is of parameter level (answered from a dict for a symbol whose level
+        is known: it never changes)."""
+        r = self._slow.get(s)
+        if r is None:
+            lv = self.defs.known_level(s)
+            if lv is None:
+                return self.defs.level(s) == PARAM
+            r = self._slow[s] = lv == PARAM
+        return r
 
     def _name_param(self, e):
         return name_param(self.defs, e)
@@ -162,7 +172,9 @@ class Compactor:
         if self.pairs:
             cands += [normal_form(ex, self.pairs), reduce_squares(ex, self.pairs, 0)]
         grouped = _distinct([group(c, self._is_slow) for c in _distinct(cands)])
-        best = min(grouped, key=lambda c: fast_cost(c, self._is_slow))
+        # the costs of the subtrees kept between calls (the candidates of one expression, and
+        # the coefficients of one form, share many): the same costs, counted once
+        best = min(grouped, key=lambda c: fast_cost(c, self._is_slow, self._cost_memo))
         if best.is_Add and len(best.args) > self.max_terms:
             return None
         return canonical(best)
