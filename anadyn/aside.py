@@ -3,13 +3,12 @@
 ``Aside(task, payload)`` starts ``python -c "…anadyn.aside…"`` (the same interpreter, the same
 anadyn: its folder first on the child's path), hands it the name of ``task`` — a function of
 an anadyn module, bytes → bytes, that depends on nothing but its argument — and ``payload``,
-and returns at once; :meth:`Aside.result` waits for the child and returns ``task(payload)``
-(:meth:`Aside.answer`: the child's answer alone, None where it gives none).
-Where the child cannot give it (no second process allowed, a child that fails, is killed or
-runs other anadyn code — the child checks :func:`anadyn.store.fingerprint`), the task is
-computed in this process instead: the result is the same bytes either way, only the wall time
-differs.  The child reads nothing but the pipe from its parent and runs only functions of
-anadyn's own modules; it is killed if the caller leaves before asking for the result.
+and returns at once; :meth:`Aside.answer` waits for the child and returns ``task(payload)``
+— or None where the child cannot give it (no second process allowed, a child that fails, is
+killed or runs other anadyn code — the child checks :func:`anadyn.store.fingerprint`): the
+caller then computes the task itself, the same bytes, only the wall time differs.  The child
+reads nothing but the pipe from its parent and runs only functions of anadyn's own modules; it
+is killed if the caller leaves before asking for the answer.
 
 A child is started only where it can help: :func:`jobs` is at least 2, i.e. this process may
 use two or more CPUs (``os.sched_getaffinity``) and ``$ANADYN_DERIVE_JOBS`` is not 1.  On one
@@ -71,7 +70,7 @@ class Aside:
 
     def __init__(self, task: Callable[[bytes], bytes], payload: bytes, *,
                  start: bool | None = None):
-        self.task, self.payload = task, payload
+        self.payload = payload
         self._proc: subprocess.Popen | None = None
         self._result: bytes | None = None
         if start if start is not None else jobs() >= 2:
@@ -89,12 +88,6 @@ class Aside:
             got = _answer(self._proc)
             self._proc = None
             self._result = got
-        return self._result
-
-    def result(self) -> bytes:
-        """``task(payload)``: the child's answer, else computed here (module docstring)."""
-        if self.answer() is None:
-            self._result = self.task(self.payload)
         return self._result
 
     def close(self) -> None:

@@ -1,5 +1,5 @@
 """The second process of a derivation (anadyn.aside): its answer is the task's own, computed in
-the child when it can be and here when it cannot — never a different result."""
+the child, or none at all (the caller then computes it) — never a different result."""
 import hashlib
 import threading
 
@@ -9,13 +9,11 @@ import anadyn.aside as aside
 from anadyn.aside import Aside, jobs
 
 
-def test_the_child_answers_with_the_tasks_result(monkeypatch):
-    # the child computes the task (the parent's copy is made to fail after the start)
+def test_the_child_answers_with_the_tasks_result():
     a = Aside(aside._digest, b"payload", start=True)
     assert a.started
-    monkeypatch.setattr(a, "task", lambda p: pytest.fail("computed in the parent"))
-    assert a.result() == hashlib.sha256(b"payload").hexdigest().encode()
-    assert a.result() == hashlib.sha256(b"payload").hexdigest().encode()    # kept
+    assert a.answer() == hashlib.sha256(b"payload").hexdigest().encode()
+    assert a.answer() == hashlib.sha256(b"payload").hexdigest().encode()    # kept
 
 
 def test_a_long_payload_does_not_wait_for_the_child(monkeypatch):
@@ -34,9 +32,8 @@ def test_a_long_payload_does_not_wait_for_the_child(monkeypatch):
 
 def test_a_long_payload_reaches_the_child_whole():
     data = bytes(range(256)) * 4096 + b"end"
-    a = Aside(aside._digest, data, start=True)
-    a.task = None                       # the answer must be the child's
-    assert a.result() == hashlib.sha256(data).hexdigest().encode()
+    assert Aside(aside._digest, data, start=True).answer() == \
+        hashlib.sha256(data).hexdigest().encode()
 
 
 @pytest.mark.parametrize("child", [
@@ -46,22 +43,18 @@ def test_a_long_payload_reaches_the_child_whole():
 ])
 def test_a_child_that_does_not_answer_leaves_the_task_to_the_parent(monkeypatch, child):
     monkeypatch.setattr(aside, "_CHILD", child)
-    calls = []
     a = Aside(aside._digest, b"x", start=True)
-    monkeypatch.setattr(a, "task", lambda p: calls.append(p) or aside._digest(p))
-    assert a.answer() is None and calls == []         # no answer: the caller's to compute
-    assert a.result() == aside._digest(b"x") and calls == [b"x"]
+    assert a.started and a.answer() is None
     assert Aside(aside._digest, b"x", start=False).answer() is None
 
 
 def test_a_child_of_other_anadyn_code_does_not_answer(monkeypatch):
-    # the parent announces another fingerprint: the child refuses (exit 1), the parent computes
+    # the parent announces another fingerprint: the child refuses (exit 1), no answer
     import anadyn.store as store
 
     monkeypatch.setattr(store, "fingerprint", lambda: "0" * 64)
     a = Aside(aside._digest, b"y", start=True)
-    monkeypatch.setattr(a, "task", lambda p: b"here")
-    assert a.result() == b"here"
+    assert a.started and a.answer() is None
 
 
 def test_leaving_the_block_kills_a_running_child(monkeypatch):

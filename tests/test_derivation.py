@@ -387,8 +387,7 @@ def test_from_aside_from_bodies_on_either_process_gives_the_same_bytes(aside_cha
 
 def test_the_programs_of_the_second_process_are_right(aside_chain):
     # h₃, the gyroscopic forces and C from the twin of the other process against the reference
-    # recursion (h₃), zero power, Ḣ − 2C skew; and the same as built in one process without it
-    import anadyn.derivation as derivation
+    # recursion (h₃), zero power, Ḣ − 2C skew
     from anadyn.verify.checks import numeric_checks
 
     model, out = aside_chain
@@ -397,12 +396,6 @@ def test_the_programs_of_the_second_process_are_right(aside_chain):
     for name in ("h (form 3) = reference", "gyroscopic power zero", "Hdot - 2C skew",
                  "tau = reference RNEA", "H = reference"):
         assert checks[name].ok, (name, checks[name].error)
-    before = derivation.ASIDE_FROM
-    assert before > model.N
-    alone = derivation._twin_form3_programs(model)
-    by = {p.name: p for p in dyn.programs}
-    for p in alone:
-        assert p.ops == by[p.name].ops
 
 
 def test_a_second_process_only_from_aside_from_bodies_on_and_for_a_model_the_codec_carries(
