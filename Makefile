@@ -27,6 +27,9 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/pip install -q --prefer-binary -e '.[test,bench]'
+	mkdir -p build/bench
+	$(BIN)/python bench/machine.py --json > build/bench/machine.json
+	$(BIN)/python bench/machine.py
 	$(BIN)/python bench/derive_time.py
 	$(BIN)/python bench/derive_scaling.py --json build/bench/derive_scaling.json
 	$(BIN)/python bench/c_bench.py --json build/bench/c_bench.json

@@ -36,6 +36,7 @@ import anadyn
 from anadyn.numeric.compiled import FLAGS, SIMD_FLAGS, _compiler
 
 sys.path.insert(0, str(Path(__file__).parent))
+import machine  # noqa: E402
 from numpy_bench import best  # noqa: E402  (the same timing rule as part 3)
 
 B = 100_000
@@ -162,6 +163,7 @@ def simd_table() -> None:
     from anadyn.verify.random_robots import random_model
 
     cc = _compiler()
+    print(f"\nmachine: {machine.line(machine.describe(cc))}")
     print(f"\n| robot | f | scalar -O2 ns/state | scalar -O3 -march=native ns/state | "
           f"batch ns/state | batch / scalar | batch / scalar at B = {B_CACHE} | "
           f"max rel. difference |")

@@ -28,7 +28,6 @@ import argparse
 import datetime
 import json
 import os
-import platform
 import subprocess
 import sys
 import time
@@ -40,6 +39,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from c_bench import FLAGS, cpp_model, pin_defines, prefix_dir  # noqa: E402
 
+import machine  # noqa: E402
 from anadyn import derive, load  # noqa: E402
 from anadyn.codegen import c_backend  # noqa: E402
 from anadyn.numeric.evaluate import Evaluator  # noqa: E402
@@ -223,19 +223,6 @@ def casadi_c(nm, ident: str, build: Path):
             {"ca_tau": cr.count_ops(f_tau), "ca_dtau": cr.count_ops(f_dtau)})
 
 
-def machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    cc = subprocess.run(["c++", "--version"], capture_output=True, text=True).stdout.splitlines()
-    return f"{cpu}, {os.cpu_count()} logical CPUs, {cc[0] if cc else 'c++'}"
-
-
 def _ma(o) -> str:
     return f"{o['mul']}/{o['add']}"
 
@@ -339,7 +326,7 @@ def main(argv=None) -> int:
                          env={**os.environ, "OMP_NUM_THREADS": "1"})
     rows = [json.loads(line) for line in res.stdout.splitlines() if line.startswith("{")]
     when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    where = machine()
+    where = machine.line(machine.describe("c++"))
     print(f"\n{when}; {where}; {' '.join(FLAGS)}; median of {BLOCKS} blocks of "
           f"{STATES} states\n")
     print(tables(robots, rows))

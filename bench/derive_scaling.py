@@ -27,6 +27,9 @@ from anadyn import derive
 from anadyn.derivation import STAGES
 from anadyn.verify.random_robots import random_model
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import machine  # noqa: E402
+
 COLUMNS = STAGES + ("seal",)
 
 
@@ -81,6 +84,8 @@ def main(argv=None) -> int:
     short = {"regrouped code": "regroup", "derivatives": "deriv.", "kinematics": "kinem.",
              "recursion": "recurs.", "channels": "chan.", "twin form 3": "tw. f3"}
     heads = [short.get(s, s) for s in COLUMNS]
+    where = machine.describe()
+    print(f"machine: {machine.line(where)}")
     print(f"{'N':>3s} {'total [s]':>9s} {'cpu [s]':>8s} " + " ".join(f"{h:>8s}" for h in heads))
     rows = []
     for N in sizes:
@@ -94,7 +99,8 @@ def main(argv=None) -> int:
         print(f"growth 10 -> 20 bodies: t ~ N^{g:.2f}; 20 bodies in {t20:.1f} s")
     if a.json:
         a.json.parent.mkdir(parents=True, exist_ok=True)
-        a.json.write_text(json.dumps({"seed": a.seed, "rows": rows, "growth_10_20": g},
+        a.json.write_text(json.dumps({"seed": a.seed, "machine": where, "rows": rows,
+                                     "growth_10_20": g},
                                      indent=1))
     return 0
 
