@@ -313,12 +313,13 @@ def test_a_fresh_result_prints_as_the_kept_one(name, monkeypatch):
     walk.dump(fresh)
     assert any(walk.kept) and not all(walk.kept)        # some kept, some made again
     ref = dataclasses.replace(decode(data), model=model)
+    printed = {"encoded": lambda d: encode(dataclasses.replace(d, model=None)),
+               "C": lambda d: c_backend.render(d, extras=True), "LaTeX": latex_backend.render,
+               "text": text.render}
+    want = {k: p(ref) for k, p in printed.items()}   # the reference printed once: the slow part
     for keep in (False, True):
         back, kept = relaid(fresh, keep)
         assert kept == (data if keep else None)
         back = dataclasses.replace(back, model=model)
-        assert encode(dataclasses.replace(back, model=None)) == \
-            encode(dataclasses.replace(ref, model=None))
-        assert c_backend.render(back, extras=True) == c_backend.render(ref, extras=True)
-        assert latex_backend.render(back) == latex_backend.render(ref)
-        assert text.render(back) == text.render(ref)
+        for k, p in printed.items():
+            assert p(back) == want[k], (k, keep)
