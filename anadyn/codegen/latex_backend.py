@@ -14,6 +14,7 @@ import re
 
 import symengine as se
 import sympy
+from sympy.printing.latex import LatexPrinter as SympyLatexPrinter
 
 from anadyn.kinematics.frames import product_cosines
 from anadyn.symbolic.display import Display
@@ -26,16 +27,43 @@ GROUPS = [("param", "Parameter sums"), ("mass", "Subsystem masses"),
           ("omega", "Quasi-velocities (1.8)"), ("domega", "Quasi-accelerations (1.9)--(1.10)")]
 
 
+class _SharedLatex(SympyLatexPrinter):
+    """SymPy's LaTeX printer (``symbol_names`` and ``mul_symbol=" "``), kept for a whole
+    document: the LaTeX of every subexpression printed without context (no keyword: not a
+    function raised to a power, not a symbol in a style) is kept and reused — the same sines,
+    products and sums recur across a document's definitions and equations, and SymPy's printer
+    orders the terms of each sum and asks each product for a sign every time (a 5-body random
+    robot's document: 9.0 → 6.5 s).  The LaTeX of an expression is a function of the expression
+    and the settings alone, so the text is the same (SymPy ≥ 1.13: 2.0 and 2 are different
+    keys, as they print differently); the names ``symbol_names`` are added to before each
+    expression and never changed."""
+
+    def __init__(self):
+        super().__init__({"symbol_names": {}, "mul_symbol": " "})
+        self.names = self._settings["symbol_names"]
+        self._memo: dict = {}
+
+    def _print(self, expr, **kwargs):
+        if kwargs:
+            return super()._print(expr, **kwargs)
+        tex = self._memo.get(expr)
+        if tex is None:
+            tex = self._memo[expr] = super()._print(expr)
+        return tex
+
+
 class LatexPrinter:
-    """SymPy's LaTeX with the paper's names.  With ``fold``, products of sines and cosines that
-    are direction cosines are printed as those (c_3 c_5 → x_{5}^{x}, s_3 s_5 → y_{51}^{z}); the
-    cosines so used are collected in ``folded`` (symbol → its value)."""
+    """SymPy's LaTeX with the paper's names (one :class:`_SharedLatex` per printer).  With
+    ``fold``, products of sines and cosines that are direction cosines are printed as those
+    (c_3 c_5 → x_{5}^{x}, s_3 s_5 → y_{51}^{z}); the cosines so used are collected in ``folded``
+    (symbol → its value)."""
 
     def __init__(self, dyn, fold: bool = False, defs=None):
         self.dyn = dyn
         # the layer of definitions names are looked up in (the extras' child layer sees all)
         self.defs = defs if defs is not None else (dyn.defs if dyn is not None else None)
         self._names: dict = {}
+        self._sympy = _SharedLatex()
         self.folded: dict = {}
         self._fold = None
         if fold and dyn is not None and dyn.frames.pairs:
@@ -79,8 +107,8 @@ class LatexPrinter:
     def __call__(self, e) -> str:
         e = self.fold(se.sympify(e))
         sp = sympy.sympify(str(e)) if not e.free_symbols else e._sympy_()
-        names = {sympy.Symbol(str(s)): self.name(s) for s in e.free_symbols}
-        out = sympy.latex(sp, symbol_names=names, mul_symbol=" ")
+        self._sympy.names.update((sympy.Symbol(str(s)), self.name(s)) for s in e.free_symbols)
+        out = self._sympy.doprint(sp)
         return re.sub(r"\\left\(|\\right\)", lambda m: "(" if "left" in m.group() else ")", out)
 
 

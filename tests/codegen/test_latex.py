@@ -88,3 +88,28 @@ def test_compiles_to_pdf(tex, tmp_path):
                        cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stdout[-3000:]
     assert (tmp_path / f"{name}.pdf").exists()
+
+
+def test_the_shared_printer_prints_as_sympy_does():
+    # one printer for a whole document, its subexpressions' LaTeX kept: every expression
+    # printed after the others as SymPy's own latex() prints it alone — the same subtree in
+    # other contexts (a factor in parentheses, a negated term, an exponent), 2.0 and 2, a
+    # function raised to a power (printed with a keyword: not kept), a name added later
+    import sympy
+
+    from anadyn.codegen.latex_backend import _SharedLatex
+
+    x, y, z, w = sympy.symbols("x y z w")
+    names = {x: r"\omega_{1}^{x}", y: "y_{2}", z: "c_{3}", w: "w_{4}"}
+    exprs = [x + y, 2 * (x + y) * z, -(x + y), z - (x + y), (x + y) ** 2, 2.0 * x, 2 * x,
+             sympy.Float(0.5) * x, x / 2, sympy.sin(x) ** 2, sympy.sin(x), sympy.cos(x + y) ** 3,
+             (x + y) / (z + 1), -x * y, x * y - 2.0 * z, sympy.sqrt(x + y), w * (x + y)]
+    pr = _SharedLatex()
+    got = []
+    for e in exprs + exprs[::-1]:
+        pr.names.update((s, names[s]) for s in e.free_symbols)
+        got.append(pr.doprint(e))
+    want = [sympy.latex(e, symbol_names=names, mul_symbol=" ") for e in exprs + exprs[::-1]]
+    assert got == want
+    assert got[5] != got[6]                     # 2.0 x and 2 x are different keys
+    assert x + y in pr._memo and pr._memo[x + y] == want[0]
