@@ -73,6 +73,15 @@ for them, and the tests measure it), without treating them as its built-ins.  �
 through the vector pow (libm's ``sqrt`` may set errno, which keeps the loop scalar), and sign x
 is printed ``(double)((x > 0.0) - (x < 0.0))``, which GCC if-converts.
 
+Where GCC tunes for Zen 1 (``__tune_znver1__``: what ``-march=native`` gives there), it prefers
+128-bit vectors, a 256-bit operation being two 128-bit micro-ops on Zen 1's units, and
+vectorises these loops two states wide; the file then raises the preference to 256 bits
+(``#pragma GCC target("prefer-vector-width=256")``; it never lowers it: an AVX-512 machine keeps
+its own choice).  The loops are chains of dependent operations, and four states to an
+instruction hide their latency better: on a Zen 1 (same process, interleaved, best of 3 rounds),
+fig1, PUMA 560, Panda and a random 6-body robot took 9–31 % less time per state for τ, 6–18 %
+for H, 0–28 % for fd (random6's τ 169 → 118 ns, the Panda's fd 259–274 → 186–198 ns).
+
 Written for (the file's header states it): ``cc -std=gnu99 -O3 -march=native -fopenmp-simd``
 and ``-lmvec -lm`` (GCC ≥ 6 on x86-64 with glibc ≥ 2.22; tan ≥ 2.35) — GNU C rather than C99
 for the contraction of ``a*b + c`` into fused multiply–adds.  Where the compiler lacks these

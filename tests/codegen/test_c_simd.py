@@ -402,3 +402,40 @@ def test_golden():
     dyn = derived("telegin-fig1")
     stem = "anadyn_telegin_fig1"
     check_golden(GOLDEN / f"{stem}_simd.c", c_simd.render(dyn, c_backend.programs(dyn), stem))
+
+
+def test_zen1_gets_256_bit_vectors(tmp_path, simd_ok):
+    """Tuned for Zen 1 (which prefers 128-bit vectors), the loops are vectorised four doubles
+    wide (32-byte vectors); for another target the file leaves GCC's choice alone (x86-64-v3:
+    its own 32 bytes; Zen 1's 16 bytes without the file's pragma).  Compiled only: any x86-64
+    GCC compiles for -march=znver1."""
+    version = subprocess.run(["cc", "--version"], capture_output=True, text=True).stdout
+    if not simd_ok or "Free Software Foundation" not in version or \
+            platform.machine() not in ("x86_64", "AMD64"):
+        pytest.skip("not GCC on x86-64 (the report read here is GCC's -fopt-info)")
+    dyn = derived("telegin-fig1")
+    progs = [p for p in c_backend.programs(dyn) if p.name in ("tau", "H")]
+    stem, h, _ = c_backend.render(dyn, progs)
+    (tmp_path / f"{stem}.h").write_text(h)
+    text = c_simd.render(dyn, progs, stem)
+
+    def widths(src_text, march):
+        src = tmp_path / f"simd-{march}.c"
+        src.write_text(src_text)
+        res = subprocess.run(["cc", *compiled.SIMD_FLAGS, f"-march={march}", "-c", str(src),
+                              "-o", str(tmp_path / "o"), "-fopt-info-vec-optimized"],
+                             capture_output=True, text=True)
+        if res.returncode != 0 and "march" in res.stderr:
+            pytest.skip(f"the compiler does not know -march={march}")
+        assert res.returncode == 0, res.stderr
+        lines = src_text.split("\n")
+        loops = {i + 3 for i, x in enumerate(lines) if x.startswith("#pragma omp simd")}
+        found = {int(a): int(b) for a, b in re.findall(
+            r":(\d+):\d+: optimized: loop vectorized using (\d+) byte vectors", res.stderr)}
+        assert loops <= set(found), (march, sorted(loops - set(found)))
+        return {found[i] for i in loops}
+
+    assert widths(text, "znver1") == {32}
+    assert widths(text, "x86-64-v3") == {32}
+    plain = text.replace('#pragma GCC target("prefer-vector-width=256")', "")
+    assert widths(plain, "znver1") == {16}          # what the pragma changes

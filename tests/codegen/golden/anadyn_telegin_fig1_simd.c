@@ -18,6 +18,14 @@
 
 #define W 8
 
+/* Tuned for Zen 1 (-march=native there), GCC prefers 128-bit vectors: a 256-bit operation is
+ * two 128-bit micro-ops on its units.  These loops are chains of dependent operations, and a
+ * 256-bit vector gives each instruction twice the independent work: measured on a Zen 1 (fig1,
+ * PUMA 560, Panda, a random 6-body robot), tau 9-31 %, H 6-18 %, fd 0-28 % less time a state */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__tune_znver1__) && defined(__AVX2__)
+#pragma GCC target("prefer-vector-width=256")
+#endif
+
 /* libm's functions under names of their own, with vector variants (glibc's libmvec:
  * _ZGVdN4v_exp, _ZGVeN8v_exp, ...); not GCC's built-ins (it would fuse sin x and cos x into a
  * sincos call that it does not vectorise); sin and cos as such only outside the loops */
