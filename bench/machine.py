@@ -95,14 +95,12 @@ def describe(cc: str = "cc", cpuinfo: str | None = None) -> dict:
 def line(d: dict) -> str:
     """The record in one line: ``AMD EPYC (znver1: family 23 model 1 stepping 2; AVX2, 16 vector
     registers, GCC prefers 128-bit vectors), 2 logical CPUs, cc (Debian 12.2.0-14) 12.2.0``."""
-    where = []
-    if d["march_native"]:
-        where.append(d["march_native"])
     ident = " ".join(f"{k} {d[k]}" for k in ("family", "model", "stepping") if d[k])
     vec = ", ".join(x for x in (
         d["vector"] and f"{d['vector']}, {d['vector_registers']} vector registers",
         d["prefer_vector_width"] and f"GCC prefers {d['prefer_vector_width']}-bit vectors") if x)
-    inside = "; ".join(x for x in (": ".join(x for x in (" ".join(where), ident) if x), vec) if x)
+    head = ": ".join(x for x in (d["march_native"], ident) if x)
+    inside = "; ".join(x for x in (head, vec) if x)
     cpus = f"{d['logical_cpus']} logical CPUs"
     if d["usable_cpus"] != d["logical_cpus"]:
         cpus += f" ({d['usable_cpus']} usable)"
