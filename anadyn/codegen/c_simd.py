@@ -48,8 +48,13 @@ transpositions per 8×8) it was slower than the copy loop (fig1's τ 19 → 24 n
 -march=x86-64-v3 on the same Zen 4), so there the copy loop stays.
 
 What reads no state (parameters, numbers, and the outputs made of them) is computed once per
-call, before the loop, into lane rows the loop leaves alone.  The n mod W states after the
-last full block go through the scalar function ``<name>_<f>`` (the library holds both).
+call, before the loop, into lane rows the loop leaves alone.  The loop's body — the lane loads,
+the assignments, the stores into the lane rows and the range checks of the trig arguments — is
+printed in the order of :func:`anadyn.codegen.schedule.schedule`, as the scalar functions are:
+fewer values live, fewer spilled (with 16 vector registers the stack accesses GCC 12 makes of
+the loops of τ, H and fd went down in 10 of 12 (PUMA 560, Panda, fig1, random6): the Panda's fd
+944 → 796, random6's H 555 → 453; up by at most 4 % in the two others).  The n mod W states
+after the last full block go through the scalar function ``<name>_<f>`` (the library holds both).
 
 sin and cos, in the loop, are the file's own inline functions ``anadyn_sin`` / ``anadyn_cos``:
 x = k·π/2 + r, k the nearest integer to 2x/π (x·2/π + 1.5·2⁵², whose low mantissa bits are k's),
@@ -93,6 +98,7 @@ relative.
 from __future__ import annotations
 
 from anadyn.codegen.c_backend import C_RESERVED, CPrinter, c_name
+from anadyn.codegen.schedule import schedule
 from anadyn.codegen.template import render as render_template
 from anadyn.symbolic.program import Program
 
@@ -121,15 +127,15 @@ class SimdPrinter(CPrinter):
 
     With ``lanes`` (the body of the vector loop), sin and cos are the file's inline kernels
     ``anadyn_sin`` / ``anadyn_cos`` instead, and the text of each distinct argument is kept in
-    ``trig_args`` (in order of appearance): the kernels hold for |x| ≤ ``ANADYN_TRIG_MAX``, and
-    the loop checks its arguments against it."""
+    ``trig_args`` (in order of appearance, with the symbols each reads): the kernels hold for
+    |x| ≤ ``ANADYN_TRIG_MAX``, and the loop checks its arguments against it."""
 
     funcs = {**{f: f"anadyn_v{f}" for f in VECTOR_MATH}, "sqrt": "anadyn_vsqrt"}
     lanes = False
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
-        self.trig_args: list[str] = []
+        self.trig_args: dict[str, set] = {}        # printed argument -> the symbols it reads
 
     def power(self, base: str, k: int) -> str:
         return "*".join([base] * k) if k <= 4 else f"anadyn_vpow({base}, {k}.0)"
@@ -148,8 +154,7 @@ class SimdPrinter(CPrinter):
             return f"((double)(({x} > 0.0) - ({x} < 0.0)))"
         if self.lanes and e.is_Function and type(e).__name__ in ("sin", "cos"):
             x = self.print(e.args[0])
-            if x not in self.trig_args:
-                self.trig_args.append(x)
+            self.trig_args.setdefault(x, set(e.args[0].free_symbols))
             return f"anadyn_{type(e).__name__}({x})"
         return super().print(e)
 
@@ -188,12 +193,15 @@ def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
     if has_params:
         call.append("p")
     lane = {s for s, a, _ in prog.reads if a != "p"}      # what differs from state to state
-    pre, body, fixed = [], [], []
+    pre, fixed = [], []
+    # the loop's statements (defined symbol or None, symbols read, line), printed in the order
+    # of :func:`~anadyn.codegen.schedule.schedule`, as the scalar functions are
+    stmts: list = []
     for s, a, i in prog.reads:
         if a == "p":
             pre.append(f"const double {pr(s)} = p[{i}];")
         else:
-            body.append(f"const double {pr(s)} = {a}_[{i}][l];")
+            stmts.append((s, (), f"const double {pr(s)} = {a}_[{i}][l];"))
 
     def lanewise(e) -> str:
         pr.lanes = True
@@ -205,7 +213,7 @@ def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
     for s, e in prog.assignments:
         if e.free_symbols & lane:
             lane.add(s)
-            body.append(f"const double {pr(s)} = {lanewise(e)};")
+            stmts.append((s, e.free_symbols, f"const double {pr(s)} = {lanewise(e)};"))
         else:
             pre.append(f"const double {pr(s)} = {pr(e)};")
     rows: dict = {}                              # output expression -> its lane row
@@ -214,12 +222,14 @@ def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
         if e not in rows:
             rows[e] = len(rows)
             if e.free_symbols & lane:
-                body.append(f"o_[{rows[e]}][l] = {lanewise(e)};")
+                stmts.append((None, e.free_symbols, f"o_[{rows[e]}][l] = {lanewise(e)};"))
             else:
                 fixed.append(f"o_[{rows[e]}][l] = {pr(e)};")
         row_of.append(rows[e])
     # the kernels' range: an argument past it (or NaN) sends the block to the scalar function
-    body += [f"big |= !(fabs({x}) <= ANADYN_TRIG_MAX);" for x in pr.trig_args]
+    stmts += [(None, syms, f"big |= !(fabs({x}) <= ANADYN_TRIG_MAX);")
+              for x, syms in pr.trig_args.items()]
+    body = [stmts[i][2] for i in schedule([d for d, _, _ in stmts], [r for _, r, _ in stmts])]
     transposes = []                              # (rows, destination, stride, entries stored)
     for k_, (o, n_, first) in enumerate(parts):
         j = 0

@@ -439,3 +439,42 @@ def test_zen1_gets_256_bit_vectors(tmp_path, simd_ok):
     assert widths(text, "x86-64-v3") == {32}
     plain = text.replace('#pragma GCC target("prefer-vector-width=256")', "")
     assert widths(plain, "znver1") == {16}          # what the pragma changes
+
+
+def test_the_loop_body_is_printed_in_the_schedulers_order():
+    # the statements of the vector loop (lane loads, assignments, stores into the lane rows,
+    # range checks) keep fewer values live as printed than in the program's own order (loads
+    # first, the stores and checks last), as the scalar functions do: read back from the text
+    from tests.codegen.test_schedule import live_counts
+
+    dyn = derived("puma560")
+    prog = dyn.program("tau")
+    stem, _, _ = c_backend.render(dyn, [prog])
+    text = c_simd.render(dyn, [prog], stem)
+    loop = text.split("#pragma omp simd")[1]
+    body = loop.split("for (l = 0; l < W; ++l) {\n", 1)[1].split("\n        }\n")[0]
+    lines = [x.strip() for x in body.split("\n") if x.strip()]
+    assert any(x.startswith("big |=") for x in lines) and any(x.startswith("o_[") for x in lines)
+    defined = [re.match(r"const double (\w+) =", x) for x in lines]
+    defines = [m.group(1) if m else None for m in defined]
+    names = {d for d in defines if d}
+    reads = [{t for t in re.findall(r"\b\w+\b", x.split("=", 1)[1] if m else x) if t in names}
+             for x, m in zip(lines, defined)]
+    # the program's own order: loads, assignments, stores, checks
+    rank = [0 if x.endswith("[l];") and m else 3 if x.startswith("big") else
+            2 if x.startswith("o_[") else 1 for x, m in zip(lines, defined)]
+    written = sorted(range(len(lines)), key=lambda i: (rank[i], _program_position(prog, defines[i],
+                                                                                  lines[i])))
+    printed = list(range(len(lines)))
+    assert max(live_counts(defines, reads, printed)) < max(live_counts(defines, reads, written))
+    assert sum(live_counts(defines, reads, printed)) < sum(live_counts(defines, reads, written))
+
+
+def _program_position(prog, name, line):
+    """The place of an assignment ``name`` in ``prog`` (of a store: its row number), for the
+    program's own order of the loop's statements."""
+    for k, (s, _) in enumerate(prog.assignments):
+        if str(s) == name:
+            return k
+    m = re.match(r"o_\[(\d+)\]", line)
+    return int(m.group(1)) if m else 0
