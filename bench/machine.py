@@ -42,7 +42,7 @@ def _gcc_target(out: str) -> dict:
     """``-march=`` and ``-mprefer-vector-width=`` from the output of
     ``cc -march=native -Q --help=target`` (their first values; "" where absent)."""
     found = {}
-    for key in ("march", "mprefer-vector-width", "mtune"):
+    for key in ("march", "mprefer-vector-width"):
         m = re.search(rf"^\s*-{key}=\s+(\S+)", out, re.M)
         found[key] = m.group(1) if m else ""
     return found

@@ -58,9 +58,8 @@ def test_vector_unit():
 
 def test_what_march_native_resolves_to():
     # the value, not the "-mprefer-avx128 ... -mprefer-vector-width=128" line before it
-    assert machine._gcc_target(GCC_ZEN1) == {"march": "znver1", "mprefer-vector-width": "128",
-                                            "mtune": "znver1"}
-    assert machine._gcc_target("") == {"march": "", "mprefer-vector-width": "", "mtune": ""}
+    assert machine._gcc_target(GCC_ZEN1) == {"march": "znver1", "mprefer-vector-width": "128"}
+    assert machine._gcc_target("") == {"march": "", "mprefer-vector-width": ""}
 
 
 def test_two_epycs_are_told_apart():

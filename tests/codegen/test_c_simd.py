@@ -431,7 +431,8 @@ def test_zen1_gets_256_bit_vectors(tmp_path, simd_ok):
         lines = src_text.split("\n")
         loops = {i + 3 for i, x in enumerate(lines) if x.startswith("#pragma omp simd")}
         found = {int(a): int(b) for a, b in re.findall(
-            r":(\d+):\d+: optimized: loop vectorized using (\d+) byte vectors", res.stderr)}
+            rf"{src.name}:(\d+):\d+: optimized: loop vectorized using (\d+) byte vectors",
+            res.stderr)}
         assert loops <= set(found), (march, sorted(loops - set(found)))
         return {found[i] for i in loops}
 
