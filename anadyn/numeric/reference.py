@@ -60,6 +60,12 @@ class Kinematics:
     accc: np.ndarray
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b of two 3-vectors (``np.cross`` checks and moves axes, about 20 μs a call)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 def _vec(x, n: int) -> np.ndarray:
     x = np.asarray(x, dtype=float).reshape(-1)
     if x.shape != (n,):
@@ -103,16 +109,16 @@ def kinematics(nm: NumericModel, q, dq=None, ddq=None) -> Kinematics:
         else:
             A[j] = A_p @ rot(nm.axis[j], q[j])
             om[j] = om_p + dq[j] * a0
-            ep[j] = ep_p + ddq[j] * a0 + dq[j] * np.cross(om_p, a0)
+            ep[j] = ep_p + ddq[j] * a0 + dq[j] * _cross(om_p, a0)
         r[j] = r_p + R0
         ax[j] = a0
-        v[j] = v_p + np.cross(om_p, R0) + rho * dq[j] * a0
-        acc[j] = (acc_p + np.cross(ep_p, R0) + np.cross(om_p, np.cross(om_p, R0))
-                  + 2.0 * rho * dq[j] * np.cross(om_p, a0) + rho * ddq[j] * a0)
+        v[j] = v_p + _cross(om_p, R0) + rho * dq[j] * a0
+        acc[j] = (acc_p + _cross(ep_p, R0) + _cross(om_p, _cross(om_p, R0))
+                  + 2.0 * rho * dq[j] * _cross(om_p, a0) + rho * ddq[j] * a0)
         d = A[j] @ com[j]
         rc[j] = r[j] + d
-        vc[j] = v[j] + np.cross(om[j], d)
-        accc[j] = acc[j] + np.cross(ep[j], d) + np.cross(om[j], np.cross(om[j], d))
+        vc[j] = v[j] + _cross(om[j], d)
+        accc[j] = acc[j] + _cross(ep[j], d) + _cross(om[j], _cross(om[j], d))
         A_p, r_p, om_p, ep_p, v_p, acc_p = A[j], r[j], om[j], ep[j], v[j], acc[j]
     return Kinematics(A, r, rc, ax, om, ep, v, acc, vc, accc)
 
@@ -142,8 +148,8 @@ def tip_motion(nm: NumericModel, q, dq, ddq=None) -> tuple[np.ndarray, np.ndarra
     t, _ = _tool(nm)
     rho = k.A[-1] @ t
     w, e = k.omega[-1], k.eps[-1]
-    v = k.v[-1] + np.cross(w, rho)
-    a = k.acc[-1] + np.cross(e, rho) + np.cross(w, np.cross(w, rho))
+    v = k.v[-1] + _cross(w, rho)
+    a = k.acc[-1] + _cross(e, rho) + _cross(w, _cross(w, rho))
     return np.r_[v, w], np.r_[a, e]
 
 
@@ -170,9 +176,9 @@ def _wrenches(nm: NumericModel, k: Kinematics, g: np.ndarray) -> tuple[np.ndarra
     F_c, M_c, r_c = np.zeros(3), np.zeros(3), np.zeros(3)
     for j in reversed(range(n)):
         I0 = k.A[j] @ Ic[j] @ k.A[j].T
-        dK = I0 @ k.eps[j] + np.cross(k.omega[j], I0 @ k.omega[j])
+        dK = I0 @ k.eps[j] + _cross(k.omega[j], I0 @ k.omega[j])
         F[j] = nm.mass[j] * (k.accc[j] - g) + F_c
-        M[j] = dK - np.cross(k.r[j] - k.rc[j], F[j]) + M_c + np.cross(r_c - k.rc[j], F_c)
+        M[j] = dK - _cross(k.r[j] - k.rc[j], F[j]) + M_c + _cross(r_c - k.rc[j], F_c)
         F_c, M_c, r_c = F[j], M[j], k.r[j]
     return F, M
 
