@@ -1,13 +1,13 @@
 import pytest
 
-from anadyn import derive, load
+from tests.conftest import derived
 
 
 @pytest.fixture(scope="module")
 def fig1():
-    return derive(load("telegin-fig1"))
+    return derived("telegin-fig1")
 
 
 @pytest.fixture(scope="module")
 def fig2():
-    return derive(load("telegin-fig2"))
+    return derived("telegin-fig2")

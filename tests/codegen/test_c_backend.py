@@ -78,7 +78,7 @@ def test_compiled_c_agrees_with_pinocchio(name, model, tmp_path):
 
 def test_sanitizers_clean(tmp_path):
     """Every function of fig1 run under AddressSanitizer and UBSan."""
-    dyn = derive(load("telegin-fig1"))
+    dyn = derived("telegin-fig1")
     h, c = c_backend.write(dyn, tmp_path)
     N = dyn.N
     ev = Evaluator(dyn)
@@ -128,7 +128,7 @@ def test_golden(name):
 
 
 def test_header_states_the_contract():
-    dyn = derive(load("telegin-fig1"))
+    dyn = derived("telegin-fig1")
     _, h, _ = c_backend.render(dyn)
     assert "N = 6 joints" in h and f"p[0] = {dyn.params[0]}" in h
     assert "void telegin_fig1_fd(const double q[], const double dq[], const double Q[], " \
@@ -262,14 +262,14 @@ def test_sums_ordered_by_ready_cycle_keep_their_value():
         assert abs(got - want) <= 1e-12 * (1 + abs(want)), (e, pr(e))
 
 
-def test_sincos_of_large_and_special_angles(tmp_path):
+def test_sincos_of_large_and_special_angles():
     """anadyn_sincos (all joint angles at once) against libm through the compiled τ: angles of
     every size up to its fallback to libm beyond |q| = 823550, and that fallback."""
     import anadyn
     from anadyn.numeric.reference import rnea
 
     dyn = derived("puma560")                  # revolute joints only
-    arm = anadyn.compile(dyn, cache=tmp_path)
+    arm = anadyn.compile(dyn)                 # the run's cache folder (conftest.py)
     nm = dyn.model.numeric()
     rng = np.random.default_rng(5)
     for scale in (1.0, 30.0, 1e3, 1e5, 8e5, 1e7):

@@ -50,8 +50,10 @@ def _random_robot():
     return random_model(np.random.default_rng(13), 6, exact=False, name="random6")
 
 
-def _pair(dyn, cache):
-    """The same derivation compiled with the vectorised and with the plain batch loop."""
+def _pair(dyn, cache=True):
+    """The same derivation compiled with the vectorised and with the plain batch loop (by
+    default in the run's cache folder, conftest.py: a test that only reads a robot's libraries
+    shares them with every other such test)."""
     return (anadyn.compile(dyn, cache=cache), anadyn.compile(dyn, cache=cache, simd=False))
 
 
@@ -60,11 +62,11 @@ def _rel(x, y):
 
 
 @pytest.mark.parametrize("name", ["puma560", "ur5", "panda", "telegin-fig1", "random"])
-def test_equal_to_the_scalar_functions(name, tmp_path, simd_ok):
+def test_equal_to_the_scalar_functions(name, simd_ok):
     from anadyn.derivation import derive
 
     dyn = derive(_random_robot()) if name == "random" else derived(name)
-    v, s = _pair(dyn, tmp_path)
+    v, s = _pair(dyn)
     assert s.batch == "loop"
     assert v.batch == ("simd" if simd_ok else "loop")
     q, dq, ddq = random_states(dyn.N, 8 * 12 + 5, seed=7)      # 12 blocks and 5 left
@@ -92,9 +94,8 @@ def test_functions_that_read_no_state(tmp_path):
 
 
 @pytest.mark.parametrize("n", [1, 7, 8, 9, 16, 23])
-def test_every_batch_size(n, tmp_path_factory):
-    cache = tmp_path_factory.getbasetemp() / "simd-sizes"
-    v, s = _pair(derived("telegin-fig1"), cache)
+def test_every_batch_size(n):
+    v, s = _pair(derived("telegin-fig1"))
     q, dq, ddq = random_states(v.N, n, seed=n)
     for f, k in MAIN:
         a = (q, dq, ddq)[:k]
@@ -191,13 +192,12 @@ def test_every_way_back_and_every_size(march, small_robots, tmp_path, simd_ok):
 
 
 @pytest.mark.parametrize("f, n", [("H", 8 * 3 + 5), ("H", 29_131), ("tau", 174_763 + 13)])
-def test_any_alignment_of_the_outputs(f, n, tmp_path_factory):
+def test_any_alignment_of_the_outputs(f, n):
     """Outputs at every offset from a 64-byte line (0 … 7 doubles): the plain-store path (a few
     blocks) and, past ANADYN_STREAM_BYTES = 8 MiB of output (fig1's H: n ≥ 29 128; τ:
     n ≥ 174 763), the block buffer leaving by non-temporal whole lines and plain stores at the
     ends: every entry equal to the plain loop's, nothing written before or after."""
-    cache = tmp_path_factory.getbasetemp() / "simd-sizes"
-    v, s = _pair(derived("telegin-fig1"), cache)
+    v, s = _pair(derived("telegin-fig1"))
     q, dq, ddq = random_states(v.N, n, seed=3)
     a = (q,) if f == "H" else (q, dq, ddq)
     ref = getattr(s, f)(*a).reshape(n, -1)
@@ -215,7 +215,7 @@ def test_any_alignment_of_the_outputs(f, n, tmp_path_factory):
         assert np.isnan(buf[:base + off]).all() and np.isnan(buf[base + off + n * size:]).all()
 
 
-def test_no_read_past_the_inputs(tmp_path_factory):
+def test_no_read_past_the_inputs():
     """Input arrays that end where an unreadable page begins (mmap, mprotect PROT_NONE): the
     inputs' vector transposition, whose loads of the last state's run of 8 coordinates reach
     2 past fig1's 6, must copy the last block lane by lane instead (else: SIGSEGV), for every
@@ -226,8 +226,7 @@ def test_no_read_past_the_inputs(tmp_path_factory):
         pytest.skip("mprotect through the C library: Linux")
     libc = ctypes.CDLL(None, use_errno=True)
     libc.mprotect.argtypes = [ctypes.c_void_p, ctypes.c_size_t, ctypes.c_int]
-    cache = tmp_path_factory.getbasetemp() / "simd-sizes"
-    v, s = _pair(derived("telegin-fig1"), cache)
+    v, s = _pair(derived("telegin-fig1"))
     fn, _, _ = v._main.functions["tau"]
     dp = ctypes.POINTER(ctypes.c_double)
     page = mmap.PAGESIZE
@@ -254,8 +253,8 @@ def test_no_read_past_the_inputs(tmp_path_factory):
         libc.mprotect(addr + page, page, 3)                       # readable again to unmap
 
 
-def test_form3_and_extras(tmp_path):
-    v, s = _pair(derived("telegin-fig1"), tmp_path)
+def test_form3_and_extras():
+    v, s = _pair(derived("telegin-fig1"))
     q, dq, ddq = random_states(v.N, 21, seed=5)
     for f, a in [("h3", (q, dq)), ("gyro", (q, dq)), ("C", (q, dq)), ("Ek", (q, dq)),
                  ("Ep", (q,)), ("power", (q, dq, ddq)), ("joint_F", (q, dq, ddq)),
@@ -277,12 +276,14 @@ def test_fallback_to_the_plain_loop(tmp_path, monkeypatch):
 @pytest.mark.parametrize("name", ["puma560", "telegin-fig1"])
 def test_the_loops_are_vectorised(name, tmp_path, simd_ok):
     """GCC reports every `omp simd` loop vectorised (PUMA 560: Coulomb friction's sign;
-    fig1: symbolic parameters, constant entries of H)."""
+    fig1: symbolic parameters, constant entries of H; the derivatives' loops are fig1's: the
+    PUMA 560's file took GCC 16.7 s with them and 5.7 s without, on a Zen 1 on 2026-12-23)."""
     version = subprocess.run(["cc", "--version"], capture_output=True, text=True).stdout
     if not simd_ok or "Free Software Foundation" not in version:
         pytest.skip("not GCC (the report read here is GCC's -fopt-info)")
     dyn = derived(name)
-    progs = c_backend.programs(dyn)
+    progs = [p for p in c_backend.programs(dyn)
+             if name != "puma560" or p.name not in compiled.DERIVATIVES]
     stem, h, c = c_backend.render(dyn, progs)
     (tmp_path / f"{stem}.h").write_text(h)
     src = tmp_path / "simd.c"
@@ -350,11 +351,11 @@ def test_inline_sin_cos_within_2_ulp(tmp_path, simd_ok):
     assert _ulp(c, np.array([libm.cos(t) for t in x])).max() <= 2.0
 
 
-def test_arguments_past_the_kernels_range(tmp_path):
+def test_arguments_past_the_kernels_range():
     """A block with an angle past ANADYN_TRIG_MAX (10²², where the reduction means nothing),
     or a NaN, is run by the scalar functions: the same numbers as they give, the NaN where
     they put it; the other blocks unchanged."""
-    v, s = _pair(derived("telegin-fig1"), tmp_path)
+    v, s = _pair(derived("telegin-fig1"))
     q, dq, ddq = random_states(v.N, 8 * 4 + 3, seed=4)
     q[9, 2], q[20, 4], q[34, 5] = 1e22, -3e5, 1e22
     q[26, 5] = np.nan

@@ -188,7 +188,7 @@ def test_anadyn_compile_with_friction(arm, tmp_path):
     r = np.array([ref.rnea(nm, *s) for s in zip(q, dq, ddq)]) + friction_closed_form(nm, dq)
     assert rel_error(fn.tau(q, dq, ddq), r) < 1e-9
     assert rel_error(fn.F(dq), friction_closed_form(nm, dq)) < 1e-12
-    assert np.all(anadyn.compile("telegin-fig1", cache=tmp_path).F(np.ones((2, 6))) == 0)
+    assert np.all(anadyn.compile("telegin-fig1").F(np.ones((2, 6))) == 0)
 
 
 def test_text_and_latex_state_the_friction(arm):

@@ -18,6 +18,7 @@ from anadyn.verify.energy_checks import (energy_flow, energy_flow_check, energy_
                                          extra_checks)
 from anadyn.verify.proofs import Prover
 from anadyn.verify.random_robots import random_model
+from tests.conftest import derived
 
 ROBOTS = ["telegin-fig1", "telegin-fig2", "telegin-fig3", "alyushin-rrh"]
 TOL = 1e-9
@@ -88,7 +89,7 @@ def test_observer_frame_form_equals_body_frame_form_symbolically():
 def test_dropping_the_cross_term_is_caught():
     """The paper's eq. (39) without m v_P·(ω × PC) is wrong for a moving pole off the mass
     centre: the proof E_k ≡ ½ q̇ᵀ H q̇ fails, and the balance numbers differ."""
-    dyn = derive(load("alyushin-rrh"))
+    dyn = derived("alyushin-rrh")
     en = energy(dyn, "base")
     N, dq = dyn.N, dyn.dq
     quad = se.Add(*[dyn.H[j][k] * dq[j] * dq[k] for j in range(N) for k in range(N)]) / 2
@@ -100,7 +101,7 @@ def test_dropping_the_cross_term_is_caught():
 
 
 def test_energy_flow_catches_a_wrong_energy():
-    dyn = derive(load("telegin-fig3"))
+    dyn = derived("telegin-fig3")
     ex = ExtraEvaluator(dyn)
     t, W, dE = energy_flow(dyn, n_samples=50, ev=ex)
     assert rel_error(W, dE) < 1e-9
@@ -149,7 +150,7 @@ bodies:
 
 def test_potential_energy_closed_form_is_two_products():
     """E_p = −m_1 g·R_1 − g_1·**m**_1: for Fig. 3 (R_1 = 0) one product of g with a bold moment."""
-    dyn = derive(load("telegin-fig3"))
+    dyn = derived("telegin-fig3")
     en = energy(dyn)
     assert closure_ops(en.defs, [en.Ep]).mul <= 2 + closure_ops(dyn.defs, dyn.moments.mb[1]).mul
 
@@ -173,7 +174,7 @@ def test_generated_module_is_standalone_and_batched():
     from anadyn.codegen.numpy_backend import load_module, render
     from anadyn.dynamics.functions import extra_functions
 
-    dyn = derive(load("telegin-fig2"))
+    dyn = derived("telegin-fig2")
     ex = ExtraEvaluator(dyn)
     src = render(dyn, extra_functions(ex.extras), title="extras", p_default=ex.p)
     assert "import anadyn" not in src

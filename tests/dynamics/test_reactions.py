@@ -13,6 +13,7 @@ from anadyn.numeric.extras import ExtraEvaluator, eval_extras
 from anadyn.symbolic.trig import normal_form
 from anadyn.verify.checks import random_states, rel_error
 from anadyn.verify.random_robots import random_model
+from tests.conftest import derived
 
 TOL = 1e-9
 CASES = [(seed, 1 + seed % 5, ("revolute", "prismatic", "helical")) for seed in range(9)] + \
@@ -103,7 +104,7 @@ bodies:
 
 def test_eval_extras_contract():
     """The keys `anadyn eval --energy --reactions` adds: numbers, base frame, about O_j."""
-    dyn = derive(load("telegin-fig3"))
+    dyn = derived("telegin-fig3")
     nm = dyn.model.numeric()
     q, dq, ddq = [0.1, 0.2, 0.3, 0.4], [1.0, -2.0, 0.5, 0.3], [0.3, 0.1, -1.0, 2.0]
     out = eval_extras(dyn, {}, q, dq, ddq, energy=True, reactions=True)

@@ -7,18 +7,18 @@ import numpy as np
 import pytest
 import symengine as se
 
-from anadyn import derive, load
 from anadyn.dynamics.energy import energy
 from anadyn.numeric.extras import ExtraEvaluator
 from anadyn.verify import alyushin as al
 from anadyn.verify.checks import numeric_checks, rel_error
+from tests.conftest import derived
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
 def dyn():
-    return derive(load("alyushin-rrh"))
+    return derived("alyushin-rrh")
 
 
 def test_description_is_the_papers(dyn):

@@ -153,12 +153,12 @@ def test_a_derived_result_is_compiled_without_deriving(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("simd", [True, False])
-def test_kinematics_and_derivatives_compiled_equal_the_numpy_module(tmp_path, simd):
+def test_kinematics_and_derivatives_compiled_equal_the_numpy_module(simd):
     """fk, jacobian, Jdot_dq and both derivative functions of the compiled library (vectorised
     batches and the plain loop, a batch that is not a multiple of the block) equal the NumPy
     module's, one state and batches."""
     dyn = derived("puma560")
-    arm = anadyn.compile(dyn, cache=tmp_path, simd=simd)
+    arm = anadyn.compile(dyn, simd=simd)            # the run's cache folder (conftest.py)
     ev = Evaluator(dyn)
     rng = np.random.default_rng(9)
     q, dq, ddq = rng.normal(size=(3, 11, 6))

@@ -3,21 +3,21 @@
 import numpy as np
 import pytest
 
-from anadyn import derive, load
 from anadyn.errors import InputError
 from anadyn.numeric.control import (Polynomial, Sinusoid, Timofeev, closed_loop_error, gains)
 from anadyn.numeric.evaluate import Evaluator
 from anadyn.numeric.simulate import simulate
+from tests.conftest import derived
 
 
 @pytest.fixture(scope="module")
 def fig3():
-    return derive(load("telegin-fig3"))
+    return derived("telegin-fig3")
 
 
 @pytest.fixture(scope="module")
 def fig1():
-    return derive(load("telegin-fig1"))
+    return derived("telegin-fig1")
 
 
 @pytest.mark.parametrize("traj", [

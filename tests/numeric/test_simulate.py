@@ -8,16 +8,16 @@ import numpy as np
 import pytest
 
 import anadyn.derivation as derive_module
-from anadyn import derive, load
 from anadyn.derivation import Dynamics
 from anadyn.numeric.control import Sinusoid, Timofeev, velocity_terms
 from anadyn.numeric.forward import ForwardDynamics
 from anadyn.numeric.simulate import simulate
+from tests.conftest import derived
 
 
 @pytest.fixture(scope="module")
 def fig3():
-    return derive(load("telegin-fig3"))
+    return derived("telegin-fig3")
 
 
 @pytest.fixture

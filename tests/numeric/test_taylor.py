@@ -13,6 +13,7 @@ from anadyn.errors import InputError
 from anadyn.numeric.forward import ForwardDynamics
 from anadyn.numeric.simulate import simulate
 from anadyn.numeric.taylor import Compiler, TapeBuilder, TaylorIntegrator, TaylorSystem
+from tests.conftest import derived
 
 PENDULUM = """\
 name: double-pendulum
@@ -41,7 +42,7 @@ def pendulum(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def fig3():
-    return derive(load("telegin-fig3"))
+    return derived("telegin-fig3")
 
 
 def test_series_arithmetic_against_mpmath():

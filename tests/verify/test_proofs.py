@@ -8,6 +8,7 @@ import symengine as se
 from anadyn import derive, load
 from anadyn.verify.proofs import Prover
 from anadyn.verify.random_robots import random_model
+from tests.conftest import derived
 
 
 @pytest.mark.parametrize("name", ["telegin-fig1", "telegin-fig2", "telegin-fig3"])
@@ -39,7 +40,7 @@ def _with_form2(dyn, **kw):
 
 
 def test_injected_errors_are_caught():
-    dyn = derive(load("telegin-fig3"))
+    dyn = derived("telegin-fig3")
     s2 = dyn.frames.pairs[0][0]
     # a dropped term in one triangle of H breaks symmetry
     Hl = [list(r) for r in dyn.form2.H_lower]
