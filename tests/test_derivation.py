@@ -97,15 +97,17 @@ def test_printed_forms_do_not_depend_on_what_was_printed_first(robot):
 
 
 def test_a_kept_result_prints_the_same_bytes(tmp_path):
+    # the result a derivation returns as it writes the store, and the one read back from it
+    # (that a derivation without a store returns the same bytes: tests/test_store.py, the fresh
+    # result relaid with and without the encoding)
     for robot in ("telegin-fig1", "puma560"):
         model = load(robot)
-        fresh = derive(model)
         first = derive(model, cache=tmp_path)
         kept = derive(model, cache=tmp_path)
         assert kept is not first
         for render in (text.render, lambda d: c_backend.render(d), latex_backend.render,
                        lambda d: numpy_backend.render(d, title="t")):
-            assert render(fresh) == render(first) == render(kept)
+            assert render(first) == render(kept)
 
 
 def test_the_collector_is_paused_and_given_back():

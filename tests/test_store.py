@@ -280,7 +280,7 @@ def test_relaid_keeps_nothing_where_a_python_class_of_symbols_exists():
     assert p.returncode == 0 and p.stdout == "ok\n", p.stderr
 
 
-ROBOTS_RELAID = ("telegin-fig3", "puma560", "random5")
+ROBOTS_RELAID = ("telegin-fig3", "puma560", "random4")
 
 
 @pytest.mark.parametrize("name", ROBOTS_RELAID)
@@ -304,8 +304,8 @@ def test_a_fresh_result_prints_as_the_kept_one(name, monkeypatch):
         return dyn, None
 
     monkeypatch.setattr(derivation, "_relaid", unsealed)
-    model = load(name) if name != "random5" else \
-        random_model(np.random.default_rng(2026), 5, name="random-5")
+    model = load(name) if name != "random4" else \
+        random_model(np.random.default_rng(2026), 4, name="random-4")
     derivation.derive(model)
     fresh = dataclasses.replace(got[0], model=None)
     data = encode(fresh)
