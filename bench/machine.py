@@ -92,13 +92,24 @@ def describe(cc: str = "cc", cpuinfo: str | None = None) -> dict:
             "compiler": version[0] if version else cc}
 
 
+def _preference(width: str) -> str:
+    """GCC's ``-mprefer-vector-width`` in words: ``none`` sets no preference (the tuning's and
+    the enabled extensions' defaults decide, as for ``-march=native`` on a CPU newer than the
+    compiler)."""
+    if not width:
+        return ""
+    if width == "none":
+        return "no vector width preferred by GCC"
+    return f"GCC prefers {width}-bit vectors"
+
+
 def line(d: dict) -> str:
     """The record in one line: ``AMD EPYC (znver1: family 23 model 1 stepping 2; AVX2, 16 vector
     registers, GCC prefers 128-bit vectors), 2 logical CPUs, cc (Debian 12.2.0-14) 12.2.0``."""
     ident = " ".join(f"{k} {d[k]}" for k in ("family", "model", "stepping") if d[k])
     vec = ", ".join(x for x in (
         d["vector"] and f"{d['vector']}, {d['vector_registers']} vector registers",
-        d["prefer_vector_width"] and f"GCC prefers {d['prefer_vector_width']}-bit vectors") if x)
+        _preference(d["prefer_vector_width"])) if x)
     head = ": ".join(x for x in (d["march_native"], ident) if x)
     inside = "; ".join(x for x in (head, vec) if x)
     cpus = f"{d['logical_cpus']} logical CPUs"

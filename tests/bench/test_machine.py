@@ -73,6 +73,9 @@ def test_two_epycs_are_told_apart():
     assert machine.line(four) == ("AMD EPYC (znver4: family 25 model 17 stepping 1; AVX-512, "
                                   "32 vector registers, GCC prefers 256-bit vectors), 2 logical "
                                   "CPUs (1 usable), cc 12")
+    # GCC 12 on a Zen 5: -march=native names znver3 and leaves the width to the tuning ("none")
+    five = dict(four, march_native="znver3", prefer_vector_width="none", usable_cpus=2)
+    assert "AVX-512, 32 vector registers, no vector width preferred by GCC)" in machine.line(five)
 
 
 def test_no_compiler_no_cpuinfo():
