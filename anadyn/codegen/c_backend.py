@@ -28,7 +28,7 @@ from pathlib import Path
 
 
 from anadyn.codegen.printer import Printer
-from anadyn.codegen.schedule import schedule
+from anadyn.symbolic.schedule import schedule
 from anadyn.symbolic.program import Program
 from anadyn.codegen.template import render as render_template
 

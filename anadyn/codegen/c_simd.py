@@ -50,7 +50,7 @@ transpositions per 8×8) it was slower than the copy loop (fig1's τ 19 → 24 n
 What reads no state (parameters, numbers, and the outputs made of them) is computed once per
 call, before the loop, into lane rows the loop leaves alone.  The loop's body — the lane loads,
 the assignments, the stores into the lane rows and the range checks of the trig arguments — is
-printed in the order of :func:`anadyn.codegen.schedule.schedule`, as the scalar functions are:
+printed in the order of :func:`anadyn.symbolic.schedule.schedule`, as the scalar functions are:
 fewer values live, fewer spilled (with 16 vector registers the stack accesses GCC 12 makes of
 the loops of τ, H and fd went down in 10 of 12 (PUMA 560, Panda, fig1, random6): the Panda's fd
 944 → 796, random6's H 555 → 453; up by at most 4 % in the two others).  The n mod W states
@@ -98,7 +98,7 @@ relative.
 from __future__ import annotations
 
 from anadyn.codegen.c_backend import C_RESERVED, CPrinter, c_name
-from anadyn.codegen.schedule import schedule
+from anadyn.symbolic.schedule import schedule
 from anadyn.codegen.template import render as render_template
 from anadyn.symbolic.program import Program
 
@@ -195,7 +195,7 @@ def _kernel(prefix: str, prog: Program, has_params: bool, N: int) -> dict:
     lane = {s for s, a, _ in prog.reads if a != "p"}      # what differs from state to state
     pre, fixed = [], []
     # the loop's statements (defined symbol or None, symbols read, line), printed in the order
-    # of :func:`~anadyn.codegen.schedule.schedule`, as the scalar functions are
+    # of :func:`~anadyn.symbolic.schedule.schedule`, as the scalar functions are
     stmts: list = []
     for s, a, i in prog.reads:
         if a == "p":

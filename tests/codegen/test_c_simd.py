@@ -447,7 +447,7 @@ def test_the_loop_body_is_printed_in_the_schedulers_order():
     # the statements of the vector loop (lane loads, assignments, stores into the lane rows,
     # range checks) keep fewer values live as printed than in the program's own order (loads
     # first, the stores and checks last), as the scalar functions do: read back from the text
-    from tests.codegen.test_schedule import live_counts
+    from tests.symbolic.test_schedule import live_counts
 
     dyn = derived("puma560")
     prog = dyn.program("tau")

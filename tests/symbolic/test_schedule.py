@@ -1,10 +1,10 @@
-"""The print order of straight-line statements (codegen/schedule.py): a topological order that
+"""The print order of straight-line statements (symbolic/schedule.py): a topological order that
 keeps few values live, checked against the dependencies and against the order as written."""
 import numpy as np
 import pytest
 
 from anadyn.codegen.c_backend import _sincos_pairs
-from anadyn.codegen.schedule import schedule
+from anadyn.symbolic.schedule import schedule
 from tests.conftest import derived
 
 
