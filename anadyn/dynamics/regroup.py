@@ -177,8 +177,9 @@ def shift_poles(model: Model) -> Model:
         I = tuple(tuple(se.sympify(x) for x in row) for row in b.inertia)
         sp = sum(s[r] * p[r] for r in range(3))
         pp = sum(x * x for x in p)
-        I2 = tuple(tuple(se.expand(I[r][c] - 2 * sp * (r == c) + s[r] * p[c] + p[r] * s[c]
-                                   + m * (pp * (r == c) - p[r] * p[c])) for c in range(3))
+        # E_rc as the integer 1 or 0: a Python bool would enter SymEngine as the Boolean True
+        I2 = tuple(tuple(se.expand(I[r][c] - 2 * sp * int(r == c) + s[r] * p[c] + p[r] * s[c]
+                                   + m * (pp * int(r == c) - p[r] * p[c])) for c in range(3))
                    for r in range(3))
         s2 = tuple(se.expand(s[r] - m * p[r]) for r in range(3))
         bodies.append(dataclasses.replace(b, offset=tuple(R[j]), first_moment=s2, inertia=I2))

@@ -33,6 +33,10 @@ def test_slid_poles_keep_tau(model):
     take, is checked through the generated code against Pinocchio: tests/codegen.)"""
     slid = shift_poles(model)
     assert _nonzero_offsets(slid) <= _nonzero_offsets(model)
+    # numbers stay numbers (the unit matrix once entered as the Boolean True: "c*True")
+    for b in slid.bodies:
+        for x in (*b.first_moment, *(y for row in b.inertia for y in row)):
+            assert se.sympify(x).is_Number, x
     q, dq, ddq = random_states(model.N, 20, seed=9)
     a, b = model.numeric(), slid.numeric()
     for k in range(20):
