@@ -518,6 +518,20 @@ DTAU_ORDERS = ("reverse", "markowitz-fill-reverse", "markowitz-fill2", "markowit
 HINV_ORDERS = ("markowitz", "markowitz-fill2", "markowitz-fill4")
 
 
+def _leanest(chosen, candidates):
+    """``chosen`` (the fewest operations) where its machine code is estimated to fit the
+    instruction cache (:func:`~anadyn.symbolic.footprint.fits`), else the candidate of the least
+    estimated code (``chosen`` first among equals): a function that does not fit takes a time
+    that follows its bytes, and near the edge one that changes with where the linker puts it
+    (:mod:`anadyn.symbolic.footprint`)."""
+    from anadyn.symbolic.footprint import fits, footprint
+
+    if fits(chosen):
+        return chosen
+    rest = [c for c in candidates if c is not chosen]
+    return min([chosen, *rest], key=lambda p: footprint(p).code_bytes)
+
+
 def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tuple:
     """``tau_derivatives`` and ``fd_derivatives`` (:mod:`anadyn.dynamics.derivatives`) from the
     chosen programs of τ and q̈: ∂τ/∂q, ∂τ/∂q̇ the cheapest (by
@@ -538,7 +552,9 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     handed to the search, not accumulated again) — for a chain without oblique rotating axes,
     unless an adjoint is cheaper than the former by more than SEARCH_MARGIN.  The Jacobians
     are accumulated in every order of :data:`~anadyn.symbolic.tangent.MODES` below ORDERS_FROM
-    bodies, from there on in those of DTAU_ORDERS (∂τ) and HINV_ORDERS (H⁻¹) only."""
+    bodies, from there on in those of DTAU_ORDERS (∂τ) and HINV_ORDERS (H⁻¹) only.  Where the
+    cheapest ∂τ's machine code is estimated not to fit the instruction cache, the candidate of
+    the least estimated code is taken instead (:func:`_leanest`)."""
     from anadyn.dynamics.derivatives import fd_derivatives, hinv, tau_derivatives
     from anadyn.dynamics.recursive_derivatives import recursive_tau_derivatives
     from anadyn.dynamics.regroup import has_oblique_axes
@@ -571,6 +587,7 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     for b in adjoints:
         if w(b) < w(dtau):
             dtau = b
+    dtau = _leanest(dtau, [*ads, *adjoints])
     bases = [dtau] + ([a for a in ads if a is not dtau] if st.N < TWIN_ONLY_FROM else [])
     inv = hinv(by["fd"], HINV_ORDERS if big else MODES)     # H⁻¹ once, for every base
     fds = [fd_derivatives(by["fd"], d, st.ddq, inv=inv) for d in bases]

@@ -1,0 +1,101 @@
+"""The estimated machine code of a straight-line program (symbolic/footprint.py), and the
+derivation's use of it: a ∂τ that would not fit the instruction cache gives way to a smaller one."""
+import numpy as np
+import pytest
+
+from anadyn import derivation, load
+from anadyn.symbolic import footprint as fp
+from tests.conftest import derived
+from tests.symbolic.test_schedule import live_counts, random_program
+
+
+def test_spills_by_hand():
+    # a, b, c defined, then one store reads all three
+    defines, reads = ["a", "b", "c", None], [[], [], [], ["a", "b", "c"]]
+    order = [0, 1, 2, 3]
+    assert fp.spills(defines, reads, order, registers=3) == (0, 0)
+    # two registers: c's definition gives up a (the first of two read equally far ahead),
+    # stored once and loaded back by the store
+    assert fp.spills(defines, reads, order, registers=2) == (1, 1)
+    # inputs are loaded from their arrays each time they are brought in, never stored: with
+    # two registers x is given up for y (x and a read equally far ahead, x held first) and
+    # loaded again by the store
+    d2, r2 = ["a", "b", None], [["x"], ["y"], ["a", "b", "x"]]
+    assert fp.spills(d2, r2, [0, 1, 2], registers=8) == (2, 0)
+    assert fp.spills(d2, r2, [0, 1, 2], registers=2) == (3, 0)
+
+
+def test_one_register():
+    # v1 gives v0 up (stored), v0's store gives v1 up (stored) and loads v0; v0 is freed
+    # there, v2 takes the register, and the last store loads v1 back
+    defines = ["v0", "v1", None, "v2", None]
+    reads = [[], [], ["v0"], [], ["v1", "v2"]]
+    assert fp.spills(defines, reads, list(range(5)), registers=1) == (2, 2)
+    # in this order, which frees v0 before v1 is made, nothing is spilled with two
+    assert fp.spills(defines, reads, [0, 2, 1, 3, 4], registers=2) == (0, 0)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_spills_on_random_programs(seed):
+    rng = np.random.default_rng(seed)
+    defines, reads = random_program(rng, 300)
+    reads = [sorted(r) for r in reads]
+    order = list(range(len(defines)))
+    inputs = {x for r in reads for x in r if x not in set(defines)}
+    most = max(live_counts(defines, reads, order)) + len(inputs) + 4
+    # enough registers for every value and input: each input loaded once, nothing stored
+    assert fp.spills(defines, reads, order, registers=most) == (len(inputs), 0)
+    for k in (4, 8, 16):
+        loads, stores = fp.spills(defines, reads, order, registers=k)
+        # a value is stored only where it is read again, and then loaded back at least once
+        assert loads >= stores + len(inputs)
+        assert stores <= sum(d is not None for d in defines)
+    tight = fp.spills(defines, reads, order, registers=4)
+    assert tight[1] > 0
+
+
+def test_footprint_counts_the_program_as_printed():
+    prog = derived("puma560").program("tau_derivatives")
+    f = fp.footprint(prog)
+    o = prog.ops
+    assert f.operations == o.mul + o.add + o.div
+    assert f.code_bytes == round(fp.BYTES_PER_OPERATION * f.operations
+                                 + fp.BYTES_PER_ACCESS * (f.loads + f.stores))
+    # the sines and cosines are read like inputs, not scheduled
+    trig = {s for s, e in prog.assignments if e.is_Function and str(e).startswith(("sin", "cos"))}
+    defines, _ = fp.statements(prog)
+    assert trig and not trig & set(defines)
+    assert sum(d is None for d in defines) == len(prog.outputs)
+    # fewer registers, more traffic
+    assert fp.footprint(prog, registers=16).loads > f.loads
+    assert f == fp.footprint(prog)                          # the same estimate each time
+
+
+def test_leanest_keeps_the_cheapest_where_it_fits(monkeypatch):
+    a = derived("puma560").program("tau_derivatives")
+    b = derived("ur5").program("tau_derivatives")          # smaller code
+    assert fp.footprint(b).code_bytes < fp.footprint(a).code_bytes
+    assert derivation._leanest(a, [a, b]) is a
+    monkeypatch.setattr(fp, "L1I_BUDGET", 1000)             # neither fits: the smaller
+    assert derivation._leanest(a, [a, b]) is b
+    assert derivation._leanest(a, [a]) is a
+
+
+def test_a_dtau_that_does_not_fit_gives_way_to_less_code(monkeypatch):
+    # with the budget below the PUMA 560's ∂τ the derivation keeps the candidate of least
+    # estimated code (an adjoint of the recursion: more operations, fewer values spilled)
+    kept = derived("puma560").program("tau_derivatives")
+    assert fp.fits(kept)
+    monkeypatch.setenv("ANADYN_DERIVE_JOBS", "1")
+    monkeypatch.setattr(fp, "L1I_BUDGET", fp.footprint(kept).code_bytes - 1)
+    lean = derivation.derive(load("puma560")).program("tau_derivatives")
+    assert fp.footprint(lean).code_bytes < fp.footprint(kept).code_bytes
+    assert lean.ops.mul + lean.ops.add > kept.ops.mul + kept.ops.add
+
+
+@pytest.mark.parametrize("robot", ["iiwa14", "puma560", "ur5", "rx90"])
+def test_the_arms_dtau_fits_the_instruction_cache(robot):
+    # (the Panda's does not: its fewest-operation ∂τ, 2048/1705 mul/add, is estimated at
+    # 40.7 KB; the kept one, an adjoint of the recursion with 2258/1872, at 36.9 KB)
+    prog = derived(robot).program("tau_derivatives")
+    assert fp.fits(prog), fp.footprint(prog)
