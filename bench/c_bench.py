@@ -26,7 +26,12 @@ from anadyn.model.library import list_robots
 from anadyn.numeric.evaluate import Evaluator
 
 ROBOTS = ["puma560", "rx90", "ur5", "panda", "telegin-fig1", "telegin-fig2", "telegin-fig3"]
-FLAGS = ["-O3", "-march=native", "-DNDEBUG"]
+#: the flags of every side (anadyn's C, CasADi's C, Pinocchio's C++).  The C files are built as
+#: ``-std=c99``, which in GCC also turns off the contraction of a·b + c into one FMA instruction
+#: (``-ffp-contract=off``, GCC's default in ISO C modes only; its C++ and GNU C contract):
+#: ``-ffp-contract=fast`` gives the C sides GCC's default back (on 2026-12-23, Zen 5: ∂τ of the
+#: Panda 559 → 292 ns, CasADi's AD of it 1113 → 840 ns; README, *Rerun on a Zen 5*)
+FLAGS = ["-O3", "-march=native", "-DNDEBUG", "-ffp-contract=fast"]
 STATES = 64
 
 
