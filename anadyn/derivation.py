@@ -518,18 +518,28 @@ DTAU_ORDERS = ("reverse", "markowitz-fill-reverse", "markowitz-fill2", "markowit
 HINV_ORDERS = ("markowitz", "markowitz-fill2", "markowitz-fill4")
 
 
+#: a candidate replaces the cheapest ∂τ that does not fit the instruction cache only if its
+#: estimated code is smaller by more than this fraction (the estimate's error: 3 % r.m.s., 8 % at
+#: most; :mod:`anadyn.symbolic.footprint`)
+LEANER_BY = 0.05
+
+
 def _leanest(chosen, candidates):
     """``chosen`` (the fewest operations) where its machine code is estimated to fit the
     instruction cache (:func:`~anadyn.symbolic.footprint.fits`), else the candidate of the least
-    estimated code (``chosen`` first among equals): a function that does not fit takes a time
-    that follows its bytes, and near the edge one that changes with where the linker puts it
-    (:mod:`anadyn.symbolic.footprint`)."""
+    estimated code where that is smaller by more than LEANER_BY (the first of equals): a
+    function that does not fit takes a time that follows its bytes, and near the edge one that
+    changes with where the linker puts it (:mod:`anadyn.symbolic.footprint`)."""
     from anadyn.symbolic.footprint import fits, footprint
 
     if fits(chosen):
         return chosen
     rest = [c for c in candidates if c is not chosen]
-    return min([chosen, *rest], key=lambda p: footprint(p).code_bytes)
+    if not rest:
+        return chosen
+    size = {id(p): footprint(p).code_bytes for p in [chosen, *rest]}
+    best = min(rest, key=lambda p: size[id(p)])
+    return best if size[id(best)] < (1 - LEANER_BY) * size[id(chosen)] else chosen
 
 
 def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tuple:

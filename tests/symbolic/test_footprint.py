@@ -79,6 +79,12 @@ def test_leanest_keeps_the_cheapest_where_it_fits(monkeypatch):
     monkeypatch.setattr(fp, "L1I_BUDGET", 1000)             # neither fits: the smaller
     assert derivation._leanest(a, [a, b]) is b
     assert derivation._leanest(a, [a]) is a
+    # ... only if smaller by more than LEANER_BY (the estimate's error)
+    ratio = fp.footprint(b).code_bytes / fp.footprint(a).code_bytes
+    monkeypatch.setattr(derivation, "LEANER_BY", 1 - ratio + 0.01)
+    assert derivation._leanest(a, [a, b]) is a
+    monkeypatch.setattr(derivation, "LEANER_BY", 1 - ratio - 0.01)
+    assert derivation._leanest(a, [a, b]) is b
 
 
 def test_a_dtau_that_does_not_fit_gives_way_to_less_code(monkeypatch):
