@@ -7,9 +7,9 @@ call streams its code from L2 and takes a time that follows its bytes.  Measured
 (GCC 12, ``-O3 -march=native``, 2026-12-23), the candidate ∂τ programs of the Panda: compiled
 with contraction into FMAs (GNU C), the one of fewest operations (2048/1705 mul/add, 32.6 KB)
 ran in 290 or 490 ns as its start moved by 16 bytes, an adjoint of the recursion (2258/1872,
-29.3 KB) in 323 ns at each of eight placements; compiled as ISO C99 (no contraction, as
-``bench/deriv_bench.py`` and :mod:`anadyn.numeric.compiled` build it), every candidate exceeds
-the cache and the times follow the bytes: 36.9, 41.2, 44.7, 46.6 KB in 550, 625, 680, 705 ns.
+29.3 KB) in 323 ns at each of eight placements; compiled as ISO C99 (``-std=c99``, which in
+GCC turns the contraction off), every candidate exceeds the cache and the times follow the
+bytes: 36.9, 41.2, 44.7, 46.6 KB in 550, 625, 680, 705 ns.
 
 :func:`footprint` estimates the code of a program as the C backend prints it: its statements in
 the order of :func:`~anadyn.symbolic.schedule.schedule`, the values live between them held in
@@ -76,7 +76,7 @@ def spills(defines, reads, order, registers: int = REGISTERS) -> tuple[int, int]
     statement its operands are brought into registers (a load for an input, or for a value
     given up before), after it the operands read for the last time are freed and its value
     takes a register; where none is free, the value read furthest ahead is given up (stored
-    the first time; one never read again is dropped unstored)."""
+    the first time)."""
     index = {d: i for i, d in enumerate(defines) if d is not None}
     uses: dict = {}
     for pos, i in enumerate(order):
@@ -106,7 +106,7 @@ def spills(defines, reads, order, registers: int = REGISTERS) -> tuple[int, int]
                     far, victim = n, x
         if victim is None:                # every register holds an operand of this statement
             return
-        if far < 1 << 60 and victim in index and victim not in stored:
+        if victim in index and victim not in stored:
             stores += 1
             stored.add(victim)
         del held[victim]
