@@ -33,7 +33,8 @@ def command(robot: str = args.ROBOT,
     if as_json:
         typer.echo(args.json_text(table))
         return
-    typer.echo(f"{'function':10s} {'mul':>6s} {'add':>6s} {'div':>6s} {'trig':>6s} {'call':>6s}")
+    w = max(len("function"), *map(len, table))
+    typer.echo(f"{'function':{w}s} {'mul':>6s} {'add':>6s} {'div':>6s} {'trig':>6s} {'call':>6s}")
     for name, o in table.items():
-        typer.echo(f"{name:10s} {o['mul']:6d} {o['add']:6d} {o['div']:6d} {o['trig']:6d} "
+        typer.echo(f"{name:{w}s} {o['mul']:6d} {o['add']:6d} {o['div']:6d} {o['trig']:6d} "
                    f"{o['call']:6d}")
