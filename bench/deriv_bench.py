@@ -14,7 +14,10 @@ same random states, it times
   ``computeFrameJacobian``; ``fk`` and ``jacobian`` apart, and N sin/cos pairs alone);
 * ``<name>_tau`` against CasADi's straight-line Newton–Euler τ (and ``pinocchio::rnea``).
 
-The timed functions take turns inside every block (so that a busy machine slows them alike);
+The harness is linked twice, the second time with 1040 bytes of padding before the generated
+code, and the generated functions' times in both are printed side by side (a function near the
+size of the instruction cache takes a time that depends on where it lies).  The timed functions
+take turns inside every block (so that a busy machine slows them alike);
 each figure is the median over blocks of the mean time per call.  Before timing, the harness
 checks that all sides agree to 1e-9 (relative) at every state.  Operation counts: anadyn's from
 its programs, CasADi's from the instruction list of its SX function (``count_ops``).  Prints
@@ -227,6 +230,31 @@ def _ma(o) -> str:
     return f"{o['mul']}/{o['add']}"
 
 
+#: the padding linked before the generated code in the second build of the harness: 1040 bytes
+#: (16 more than a multiple of 64), so every function of anadyn and CasADi starts at another
+#: place in its cache line and maps to other sets of the instruction cache
+PAD_ASM = (".section .note.GNU-stack,\"\",@progbits\n.text\n.globl anadyn_bench_pad\n"
+           "anadyn_bench_pad:\n.skip 1039, 0x90\nret\n")
+
+
+def placement_table(robots, rows, moved) -> str:
+    """The generated functions' times in the two builds of the harness, which differ only by
+    where the linker puts the code: a function near the size of the instruction cache takes a
+    time that depends on that (README, *Rerun on a Zen 5*)."""
+    by, mv = ({row["robot"]: row for row in rs} for rs in (rows, moved))
+    keys = (("dtau", "∂τ"), ("ca_dtau", "CasADi ∂τ"), ("dfd", "∂q̈"), ("fkj", "FK + J"),
+            ("tau", "τ"))
+    out = ["Placement: ns in the harness as built, then with 1040 bytes of padding linked before "
+           "the generated code (the same objects)", "",
+           "| robot | " + " | ".join(label for _, label in keys) + " |",
+           "|---|" + "---:|" * len(keys)]
+    for r in robots:
+        a, b = by[r["name"]], mv[r["name"]]
+        out.append(f"| {r['name']} | " + " | ".join(f"{a[k]:.0f} / {b[k]:.0f}" for k, _ in keys)
+                   + " |")
+    return "\n".join(out)
+
+
 def tables(robots, rows) -> str:
     by = {row["robot"]: row for row in rows}
     out = ["∂τ/∂q, ∂τ/∂q̇: `tau_derivatives` vs `pinocchio::computeRNEADerivatives` and CasADi's "
@@ -317,19 +345,30 @@ def main(argv=None) -> int:
             o = build / f"{r['ident']}{tag}.o"
             subprocess.run(["cc", "-std=c99", *FLAGS, "-w", "-c", src, "-o", str(o)], check=True)
             objs.append(str(o))
-    exe = build / "deriv_main"
     print("deriv_bench: compiling the Pinocchio harness (a few minutes)...", flush=True)
+    main_o = build / "deriv_main.o"
     subprocess.run(["c++", "-std=c++17", *FLAGS, "-w", *pin_defines(pre), f"-I{pre / 'include'}",
-                    f"-I{eigen}", str(cpp), *objs, f"-L{pre / 'lib'}",
-                    "-lpinocchio_default", f"-Wl,-rpath,{pre / 'lib'}", "-o", str(exe)], check=True)
-    res = subprocess.run([str(exe)], capture_output=True, text=True, check=True,
-                         env={**os.environ, "OMP_NUM_THREADS": "1"})
-    rows = [json.loads(line) for line in res.stdout.splitlines() if line.startswith("{")]
+                    f"-I{eigen}", "-c", str(cpp), "-o", str(main_o)], check=True)
+    pad = build / "pad.s"
+    pad.write_text(PAD_ASM)
+    subprocess.run(["cc", "-c", str(pad), "-o", str(build / "pad.o")], check=True)
+    runs = []
+    for exe, before in ((build / "deriv_main", []), (build / "deriv_main_moved",
+                                                     [str(build / "pad.o")])):
+        subprocess.run(["c++", str(main_o), *before, *objs, f"-L{pre / 'lib'}",
+                        "-lpinocchio_default", f"-Wl,-rpath,{pre / 'lib'}", "-o", str(exe)],
+                       check=True)
+        res = subprocess.run([str(exe)], capture_output=True, text=True, check=True,
+                             env={**os.environ, "OMP_NUM_THREADS": "1"})
+        runs.append([json.loads(line) for line in res.stdout.splitlines()
+                     if line.startswith("{")])
+    rows, moved = runs
     when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     where = machine.line(machine.describe("c++"))
     print(f"\n{when}; {where}; {' '.join(FLAGS)}; median of {BLOCKS} blocks of "
           f"{STATES} states\n")
     print(tables(robots, rows))
+    print("\n" + placement_table(robots, rows, moved))
     errs = {k: max(row[k] for row in rows) for k in rows[0] if k.startswith("err")}
     print("\nlargest relative disagreement over all states and robots: "
           + ", ".join(f"{k[4:]} {v:.1g}" for k, v in errs.items()))
@@ -339,7 +378,7 @@ def main(argv=None) -> int:
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(
-            dict(date=when, machine=where, flags=FLAGS, rows=rows,
+            dict(date=when, machine=where, flags=FLAGS, rows=rows, rows_moved=moved,
                  ops={r["name"]: r["ops"] for r in robots}), indent=1))
     return 0
 
