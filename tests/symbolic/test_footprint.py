@@ -88,13 +88,13 @@ def test_leanest_keeps_the_cheapest_where_it_fits(monkeypatch):
 
 
 def test_a_dtau_that_does_not_fit_gives_way_to_less_code(monkeypatch):
-    # with the budget below the PUMA 560's ∂τ the derivation keeps the candidate of least
+    # with the budget below the Stanford arm's ∂τ the derivation keeps the candidate of least
     # estimated code (an adjoint of the recursion: more operations, fewer values spilled)
-    kept = derived("puma560").program("tau_derivatives")
+    kept = derived("stanford").program("tau_derivatives")
     assert fp.fits(kept)
     monkeypatch.setenv("ANADYN_DERIVE_JOBS", "1")
     monkeypatch.setattr(fp, "L1I_BUDGET", fp.footprint(kept).code_bytes - 1)
-    lean = derivation.derive(load("puma560")).program("tau_derivatives")
+    lean = derivation.derive(load("stanford")).program("tau_derivatives")
     assert fp.footprint(lean).code_bytes < fp.footprint(kept).code_bytes
     assert lean.ops.mul + lean.ops.add > kept.ops.mul + kept.ops.add
 
