@@ -532,10 +532,8 @@ def _leanest(chosen, candidates):
     changes with where the linker puts it (:mod:`anadyn.symbolic.footprint`)."""
     from anadyn.symbolic.footprint import fits, footprint
 
-    if fits(chosen):
-        return chosen
     rest = [c for c in candidates if c is not chosen]
-    if not rest:
+    if not rest or fits(chosen):
         return chosen
     size = {id(p): footprint(p).code_bytes for p in [chosen, *rest]}
     best = min(rest, key=lambda p: size[id(p)])
