@@ -530,14 +530,16 @@ def _leanest(chosen, candidates):
     estimated code where that is smaller by more than LEANER_BY (the first of equals): a
     function that does not fit takes a time that follows its bytes, and near the edge one that
     changes with where the linker puts it (:mod:`anadyn.symbolic.footprint`)."""
-    from anadyn.symbolic.footprint import fits, footprint
+    from anadyn.symbolic import footprint as fp
 
     rest = [c for c in candidates if c is not chosen]
-    if not rest or fits(chosen):
+    if not rest:
         return chosen
-    size = {id(p): footprint(p).code_bytes for p in [chosen, *rest]}
-    best = min(rest, key=lambda p: size[id(p)])
-    return best if size[id(best)] < (1 - LEANER_BY) * size[id(chosen)] else chosen
+    mine = fp.footprint(chosen).code_bytes
+    if mine <= fp.L1I_BUDGET:                  # fits, as :func:`~anadyn.symbolic.footprint.fits`
+        return chosen
+    size, best = min((fp.footprint(p).code_bytes, k) for k, p in enumerate(rest))
+    return rest[best] if size < (1 - LEANER_BY) * mine else chosen
 
 
 def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tuple:

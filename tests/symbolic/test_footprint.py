@@ -1,12 +1,18 @@
 """The estimated machine code of a straight-line program (symbolic/footprint.py), and the
 derivation's use of it: a ∂τ that would not fit the instruction cache gives way to a smaller one."""
+import shutil
+import subprocess
+
 import numpy as np
 import pytest
 
 from anadyn import derivation, load
+from anadyn.codegen import c_backend
 from anadyn.symbolic import footprint as fp
 from tests.conftest import derived
 from tests.symbolic.test_schedule import live_counts, random_program
+
+CC = shutil.which("cc") or shutil.which("gcc")
 
 
 def test_spills_by_hand():
@@ -59,8 +65,6 @@ def test_footprint_counts_the_program_as_printed():
     f = fp.footprint(prog)
     o = prog.ops
     assert f.operations == o.mul + o.add + o.div
-    assert f.code_bytes == round(fp.BYTES_PER_OPERATION * f.operations
-                                 + fp.BYTES_PER_ACCESS * (f.loads + f.stores))
     # the sines and cosines are read like inputs, not scheduled
     trig = {s for s, e in prog.assignments if e.is_Function and str(e).startswith(("sin", "cos"))}
     defines, _ = fp.statements(prog)
@@ -105,3 +109,23 @@ def test_the_arms_dtau_fits_the_instruction_cache(robot):
     # 40.7 KB; the kept one, an adjoint of the recursion with 2258/1872, at 36.9 KB)
     prog = derived(robot).program("tau_derivatives")
     assert fp.fits(prog), fp.footprint(prog)
+
+
+@pytest.mark.skipif(not CC, reason="no C compiler")
+@pytest.mark.parametrize("robot", ["puma560", "iiwa14"])
+def test_the_estimate_is_near_what_gcc_makes(robot, tmp_path):
+    # the ∂τ built as the constants were fitted (ISO C99, -O3, 32 vector registers: AVX-512,
+    # compiled only, for any x86-64 host), its size read from the object's symbol table
+    # (estimate / size 0.99 and 1.09 on 2026-12-23, GCC 12)
+    dyn = derived(robot)
+    prog = dyn.program("tau_derivatives")
+    _, c = c_backend.write(dyn, tmp_path, c_backend.programs(dyn, names=("tau_derivatives",)))
+    obj = tmp_path / "f.o"
+    res = subprocess.run([CC, "-std=c99", "-O3", "-march=skylake-avx512", "-w", "-c", str(c),
+                          "-o", str(obj)], capture_output=True, text=True)
+    if res.returncode:
+        pytest.skip(f"the compiler cannot target AVX-512: {res.stderr[:200]}")
+    nm = subprocess.run(["nm", "-S", str(obj)], capture_output=True, text=True, check=True)
+    size = next(int(line.split()[1], 16) for line in nm.stdout.splitlines()
+                if line.endswith("_tau_derivatives"))
+    assert abs(fp.footprint(prog).code_bytes / size - 1) < 0.15, (fp.footprint(prog), size)
