@@ -146,8 +146,10 @@ class Dynamics(Stages):
     :data:`~anadyn.dynamics.functions.STANDARD`, the cheapest of the plain and the regrouped
     model; then those of :data:`~anadyn.dynamics.functions.KINEMATICS` and
     :data:`~anadyn.dynamics.functions.DERIVATIVES`), ``tip`` (the tip frame's pose and
-    Jacobian, :mod:`anadyn.kinematics.tip`).  The definitions are sealed: extras build on
-    ``defs.child()``.
+    Jacobian, :mod:`anadyn.kinematics.tip`), ``narrow`` (programs of functions of ``programs``
+    for targets with 16 vector registers — x86 without AVX-512 —, where another program of the
+    same function is estimated to run faster there: :func:`_narrowest`; the C backend compiles
+    them for such targets).  The definitions are sealed: extras build on ``defs.child()``.
     """
 
     form1_written: tuple = ()
@@ -156,6 +158,12 @@ class Dynamics(Stages):
     form3: Form3 | None = None
     programs: tuple = ()
     tip: Tip | None = None
+    narrow: tuple = ()
+
+    def narrow_program(self, name: str):
+        """The program of function ``name`` for targets with 16 vector registers, None where
+        it is the one of :meth:`program`."""
+        return next((p for p in self.narrow if p.name == name), None)
 
     @property
     def H(self):
@@ -542,8 +550,35 @@ def _leanest(chosen, candidates):
     return rest[best] if size < (1 - LEANER_BY) * mine else chosen
 
 
+#: a candidate is compiled for 16 vector registers instead of the chosen ∂τ only if its
+#: estimated cost there is lower by more than this fraction (the estimate's error: 2.6 % r.m.s.)
+NARROWER_BY = 0.05
+
+
+def _narrowest(chosen, candidates):
+    """The candidate of the least :func:`~anadyn.symbolic.footprint.cost` at 16 vector
+    registers (operations + loads + stores: what the time follows there), where that is lower
+    than ``chosen``'s by more than NARROWER_BY (the first of equals); else None.  With 32
+    registers the fewest operations run fastest, with 16 a program that keeps fewer values
+    live can run faster though it has more operations (:mod:`anadyn.symbolic.footprint`).  On
+    a Zen 5 (``bench/registers_bench.py``, 2026-12-24), built for AVX2 (16 registers), the
+    programs chosen so for the PUMA 560, iiwa, RX90 and Stanford arm ran 8–17 % faster than
+    those of fewest operations (PUMA 560 139 against 168 ns), the UR5's as fast; with 32
+    registers the latter were 4–7 % faster on four of the five.  A ∂q̈ built on the narrow ∂τ
+    was estimated 0.5–4.5 % cheaper there than the kept one: not kept (within the error)."""
+    from anadyn.symbolic import footprint as fp
+
+    rest = [c for c in candidates if c is not chosen]
+    if not rest:
+        return None
+    mine = fp.cost(chosen)
+    least, best = min((fp.cost(p), k) for k, p in enumerate(rest))
+    return rest[best] if least < (1 - NARROWER_BY) * mine else None
+
+
 def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tuple:
-    """``tau_derivatives`` and ``fd_derivatives`` (:mod:`anadyn.dynamics.derivatives`) from the
+    """((``tau_derivatives``, ``fd_derivatives``), the narrow ``tau_derivatives`` — () or one:
+    :func:`_narrowest` of the candidates below) (:mod:`anadyn.dynamics.derivatives`) from the
     chosen programs of τ and q̈: ∂τ/∂q, ∂τ/∂q̇ the cheapest (by
     :func:`~anadyn.symbolic.program.weight`, the first of equals) of the derivative of the
     program of τ, of
@@ -564,7 +599,8 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
     are accumulated in every order of :data:`~anadyn.symbolic.tangent.MODES` below ORDERS_FROM
     bodies, from there on in those of DTAU_ORDERS (∂τ) and HINV_ORDERS (H⁻¹) only.  Where the
     cheapest ∂τ's machine code is estimated not to fit the instruction cache, the candidate of
-    the least estimated code is taken instead (:func:`_leanest`)."""
+    the least estimated code is taken instead (:func:`_leanest`); for 16 vector registers the
+    one of the least estimated cost there, where it is another (:func:`_narrowest`)."""
     from anadyn.dynamics.derivatives import fd_derivatives, hinv, tau_derivatives
     from anadyn.dynamics.recursive_derivatives import recursive_tau_derivatives
     from anadyn.dynamics.regroup import has_oblique_axes
@@ -598,10 +634,12 @@ def _derivative_programs(st: Stages, programs, recursions=(), second=None) -> tu
         if w(b) < w(dtau):
             dtau = b
     dtau = _leanest(dtau, [*ads, *adjoints])
+    narrow = _narrowest(dtau, [*ads, *adjoints])
     bases = [dtau] + ([a for a in ads if a is not dtau] if st.N < TWIN_ONLY_FROM else [])
     inv = hinv(by["fd"], HINV_ORDERS if big else MODES)     # H⁻¹ once, for every base
     fds = [fd_derivatives(by["fd"], d, st.ddq, inv=inv) for d in bases]
-    return dtau, (fds[0] if len(fds) == 1 else min(fds, key=w))
+    return (dtau, (fds[0] if len(fds) == 1 else min(fds, key=w))), \
+        (() if narrow is None else (narrow,))
 
 
 @contextlib.contextmanager
@@ -645,14 +683,15 @@ def _derive_paused(model, reuse, progress, bound, keep) -> tuple[Dynamics, bytes
         tip = tip_kinematics(st.model, st.frames, st.defs)
         programs += _kinematic_programs(st, tip)
         step("derivatives")
-        programs += _derivative_programs(st, programs, recursions, second)
+        derivatives, narrow = _derivative_programs(st, programs, recursions, second)
+        programs += derivatives
         if aside is not None:
             step("twin form 3")
             programs = _with_twin_form3(programs, aside)
     st.defs.memo = st.defs.simplify_cache = None
     st.defs.seal()
     dyn = Dynamics(**{f.name: getattr(st, f.name) for f in dataclasses.fields(Stages)},
-                   **written, programs=programs, tip=tip)
+                   **written, programs=programs, tip=tip, narrow=narrow)
     return _relaid(dyn, keep)
 
 

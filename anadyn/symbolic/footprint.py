@@ -24,6 +24,19 @@ the two constants fitted by least squares to the ISO C99 build (``-std=c99 -O3 -
 GCC 12, AVX-512 with 32 registers) of 26 candidate ∂τ programs of the Panda, iiwa, PUMA 560,
 UR5, random6 and random6-aligned: 3 % error r.m.s., 8 % at most.  :func:`fits`: the estimate
 within L1I_BUDGET, the cache less what the caller's loop and the sine/cosine routine take.
+
+:func:`cost` estimates the time of a program that fits the cache, for a target of a given
+register file: x86 without AVX-512 has 16 vector registers (``-O2`` with no ``-march``,
+``-march=x86-64-v3``, Zen 1–3, Intel's client cores), AVX-512 and AArch64 have 32.  Measured on a
+Zen 5 (GCC 12, 2026-12-24) over the 25 candidate ∂τ programs of the PUMA 560, UR5, iiwa,
+random6 and random6-aligned, each robot's candidates against each other, the time follows
+
+    32 registers (``-march=native``):  operations                        (2.1 % r.m.s.)
+    16 registers (``-march=znver1``):  operations + 1.15 · (loads + stores) (2.6 % r.m.s.)
+
+— spills cost nothing measurable where there are 32 registers (few are needed, and the core
+renames the stack), and about one operation each where there are 16.  :func:`cost` is
+operations + loads + stores at the given number of registers.
 """
 from __future__ import annotations
 
@@ -33,6 +46,8 @@ from anadyn.symbolic.program import Program
 from anadyn.symbolic.schedule import schedule
 
 REGISTERS = 32
+#: the vector registers of x86 without AVX-512 (SSE2, AVX, AVX2)
+NARROW_REGISTERS = 16
 BYTES_PER_OPERATION = 6.1
 BYTES_PER_ACCESS = 11.6
 #: 32 KiB of L1 instruction cache less 2 KiB for the caller and ``anadyn_sincos``
@@ -140,10 +155,17 @@ def footprint(prog: Program, registers: int = REGISTERS) -> Footprint:
     return Footprint(o.mul + o.add + o.div, loads, stores)
 
 
+def cost(prog: Program, registers: int = NARROW_REGISTERS) -> int:
+    """Operations + loads + stores of ``prog`` as printed, with ``registers`` registers: what
+    its time follows with 16 (module docstring)."""
+    f = footprint(prog, registers)
+    return f.operations + f.loads + f.stores
+
+
 def fits(prog: Program) -> bool:
     """Whether the estimated machine code of ``prog`` fits L1I_BUDGET."""
     return footprint(prog).code_bytes <= L1I_BUDGET
 
 
-__all__ = ["Footprint", "footprint", "fits", "spills", "statements", "REGISTERS",
-           "L1I_BUDGET", "BYTES_PER_OPERATION", "BYTES_PER_ACCESS"]
+__all__ = ["Footprint", "footprint", "fits", "cost", "spills", "statements", "REGISTERS",
+           "NARROW_REGISTERS", "L1I_BUDGET", "BYTES_PER_OPERATION", "BYTES_PER_ACCESS"]

@@ -129,3 +129,52 @@ def test_the_estimate_is_near_what_gcc_makes(robot, tmp_path):
     size = next(int(line.split()[1], 16) for line in nm.stdout.splitlines()
                 if line.endswith("_tau_derivatives"))
     assert abs(fp.footprint(prog).code_bytes / size - 1) < 0.15, (fp.footprint(prog), size)
+
+
+def test_cost_is_operations_and_traffic_at_16_registers():
+    prog = derived("puma560").program("tau_derivatives")
+    f16 = fp.footprint(prog, fp.NARROW_REGISTERS)
+    assert fp.cost(prog) == f16.operations + f16.loads + f16.stores
+    assert fp.cost(prog, fp.REGISTERS) < fp.cost(prog)      # more registers, less traffic
+
+
+def test_narrowest_only_where_cheaper_at_16_registers_by_more_than_narrower_by(monkeypatch):
+    dyn = derived("puma560")
+    a, b = dyn.program("tau_derivatives"), dyn.narrow_program("tau_derivatives")
+    assert b is not None and b is not a
+    assert fp.cost(b) < (1 - derivation.NARROWER_BY) * fp.cost(a)
+    assert derivation._narrowest(a, [a]) is None
+    assert derivation._narrowest(a, [a, b]) is b
+    assert derivation._narrowest(b, [a, b]) is None         # a costs more there
+    ratio = fp.cost(b) / fp.cost(a)
+    monkeypatch.setattr(derivation, "NARROWER_BY", 1 - ratio + 0.01)
+    assert derivation._narrowest(a, [a, b]) is None
+
+
+def test_a_dtau_that_is_cheapest_at_16_registers_too_has_no_narrow_program():
+    # the Panda's kept ∂τ (an adjoint, for the instruction cache) is also the one of least
+    # cost with 16 registers; the paper's small robots have no other candidate worth it
+    for robot in ("panda", "telegin-fig1"):
+        assert derived(robot).narrow == ()
+
+
+@pytest.mark.skipif(not CC, reason="no C compiler")
+@pytest.mark.parametrize("robot", ["puma560", "iiwa14"])
+def test_the_program_for_16_registers_is_less_code_there(robot, tmp_path):
+    # built for x86-64-v3 (AVX2: 16 vector registers), compiled only, once with each program:
+    # the one for 16 keeps fewer values live, so GCC spills fewer and makes less code (0.91 and
+    # 0.85 of the other's on 2026-12-24, GCC 12, without the drives)
+    dyn = derived(robot)
+    _, c = c_backend.write(dyn, tmp_path, c_backend.programs(dyn, names=("tau_derivatives",)))
+    sizes = []
+    for registers in (16, 32):
+        obj = tmp_path / f"f{registers}.o"
+        res = subprocess.run([CC, "-std=c99", "-O3", "-march=x86-64-v3", "-w",
+                              f"-DANADYN_REGISTERS={registers}", "-c", str(c), "-o", str(obj)],
+                             capture_output=True, text=True)
+        if res.returncode:
+            pytest.skip(f"the compiler cannot target x86-64-v3: {res.stderr[:200]}")
+        nm = subprocess.run(["nm", "-S", str(obj)], capture_output=True, text=True, check=True)
+        sizes.append(next(int(line.split()[1], 16) for line in nm.stdout.splitlines()
+                          if line.endswith("_tau_derivatives")))
+    assert sizes[0] < 0.95 * sizes[1], sizes
