@@ -1,5 +1,7 @@
 """``anadyn ops ROBOT``: operation counts of the generated functions (counted on the
-straight-line C programs: multiplications, additions, divisions, trigonometric and other calls).
+straight-line C programs: multiplications, additions, divisions, trigonometric and other calls);
+a function whose C compiles another program for 16 vector registers has a second row,
+``<function> (16 registers)``.
 
     anadyn ops ROBOT [--json] [--cache-dir DIR | --no-cache] [--base L --tip L --gravity g]
 """
@@ -11,6 +13,10 @@ from typing import Optional
 import typer
 
 from anadyn.cli import args
+
+
+#: the suffix of a program compiled for 16 vector registers (``Dynamics.narrow``)
+NARROW = "(16 registers)"
 
 
 def command(robot: str = args.ROBOT,
@@ -30,6 +36,8 @@ def command(robot: str = args.ROBOT,
         with args.derived(model, cache_dir, cache=cache, progress=pr) as dyn:
             with pr.stage("counting the operations"):
                 table = ops_table(programs(dyn))
+                # the programs C compiles instead for 16 vector registers (x86 without AVX-512)
+                table.update({f"{name} {NARROW}": o for name, o in ops_table(dyn.narrow).items()})
     if as_json:
         typer.echo(args.json_text(table))
         return

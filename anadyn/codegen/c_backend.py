@@ -152,6 +152,9 @@ class _CFunction:
     body: list
     ops: object
     sincos: bool = False           # whether the body calls anadyn_sincos
+    #: the same function from the derivation's program for 16 vector registers
+    #: (``Dynamics.narrow``), compiled instead where the target has no more
+    narrow: "_CFunction | None" = None
 
 
 C_RESERVED = {"auto", "break", "case", "char", "const", "continue", "default", "do", "double",
@@ -286,7 +289,15 @@ def render(dyn, progs=None, extras: bool = False, stem: str | None = None) -> tu
     stem = stem or f"anadyn_{prefix}"
     pr = CPrinter()
     has_params = bool(dyn.params)
-    funcs = [_function(prefix, p, has_params, pr) for p in (progs or programs(dyn, extras))]
+    # a derivation's programs for 16 vector registers (a regressor's layer has none)
+    narrow_of = getattr(dyn, "narrow_program", lambda name: None)
+    funcs = []
+    for p in progs or programs(dyn, extras):
+        f = _function(prefix, p, has_params, pr)
+        narrow = narrow_of(p.name)
+        if narrow is not None and p is dyn.program(p.name):
+            f.narrow = _function(prefix, narrow, has_params, pr)
+        funcs.append(f)
     joints = []
     for i, b in enumerate(model.bodies):
         t = b.joint.type
@@ -300,7 +311,8 @@ def render(dyn, progs=None, extras: bool = False, stem: str | None = None) -> tu
                all_defaults=bool(params) and all(v is not None for _, v in params), functions=funcs,
                name_width=max([8] + [len(f.name) for f in funcs]),
                guard=f"{c_name(stem).upper()}_H", NAME=prefix.upper(), header=f"{stem}.h",
-               sincos=any(f.sincos for f in funcs))
+               sincos=any(f.sincos or (f.narrow is not None and f.narrow.sincos) for f in funcs),
+               narrow=any(f.narrow is not None for f in funcs))
     return stem, render_template("c_header.j2", **ctx), \
         render_template("c_source.j2", **ctx)
 

@@ -1,4 +1,5 @@
-"""``anadyn ops``: the table and the JSON give the programs' own counts, the table in columns."""
+"""``anadyn ops``: the table and the JSON give the programs' own counts, the table in columns,
+a program for 16 vector registers in a row of its own."""
 import json
 
 from anadyn.cli import main
@@ -21,3 +22,17 @@ def test_table_and_json_give_the_programs_counts(capsys):
         assert [int(c) for c in counts] == [want[name][k] for k in ("mul", "add", "div", "trig",
                                                                      "call")]
         assert [r.index(c, e - len(c)) + len(c) for c, e in zip(counts, ends)] == ends
+
+
+def test_a_program_for_16_registers_has_a_row_of_its_own(capsys):
+    dyn = derived("puma560")
+    narrow = dyn.narrow_program("tau_derivatives")
+    assert main(["ops", "puma560", "--json", "--quiet"]) == 0
+    table = json.loads(capsys.readouterr().out)
+    assert table["tau_derivatives"] == dyn.program("tau_derivatives").ops.as_dict()
+    assert table["tau_derivatives (16 registers)"] == narrow.ops.as_dict()
+    assert list(table)[-1] == "tau_derivatives (16 registers)"
+    assert main(["ops", "puma560", "--quiet"]) == 0
+    last = capsys.readouterr().out.splitlines()[-1]
+    assert last.split()[:3] == ["tau_derivatives", "(16", "registers)"]
+    assert [int(c) for c in last.split()[3:5]] == [narrow.ops.mul, narrow.ops.add]

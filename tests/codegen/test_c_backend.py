@@ -278,3 +278,57 @@ def test_sincos_of_large_and_special_angles():
         want = rnea(nm, q, dq, ddq) + friction_forces(nm, dq)
         got = arm.tau(q, dq, ddq)
         assert np.max(np.abs(got - want) / (1 + np.abs(want))) < 1e-9, scale
+
+
+def test_both_programs_of_dtau_agree_with_the_evaluator(tmp_path):
+    # the PUMA 560's C has two programs of tau_derivatives (Dynamics.narrow); each, compiled
+    # with ANADYN_REGISTERS chosen, gives the closed form's ∂τ at random states
+    import ctypes
+
+    dyn = derived("puma560")
+    main, narrow = dyn.program("tau_derivatives"), dyn.narrow_program("tau_derivatives")
+    assert narrow is not None and narrow.ops != main.ops
+    _, c = c_backend.write(dyn, tmp_path)
+    text = c.read_text()
+    assert text.count("void puma560_tau_derivatives(") == 2
+    assert f"/* {narrow.ops.mul} mul, {narrow.ops.add} add: fewer values live */" in text
+    ev = Evaluator(dyn)
+    q, dq, ddq = random_states(dyn.N, 30, seed=11)
+    A, B = ev.tau_derivatives(q, dq, ddq)
+    ptr = ctypes.POINTER(ctypes.c_double)
+    got = {}
+    for registers in (16, 32):
+        lib = tmp_path / f"dtau{registers}.so"
+        subprocess.run([CC, "-std=c99", "-O2", "-shared", "-fPIC",
+                        f"-DANADYN_REGISTERS={registers}", str(c), "-o", str(lib), "-lm"],
+                       check=True)
+        f = ctypes.CDLL(str(lib)).puma560_tau_derivatives
+        out = []
+        for x, v, a in zip(q, dq, ddq):
+            d1, d2 = np.zeros((dyn.N, dyn.N)), np.zeros((dyn.N, dyn.N))
+            f(*(np.ascontiguousarray(y).ctypes.data_as(ptr) for y in (x, v, a, d1, d2)))
+            out.append((d1, d2))
+        got[registers] = np.array(out)
+        assert rel_error(got[registers][:, 0], A, 1.0) < 1e-12
+        assert rel_error(got[registers][:, 1], B, 1.0) < 1e-12
+    # two programs, not one twice: they round differently somewhere
+    assert not np.array_equal(got[16], got[32])
+
+
+@pytest.mark.parametrize("flags,registers", [(["-march=x86-64"], 16),
+                                             (["-march=x86-64-v3"], 16),
+                                             (["-march=x86-64-v4"], 32),
+                                             (["-march=x86-64-v3", "-DANADYN_REGISTERS=32"], 32)])
+def test_the_program_is_chosen_by_the_targets_registers(flags, registers, tmp_path):
+    # ANADYN_REGISTERS as the preprocessor sets it: 16 on x86 without AVX-512, 32 with it
+    # (x86-64-v4), or as given
+    import platform
+
+    if platform.machine() not in ("x86_64", "AMD64"):
+        pytest.skip("x86-64 targets")
+    _, c = c_backend.write(derived("puma560"), tmp_path)
+    res = subprocess.run([CC, "-std=c99", *flags, "-dM", "-E", str(c)], capture_output=True,
+                         text=True)
+    if res.returncode:
+        pytest.skip(f"the compiler cannot target {flags}: {res.stderr[:200]}")
+    assert f"#define ANADYN_REGISTERS {registers}" in res.stdout.splitlines()
