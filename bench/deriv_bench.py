@@ -20,7 +20,8 @@ size of the instruction cache takes a time that depends on where it lies).  The 
 take turns inside every block (so that a busy machine slows them alike);
 each figure is the median over blocks of the mean time per call.  Before timing, the harness
 checks that all sides agree to 1e-9 (relative) at every state.  Operation counts: anadyn's from
-its programs, CasADi's from the instruction list of its SX function (``count_ops``).  Prints
+its programs (for a target of 16 vector registers, of the programs the C compiles for it:
+``Dynamics.narrow``), CasADi's from the instruction list of its SX function (``count_ops``).  Prints
 Markdown tables; ``--json FILE`` saves the figures.  Pinocchio's headers and library come from the
 ``pin`` wheel (bench/c_bench.py's helpers), Eigen's from ``cmeel-eigen`` (or ``--eigen DIR``,
 ``$EIGEN3_INCLUDE_DIR``).
@@ -67,6 +68,18 @@ def robot_model(name: str):
         return random_model(np.random.default_rng(6), 6, joint_types=("revolute",),
                             aligned_axes_prob=1.0, name="random6_aligned")
     return load(name).without_drives()
+
+
+def compiled_registers(source, flags) -> int | None:
+    """The ANADYN_REGISTERS that ``source`` (a generated C file) sets when compiled with
+    ``flags`` (16 or 32: which program of a function with two it compiles); None if it sets
+    none (it has no function with two programs)."""
+    out = subprocess.run(["cc", "-std=c99", *flags, "-dM", "-E", str(source)],
+                         capture_output=True, text=True, check=True).stdout
+    for line in out.splitlines():
+        if line.startswith("#define ANADYN_REGISTERS "):
+            return int(line.split()[2])
+    return None
 
 
 def tip_frame(nm) -> str:
@@ -323,6 +336,8 @@ def main(argv=None) -> int:
         dyn = derive(model)
         progs = c_backend.programs(dyn)
         h, c = c_backend.write(dyn, build / n, progs)
+        if compiled_registers(c, FLAGS) == 16:      # the programs for 16 registers are timed
+            progs = [dyn.narrow_program(p.name) or p for p in progs]
         ops = {p.name: dict(mul=p.ops.mul, add=p.ops.add, div=p.ops.div, trig=p.ops.trig)
                for p in progs}
         ev = Evaluator(dyn)
