@@ -37,7 +37,7 @@ from anadyn import derive  # noqa: E402
 from anadyn.codegen import c_backend  # noqa: E402
 from anadyn.numeric.evaluate import Evaluator  # noqa: E402
 
-ROBOTS = ["puma560", "ur5", "iiwa14", "panda", "random6", "random6-aligned"]
+ROBOTS = ["puma560", "ur5", "iiwa14", "rx90", "stanford", "panda", "random6", "random6-aligned"]
 STATES = 64
 BLOCKS = 401
 #: the builds: (label, -march flag); x86-64-v3 only where the CPU runs AVX2 and FMA
