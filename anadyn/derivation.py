@@ -562,8 +562,8 @@ def _narrowest(chosen, candidates):
     registers the fewest operations run fastest, with 16 a program that keeps fewer values
     live can run faster though it has more operations (:mod:`anadyn.symbolic.footprint`).  On
     a Zen 5 (``bench/registers_bench.py``, 2026-12-24), built for AVX2 (16 registers), the
-    programs chosen so for the PUMA 560, iiwa, RX90 and Stanford arm ran 8–17 % faster than
-    those of fewest operations (PUMA 560 139 against 168 ns), the UR5's as fast; with 32
+    programs chosen so for the PUMA 560, iiwa, RX90 and Stanford arm ran 6–17 % faster than
+    those of fewest operations (PUMA 560 137–139 against 164–166 ns), the UR5's 0–3 %; with 32
     registers the latter were 4–7 % faster on four of the five.  A ∂q̈ built on the narrow ∂τ
     was estimated 0.5–4.5 % cheaper there than the kept one: not kept (within the error)."""
     from anadyn.symbolic import footprint as fp
