@@ -17,7 +17,7 @@ same random states, it times
 The harness is linked twice, the second time with 1040 bytes of padding before the generated
 code, and the generated functions' times in both are printed side by side (a function near the
 size of the instruction cache takes a time that depends on where it lies).  The timed functions
-take turns inside every block (so that a busy machine slows them alike);
+of every robot take turns inside every block (so that a busy machine slows them alike);
 each figure is the median over blocks of the mean time per call.  Before timing, the harness
 checks that all sides agree to 1e-9 (relative) at every state.  Operation counts: anadyn's from
 its programs (for a target of 16 vector registers, of the programs the C compiles for it:
@@ -92,6 +92,11 @@ def tip_frame(nm) -> str:
 
 
 def harness(robots) -> str:
+    """The C++ program: per robot a struct that builds its Pinocchio model and CasADi work
+    arrays, checks that all sides agree (``check``), times one block of every timed function
+    (``block``) and prints its medians (``report``); ``main`` checks every robot, then runs the
+    blocks with every robot's functions in turn inside each (so that a slow spell of the
+    machine falls on all of them alike)."""
     out = ["#include <pinocchio/multibody.hpp>", "#include <pinocchio/algorithm/rnea.hpp>",
            "#include <pinocchio/algorithm/rnea-derivatives.hpp>",
            "#include <pinocchio/algorithm/aba-derivatives.hpp>",
@@ -104,6 +109,7 @@ def harness(robots) -> str:
         out += [f'#include "{r["header"]}"', f'#include "{r["ca_header"]}"']
     out.append("""
 static volatile double sink;
+static const int S = %d, B = %d;
 static double median(std::vector<double> t) {
   std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
   return t[t.size() / 2];
@@ -112,53 +118,67 @@ static double rel(double x, double y) { return std::fabs(x - y) / (1 + std::fabs
 #define NOW() std::chrono::steady_clock::now()
 #define TIME(K, BODY) { auto t0 = NOW(); for (int s = 0; s < S; ++s) { BODY; } auto t1 = NOW(); \\
   tt[K][b] = std::chrono::duration<double, std::nano>(t1 - t0).count() / S; }
-""")
+""" % (STATES, BLOCKS))
     for r in robots:
         out.append(cpp_model(r["ident"], r["nm"]))
-    out.append("int main() {\n  const int S = %d, B = %d;" % (STATES, BLOCKS))
     arr = lambda a: ", ".join(f"{x:.17g}" for x in np.asarray(a).ravel())  # noqa: E731
     for r in robots:
         N, i = r["N"], r["ident"]
         p = arr(r["p"]) if len(r["p"]) else "0.0"
         pa = ", p" if len(r["p"]) else ""
-        out.append(f"""  {{
-    static const double q[] = {{{arr(r['q'])}}}, v[] = {{{arr(r['v'])}}}, a[] = {{{arr(r['a'])}}};
-    static const double p[] = {{{p}}}; (void)p;
-    pinocchio::Model model = build_{i}();
+        out.append(f"""
+static const double {i}_q[] = {{{arr(r['q'])}}}, {i}_v[] = {{{arr(r['v'])}}},
+    {i}_a[] = {{{arr(r['a'])}}}, {i}_p[] = {{{p}}};
+static pinocchio::Model {i}_model() {{
+  pinocchio::Model model = build_{i}();
 {tip_frame(r['nm'])}
-    pinocchio::Data data(model);
-    const pinocchio::FrameIndex tip = model.getFrameId("tip");
-    const int N = {N};
-    double d1[{N * N}], d2[{N * N}], d3[{N * N}], c1[{N * N}], c2[{N * N}], T[16], J[{6 * N}];
-    double tau[{N}], ctau[{N}];
-    Eigen::MatrixXd Jp = Eigen::MatrixXd::Zero(6, N);
+  return model;
+}}
+struct Robot_{i} {{
+  const double *q = {i}_q, *v = {i}_v, *a = {i}_a, *p = {i}_p;
+  static const int N = {N};
+  pinocchio::Model model = {i}_model();
+  pinocchio::Data data{{model}};
+  const pinocchio::FrameIndex tip = model.getFrameId("tip");
+  double d1[{N * N}], d2[{N * N}], d3[{N * N}], c1[{N * N}], c2[{N * N}], T[16], J[{6 * N}];
+  double tau[{N}], ctau[{N}];
+  Eigen::MatrixXd Jp = Eigen::MatrixXd::Zero(6, N), Jp2 = Eigen::MatrixXd::Zero(6, N);
+  std::vector<const double*> arg;
+  std::vector<double*> res;
+  std::vector<casadi_int> iw;
+  std::vector<double> w;
+  std::vector<Eigen::VectorXd> QS, VS, AS;
+  std::vector<std::vector<double>> tt;
+  double e_dtau = 0, e_ca = 0, e_dfd = 0, e_fkj = 0, e_tau = 0;
+  Robot_{i}() : QS(S, Eigen::VectorXd(N)), VS(QS), AS(QS),
+                tt({len(TIMED)}, std::vector<double>(B)) {{
+    (void)p;
     casadi_int na, nr, niw, nw, na2, nr2, niw2, nw2;
     {i}_ca_dtau_work(&na, &nr, &niw, &nw);
     {i}_ca_tau_work(&na2, &nr2, &niw2, &nw2);
-    std::vector<const double*> arg(std::max<casadi_int>(std::max(na, na2), 3));
-    std::vector<double*> res(std::max<casadi_int>(std::max(nr, nr2), 2));
-    std::vector<casadi_int> iw(std::max<casadi_int>(std::max(niw, niw2), 1));
-    std::vector<double> w(std::max<casadi_int>(std::max(nw, nw2), 1));
-    std::vector<Eigen::VectorXd> QS(S, Eigen::VectorXd(N)), VS = QS, AS = QS;
+    arg.resize(std::max<casadi_int>(std::max(na, na2), 3));
+    res.resize(std::max<casadi_int>(std::max(nr, nr2), 2));
+    iw.resize(std::max<casadi_int>(std::max(niw, niw2), 1));
+    w.resize(std::max<casadi_int>(std::max(nw, nw2), 1));
     for (int s = 0; s < S; ++s) for (int k = 0; k < N; ++k) {{
       QS[s][k] = q[s*N+k]; VS[s][k] = v[s*N+k]; AS[s][k] = a[s*N+k];
     }}
-    auto ca_dtau = [&](int s) {{
-      arg[0] = q + s*N; arg[1] = v + s*N; arg[2] = a + s*N; res[0] = c1; res[1] = c2;
-      {i}_ca_dtau(arg.data(), res.data(), iw.data(), w.data(), 0); }};
-    auto ca_tau = [&](int s) {{
-      arg[0] = q + s*N; arg[1] = v + s*N; arg[2] = a + s*N; res[0] = ctau;
-      {i}_ca_tau(arg.data(), res.data(), iw.data(), w.data(), 0); }};
-    auto pin_fkj = [&](int s) {{
-      pinocchio::forwardKinematics(model, data, QS[s]);
-      pinocchio::computeJointJacobians(model, data);
-      pinocchio::updateFramePlacement(model, data, tip);
-      pinocchio::getFrameJacobian(model, data, tip, pinocchio::LOCAL_WORLD_ALIGNED, Jp); }};
-    Eigen::MatrixXd Jp2 = Eigen::MatrixXd::Zero(6, N);
-    auto pin_fj = [&](int s) {{
-      pinocchio::computeFrameJacobian(model, data, QS[s], tip, pinocchio::LOCAL_WORLD_ALIGNED,
-                                      Jp2); }};
-    double e_dtau = 0, e_ca = 0, e_dfd = 0, e_fkj = 0, e_tau = 0;
+  }}
+  void ca_dtau(int s) {{
+    arg[0] = q + s*N; arg[1] = v + s*N; arg[2] = a + s*N; res[0] = c1; res[1] = c2;
+    {i}_ca_dtau(arg.data(), res.data(), iw.data(), w.data(), 0); }}
+  void ca_tau(int s) {{
+    arg[0] = q + s*N; arg[1] = v + s*N; arg[2] = a + s*N; res[0] = ctau;
+    {i}_ca_tau(arg.data(), res.data(), iw.data(), w.data(), 0); }}
+  void pin_fkj(int s) {{
+    pinocchio::forwardKinematics(model, data, QS[s]);
+    pinocchio::computeJointJacobians(model, data);
+    pinocchio::updateFramePlacement(model, data, tip);
+    pinocchio::getFrameJacobian(model, data, tip, pinocchio::LOCAL_WORLD_ALIGNED, Jp); }}
+  void pin_fj(int s) {{
+    pinocchio::computeFrameJacobian(model, data, QS[s], tip, pinocchio::LOCAL_WORLD_ALIGNED,
+                                    Jp2); }}
+  void check() {{
     for (int s = 0; s < S; ++s) {{
       {i}_tau_derivatives(q + s*N, v + s*N, a + s*N, d1, d2{pa});
       pinocchio::computeRNEADerivatives(model, data, QS[s], VS[s], AS[s]);
@@ -191,34 +211,43 @@ static double rel(double x, double y) { return std::fabs(x - y) / (1 + std::fabs
       for (int k = 0; k < N; ++k)
         e_tau = std::max({{e_tau, rel(tau[k], data.tau[k]), rel(ctau[k], data.tau[k])}});
     }}
-    std::vector<std::vector<double>> tt({len(TIMED)}, std::vector<double>(B));
-    for (int b = 0; b < B; ++b) {{
-      TIME(0, {i}_tau_derivatives(q + s*N, v + s*N, a + s*N, d1, d2{pa}); sink = d1[0])
-      TIME(1, pinocchio::computeRNEADerivatives(model, data, QS[s], VS[s], AS[s]);
-              sink = data.dtau_dq(0, 0))
-      TIME(2, ca_dtau(s); sink = c1[0])
-      TIME(3, {i}_fd_derivatives(q + s*N, v + s*N, a + s*N, d1, d2, d3{pa}); sink = d1[0])
-      TIME(4, pinocchio::computeABADerivatives(model, data, QS[s], VS[s], AS[s]);
-              sink = data.ddq_dq(0, 0))
-      TIME(5, {i}_fk_jacobian(q + s*N, T, J{pa}); sink = T[3] + J[0])
-      TIME(6, pin_fkj(s); sink = Jp(0, 0))
-      TIME(7, {i}_tau(q + s*N, v + s*N, a + s*N, tau{pa}); sink = tau[0])
-      TIME(8, ca_tau(s); sink = ctau[0])
-      TIME(9, pinocchio::rnea(model, data, QS[s], VS[s], AS[s]); sink = data.tau[0])
-      TIME(10, {i}_fk(q + s*N, T{pa}); sink = T[3])
-      TIME(11, {i}_jacobian(q + s*N, J{pa}); sink = J[0])
-      TIME(12, pin_fj(s); sink = Jp2(0, 0))
-      TIME(13, double acc = 0;
-               for (int k = 0; k < N; ++k) acc += std::sin(q[s*N+k]) * std::cos(q[s*N+k]);
-               sink = acc)
-    }}
+  }}
+  void block(int b) {{
+    TIME(0, {i}_tau_derivatives(q + s*N, v + s*N, a + s*N, d1, d2{pa}); sink = d1[0])
+    TIME(1, pinocchio::computeRNEADerivatives(model, data, QS[s], VS[s], AS[s]);
+            sink = data.dtau_dq(0, 0))
+    TIME(2, ca_dtau(s); sink = c1[0])
+    TIME(3, {i}_fd_derivatives(q + s*N, v + s*N, a + s*N, d1, d2, d3{pa}); sink = d1[0])
+    TIME(4, pinocchio::computeABADerivatives(model, data, QS[s], VS[s], AS[s]);
+            sink = data.ddq_dq(0, 0))
+    TIME(5, {i}_fk_jacobian(q + s*N, T, J{pa}); sink = T[3] + J[0])
+    TIME(6, pin_fkj(s); sink = Jp(0, 0))
+    TIME(7, {i}_tau(q + s*N, v + s*N, a + s*N, tau{pa}); sink = tau[0])
+    TIME(8, ca_tau(s); sink = ctau[0])
+    TIME(9, pinocchio::rnea(model, data, QS[s], VS[s], AS[s]); sink = data.tau[0])
+    TIME(10, {i}_fk(q + s*N, T{pa}); sink = T[3])
+    TIME(11, {i}_jacobian(q + s*N, J{pa}); sink = J[0])
+    TIME(12, pin_fj(s); sink = Jp2(0, 0))
+    TIME(13, double acc = 0;
+             for (int k = 0; k < N; ++k) acc += std::sin(q[s*N+k]) * std::cos(q[s*N+k]);
+             sink = acc)
+  }}
+  void report() {{
     std::printf("{{\\"robot\\": \\"{r['name']}\\"");
     const char* names[] = {{{', '.join(f'"{t}"' for t in TIMED)}}};
     for (int k = 0; k < {len(TIMED)}; ++k) std::printf(", \\"%s\\": %.1f", names[k], median(tt[k]));
     std::printf(", \\"err_dtau\\": %.3g, \\"err_ca_dtau\\": %.3g, \\"err_dfd\\": %.3g, "
                 "\\"err_fkj\\": %.3g, \\"err_tau\\": %.3g}}\\n", e_dtau, e_ca, e_dfd, e_fkj, e_tau);
     std::fflush(stdout);
-  }}""")
+  }}
+}};""")
+    out.append("int main() {")
+    out += [f"  static Robot_{r['ident']} r_{r['ident']};\n  r_{r['ident']}.check();"
+            for r in robots]
+    out.append("  for (int b = 0; b < B; ++b) {")
+    out += [f"    r_{r['ident']}.block(b);" for r in robots]
+    out.append("  }")
+    out += [f"  r_{r['ident']}.report();" for r in robots]
     out.append("  return 0;\n}")
     return "\n".join(out)
 
