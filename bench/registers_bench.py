@@ -4,7 +4,7 @@ x86 without AVX-512 has 16 vector registers (``-march=x86-64-v3``, plain ``-O2``
 Intel's client cores), AVX-512 and AArch64 have 32.  Where another candidate ∂τ keeps fewer
 values live, the generated C compiles it for 16 registers (``ANADYN_REGISTERS``, chosen from the
 target's macros; ``Dynamics.narrow``).  For every robot whose C has such a second program this
-times, in one C process per build and taking turns inside every block,
+times, in one C process per build, every robot's three functions in turn inside every block,
 
 * ``<name>_tau_derivatives`` compiled with ``-DANADYN_REGISTERS=16`` (the program for 16) and
   with ``-DANADYN_REGISTERS=32`` (the one of fewest operations),
@@ -154,7 +154,7 @@ def table(robots, rows) -> str:
                 continue
             # what the C compiles for this build: the program for 16 where the target has 16
             mine = "r16" if label.endswith("16 registers)") or not r["native32"] else "r32"
-            cell = lambda k, f="{:.0f}": " / ".join(f.format(x[k]) for x in runs)  # noqa: E731
+            cell = lambda k: " / ".join(f"{x[k]:.0f}" for x in runs)  # noqa: E731
             ratio = " / ".join(f"{x[mine] / x['casadi']:.2f}" for x in runs)
             out.append(f"| {r['name']} | {o16} / {o32} | {label} | {cell('r16')} | "
                        f"{cell('r32')} | {cell('casadi')} | {ratio} |")

@@ -125,10 +125,15 @@ def test_the_estimate_is_near_what_gcc_makes(robot, tmp_path):
                           "-o", str(obj)], capture_output=True, text=True)
     if res.returncode:
         pytest.skip(f"the compiler cannot target AVX-512: {res.stderr[:200]}")
-    nm = subprocess.run(["nm", "-S", str(obj)], capture_output=True, text=True, check=True)
-    size = next(int(line.split()[1], 16) for line in nm.stdout.splitlines()
-                if line.endswith("_tau_derivatives"))
+    size = _dtau_size(obj)
     assert abs(fp.footprint(prog).code_bytes / size - 1) < 0.15, (fp.footprint(prog), size)
+
+
+def _dtau_size(obj) -> int:
+    """The bytes of ``<name>_tau_derivatives`` in the object file ``obj`` (its symbol table)."""
+    nm = subprocess.run(["nm", "-S", str(obj)], capture_output=True, text=True, check=True)
+    return next(int(line.split()[1], 16) for line in nm.stdout.splitlines()
+                if line.endswith("_tau_derivatives"))
 
 
 def test_cost_is_operations_and_traffic_at_16_registers():
@@ -162,8 +167,8 @@ def test_a_dtau_that_is_cheapest_at_16_registers_too_has_no_narrow_program():
 @pytest.mark.parametrize("robot", ["puma560", "iiwa14"])
 def test_the_program_for_16_registers_is_less_code_there(robot, tmp_path):
     # built for x86-64-v3 (AVX2: 16 vector registers), compiled only, once with each program:
-    # the one for 16 keeps fewer values live, so GCC spills fewer and makes less code (0.91 and
-    # 0.85 of the other's on 2026-12-24, GCC 12, without the drives)
+    # the one for 16 keeps fewer values live, so GCC spills fewer and makes less code (0.92 and
+    # 0.85 of the other's on 2026-12-24, GCC 12; the PUMA 560 with its drives)
     dyn = derived(robot)
     _, c = c_backend.write(dyn, tmp_path, c_backend.programs(dyn, names=("tau_derivatives",)))
     sizes = []
@@ -174,7 +179,5 @@ def test_the_program_for_16_registers_is_less_code_there(robot, tmp_path):
                              capture_output=True, text=True)
         if res.returncode:
             pytest.skip(f"the compiler cannot target x86-64-v3: {res.stderr[:200]}")
-        nm = subprocess.run(["nm", "-S", str(obj)], capture_output=True, text=True, check=True)
-        sizes.append(next(int(line.split()[1], 16) for line in nm.stdout.splitlines()
-                          if line.endswith("_tau_derivatives")))
+        sizes.append(_dtau_size(obj))
     assert sizes[0] < 0.95 * sizes[1], sizes
