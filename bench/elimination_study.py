@@ -8,8 +8,8 @@ the programs it differentiates there — τ (and τ's runner-up ``second`` where
 accumulated and ranked as mode ``"auto"`` ranks them (operations before CSE, the first of
 equals).  One line per program: the winner, its cost, and each order's cost relative to it.
 The last lines: for each program kind, the orders that ever won (the study behind
-``anadyn.derivation.DTAU_ORDERS`` and ``HINV_ORDERS``: seeds 1–6 at 8, 10, 12 and 14 bodies, and
-``--seeds 2026 --sizes 20``).
+``anadyn.derivation.code.DTAU_ORDERS`` and ``HINV_ORDERS``: seeds 1–6 at 8, 10, 12 and 14
+bodies, and ``--seeds 2026 --sizes 20``).
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-import anadyn.derivation as derivation
+import anadyn.derivation.code as code
 from anadyn import derive
 from anadyn.symbolic.tangent import MODES, ONE, _accumulated, _cost
 from anadyn.verify.random_robots import random_model
@@ -40,14 +40,14 @@ def captured(model) -> dict:
         got["fd"] = by["fd"]
         raise _Stop
 
-    orig = derivation._derivative_programs
-    derivation._derivative_programs = hook
+    orig = code.derivative_programs
+    code.derivative_programs = hook
     try:
         derive(model)
     except _Stop:
         pass
     finally:
-        derivation._derivative_programs = orig
+        code.derivative_programs = orig
     return got
 
 

@@ -186,7 +186,7 @@ def test_the_searched_elimination_starts_from_the_greedy_one(monkeypatch):
     # won is handed that program's greedy derivative, computed once; the result is the one of
     # the search run from scratch
     import anadyn.dynamics.derivatives as dv
-    from anadyn.derivation import DTAU_SEARCH, DTAU_SEARCH_BELOW
+    from anadyn.derivation.code import DTAU_SEARCH, DTAU_SEARCH_BELOW
 
     calls = []
     plain = dv.tau_derivatives
@@ -216,7 +216,7 @@ def test_from_orders_from_bodies_on_the_orders_compared_are_those_that_won(monke
     # it) and markowitz-fill4 (seed 1, aligned axes); the derivatives compared only in
     # DTAU_ORDERS and HINV_ORDERS are those of every order
     import anadyn.dynamics.derivatives as dv
-    from anadyn.derivation import DTAU_ORDERS, HINV_ORDERS, ORDERS_FROM
+    from anadyn.derivation.code import DTAU_ORDERS, HINV_ORDERS, ORDERS_FROM
     from anadyn.symbolic.tangent import MODES
     from anadyn.verify.random_robots import random_model
 
@@ -241,9 +241,10 @@ def test_from_orders_from_bodies_on_the_orders_compared_are_those_that_won(monke
 
 @pytest.mark.parametrize("which", ["puma560", "random-drives"])
 def test_a_twin_with_the_spin_tensors_has_the_twins_programs_of_spin_free(which):
-    # what _programs does not build again for the twin with W_j: H, G and F, the same programs
-    # as the twin's; τ and h are not (that twin is a candidate for them)
-    from anadyn.derivation import SPIN_FREE, _recursion, _with_code_parts, _with_spin
+    # what standard_programs does not build again for the twin with W_j: H, G and F, the same
+    # programs as the twin's; τ and h are not (that twin is a candidate for them)
+    from anadyn.derivation.code import SPIN_FREE
+    from anadyn.derivation.stages import recursion, with_code_parts, with_spin
     from anadyn.dynamics.functions import standard_functions
     from anadyn.dynamics.regroup import regroup
     from anadyn.symbolic.program import build
@@ -251,8 +252,8 @@ def test_a_twin_with_the_spin_tensors_has_the_twins_programs_of_spin_free(which)
 
     rng = np.random.default_rng(3)
     model = load(which) if which == "puma560" else with_random_drives(random_model(rng, 4), rng)
-    alt = _with_code_parts(_recursion(regroup(model), None, {}), form3=False)
-    spun = _with_spin(alt)
+    alt = with_code_parts(recursion(regroup(model), None, {}), form3=False)
+    spun = with_spin(alt)
     names = ("tau", "h") + SPIN_FREE
     fs = {f.name: f for f in standard_functions(alt, names)}
     gs = {f.name: f for f in standard_functions(spun, names)}
@@ -289,23 +290,23 @@ def test_hinv_is_accumulated_once_for_every_base(monkeypatch):
 
 @pytest.mark.parametrize("name", ["puma560", "random8"])
 def test_the_derivative_programs_are_weighed_once_each_and_one_alone_not(monkeypatch, name):
-    # _derivative_programs weighs each candidate once (weight counts all of a program's
+    # derivative_programs weighs each candidate once (weight counts all of a program's
     # operations) and a choice of one not at all (from TWIN_ONLY_FROM bodies, for a chain with
     # oblique axes: one ∂τ, one ∂q̈); what it returns is what the first of the cheapest gives
-    import anadyn.derivation as derivation
+    import anadyn.derivation.code as code
     import anadyn.symbolic.program as program
     from anadyn.verify.random_robots import random_model
 
     plain, weighed, stage = program.weight, [], []
 
     def counted(p):
-        # the weighing of _derivative_programs itself (not that of a search, in tangent.py)
-        if stage and sys._getframe(1).f_code.co_filename == derivation.__file__:
+        # the weighing of derivative_programs itself (not that of a search, in tangent.py)
+        if stage and sys._getframe(1).f_code.co_filename == code.__file__:
             weighed.append(p)
         return plain(p)
 
     monkeypatch.setattr(program, "weight", counted)
-    derivatives = derivation._derivative_programs
+    derivatives = code.derivative_programs
 
     def recorded(*a):
         stage.append(a)
@@ -314,12 +315,12 @@ def test_the_derivative_programs_are_weighed_once_each_and_one_alone_not(monkeyp
         finally:
             stage.clear()
 
-    monkeypatch.setattr(derivation, "_derivative_programs", recorded)
+    monkeypatch.setattr(code, "derivative_programs", recorded)
     model = load(name) if name == "puma560" else \
         random_model(np.random.default_rng(2026), 8, name="random-8")
     dyn = derive(model)
     assert len({id(p) for p in weighed}) == len(weighed)
-    if model.N >= derivation.TWIN_ONLY_FROM:
+    if model.N >= code.TWIN_ONLY_FROM:
         assert weighed == []
     else:
         assert len(weighed) >= 3
@@ -332,7 +333,7 @@ def test_the_closure_cost_counts_each_needed_definition_once():
     """``_closure_cost`` (one walk, the definitions' reads kept between calls) is the cost of
     the expression plus that of every non-parameter definition of its closure
     (``Defs.closure``), repeated calls with one memo included."""
-    from anadyn.derivation import _closure_cost
+    from anadyn.derivation.stages import _closure_cost
     from anadyn.symbolic.defs import PARAM
     from anadyn.symbolic.ops import cost
     from tests.conftest import derived
@@ -358,7 +359,7 @@ def aside_chain():
     from anadyn.verify.random_robots import random_model
 
     mp = pytest.MonkeyPatch()
-    mp.setattr(derivation, "ASIDE_FROM", derivation.TWIN_ONLY_FROM)
+    mp.setattr(derivation, "ASIDE_FROM", derivation.code.TWIN_ONLY_FROM)
     model = random_model(np.random.default_rng(2026), 8, name="random-8")
     out = {}
     try:

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from anadyn import derive
-from anadyn.derivation import _recursion
+from anadyn.derivation.stages import recursion
 from anadyn.dynamics.derivatives import tau_derivatives
 from anadyn.dynamics.recursive_derivatives import recursive_tau_derivatives
 from anadyn.dynamics.regroup import reframe, regroup, shift_poles
@@ -31,13 +31,13 @@ def _evaluator(dyn, prog):
 def _recursions(model):
     """The recursions the derivation compares: the model's, the regrouped one's, the regrouped
     slid one's and the regrouped one's in Denavit–Hartenberg frames (turned bodies)."""
-    out = [_recursion(model), _recursion(regroup(model))]
+    out = [recursion(model), recursion(regroup(model))]
     shifted = shift_poles(model)
     if shifted is not model:
-        out.append(_recursion(regroup(shifted)))
+        out.append(recursion(regroup(shifted)))
     framed = reframe(model)
     if framed is not model:                         # turned body frames (numeric chains)
-        out.append(_recursion(regroup(framed)))
+        out.append(recursion(regroup(framed)))
     return out
 
 
@@ -128,7 +128,7 @@ def test_the_derivation_keeps_the_cheaper_program():
     dyn = derived("rx90")
     kept = weight(dyn.program("tau_derivatives"))
     ad = weight(tau_derivatives(dyn.program("tau")))
-    st = _recursion(dyn.model)
+    st = recursion(dyn.model)
     own = weight(build(st, recursive_tau_derivatives(st), params=dyn.params))
     assert kept <= min(ad, own)
     assert kept < ad

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import symengine as se
 
-from anadyn.derivation import _recursion, _with_code_parts, _with_spin
+from anadyn.derivation.stages import recursion, with_code_parts, with_spin
 from anadyn.dynamics.functions import standard_functions
 from anadyn.dynamics.regroup import reframe, regroup
 from anadyn.numeric.closure import compile_program
@@ -27,7 +27,7 @@ def _model(seed):
 
 
 def _programs(model, names=("tau", "H", "h", "G"), moment=False):
-    st = _with_spin(_with_code_parts(_recursion(model, None, {})), moment=moment)
+    st = with_spin(with_code_parts(recursion(model, None, {})), moment=moment)
     return {f.name: compile_program(build(st, f), []) for f in standard_functions(st, names)}
 
 

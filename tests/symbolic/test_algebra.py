@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 import symengine as se
 
-import anadyn.derivation as derivation
-from anadyn.derivation import _channels, _has_float_data, _recursion
+import anadyn.derivation.stages as stages
+from anadyn.derivation.stages import _channels, _has_float_data, recursion
 from anadyn.dynamics.regroup import reframe, regroup
 from anadyn.model.library import load_robot
 from anadyn.symbolic.algebra import _TEMPLATES, has_float
@@ -31,19 +31,19 @@ def test_channels_through_templates_are_the_plain_ones(monkeypatch, k):
     through the plain simplification of each coefficient; the templates are used (fewer choices
     than simplifications) and the exact models are taken as exact."""
     model = _models()[k]
-    fast = _recursion(model, None, {})
+    fast = recursion(model, None, {})
     assert not _has_float_data(model, fast.frames)
     asked = []
-    simp = derivation.ChannelAlgebra.simp
+    simp = stages.ChannelAlgebra.simp
 
     def counted(self, e, channel=None):
         asked.append(channel is not None)
         return simp(self, e, channel)
 
-    monkeypatch.setattr(derivation.ChannelAlgebra, "simp", counted)
+    monkeypatch.setattr(stages.ChannelAlgebra, "simp", counted)
     got = _channels(fast)
-    monkeypatch.setattr(derivation, "_has_float_data", lambda model, fr: True)
-    plain = _recursion(model, None, {})
+    monkeypatch.setattr(stages, "_has_float_data", lambda model, fr: True)
+    plain = recursion(model, None, {})
     want = _channels(plain)
     assert [[_layout(x) for x in row] for row in got[0]] == [[_layout(x) for x in row]
                                                              for row in want[0]]
@@ -61,7 +61,7 @@ def test_the_twin_in_denavit_hartenberg_frames_is_not_exact():
     model = random_model(np.random.default_rng(5), 5)
     framed = regroup(reframe(model))
     assert framed is not model
-    st = _recursion(framed, None, {})
+    st = recursion(framed, None, {})
     assert _has_float_data(framed, st.frames)
     _channels(st)
     assert (_TEMPLATES, tuple(st.frames.pairs)) not in st.defs.simplify_cache

@@ -49,7 +49,7 @@ def test_the_written_out_size_is_exact_up_to_the_bound():
     of the expression and, recursively, of each definition it reads that is not kept — exactly
     where that is at most ``max_size``, and some number above it otherwise — for bounds that
     stop it often and never."""
-    from anadyn.derivation import CONFIG_ATOMS
+    from anadyn.derivation.stages import CONFIG_ATOMS
     from anadyn.symbolic.compact import Compactor
     from anadyn.symbolic.ops import cost
     from tests.conftest import derived

@@ -126,7 +126,7 @@ def test_form3_programs_from_the_twin_alone_for_large_models(monkeypatch):
     the gyroscopic forces (no power) and h = C q̇.  TWIN_ONLY_FROM is lowered so that a 3-body
     chain runs the rule, and CSE_BLOCK so that its programs are eliminated block by block (τ
     against the reference too)."""
-    import anadyn.derivation as derivation
+    import anadyn.derivation.code as code
     import anadyn.symbolic.program as program
     from anadyn.numeric import reference as ref
     from anadyn.numeric.evaluate import Evaluator
@@ -144,7 +144,7 @@ def test_form3_programs_from_the_twin_alone_for_large_models(monkeypatch):
         built.extend((f.name, "together") for f in fs)
         return together(dyn, fs, **k)
 
-    monkeypatch.setattr(derivation, "TWIN_ONLY_FROM", 3)
+    monkeypatch.setattr(code, "TWIN_ONLY_FROM", 3)
     monkeypatch.setattr(program, "build", counted)
     monkeypatch.setattr(program, "build_together", counted_together)
     monkeypatch.setattr(program, "CSE_BLOCK", 25)
@@ -158,8 +158,8 @@ def test_form3_programs_from_the_twin_alone_for_large_models(monkeypatch):
     own = {name for name, twin in built if twin is False}
     twin = {name for name, is_twin in built if is_twin is True}
     joint = [name for name, how in built if how == "together"]
-    assert own.isdisjoint(derivation.TWIN_ONLY) and twin.isdisjoint(derivation.TWIN_ONLY)
-    assert sorted(joint) == sorted(derivation.TWIN_ONLY)     # once each, in one elimination
+    assert own.isdisjoint(code.TWIN_ONLY) and twin.isdisjoint(code.TWIN_ONLY)
+    assert sorted(joint) == sorted(code.TWIN_ONLY)     # once each, in one elimination
     assert {"tau", "H", "fd"} <= own                   # the others are still compared
     assert blocks and max(blocks) > 25
     ev, nm = Evaluator(dyn), model.numeric()

@@ -6,7 +6,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from anadyn import derivation, load
+from anadyn import load
+from anadyn.derivation import code, derive
 from anadyn.codegen import c_backend
 from anadyn.symbolic import footprint as fp
 from tests.conftest import derived
@@ -79,16 +80,16 @@ def test_leanest_keeps_the_cheapest_where_it_fits(monkeypatch):
     a = derived("puma560").program("tau_derivatives")
     b = derived("ur5").program("tau_derivatives")          # smaller code
     assert fp.footprint(b).code_bytes < fp.footprint(a).code_bytes
-    assert derivation._leanest(a, [a, b]) is a
+    assert code._leanest(a, [a, b]) is a
     monkeypatch.setattr(fp, "L1I_BUDGET", 1000)             # neither fits: the smaller
-    assert derivation._leanest(a, [a, b]) is b
-    assert derivation._leanest(a, [a]) is a
+    assert code._leanest(a, [a, b]) is b
+    assert code._leanest(a, [a]) is a
     # ... only if smaller by more than LEANER_BY (the estimate's error)
     ratio = fp.footprint(b).code_bytes / fp.footprint(a).code_bytes
-    monkeypatch.setattr(derivation, "LEANER_BY", 1 - ratio + 0.01)
-    assert derivation._leanest(a, [a, b]) is a
-    monkeypatch.setattr(derivation, "LEANER_BY", 1 - ratio - 0.01)
-    assert derivation._leanest(a, [a, b]) is b
+    monkeypatch.setattr(code, "LEANER_BY", 1 - ratio + 0.01)
+    assert code._leanest(a, [a, b]) is a
+    monkeypatch.setattr(code, "LEANER_BY", 1 - ratio - 0.01)
+    assert code._leanest(a, [a, b]) is b
 
 
 def test_a_dtau_that_does_not_fit_gives_way_to_less_code(monkeypatch):
@@ -98,7 +99,7 @@ def test_a_dtau_that_does_not_fit_gives_way_to_less_code(monkeypatch):
     assert fp.fits(kept)
     monkeypatch.setenv("ANADYN_DERIVE_JOBS", "1")
     monkeypatch.setattr(fp, "L1I_BUDGET", fp.footprint(kept).code_bytes - 1)
-    lean = derivation.derive(load("stanford")).program("tau_derivatives")
+    lean = derive(load("stanford")).program("tau_derivatives")
     assert fp.footprint(lean).code_bytes < fp.footprint(kept).code_bytes
     assert lean.ops.mul + lean.ops.add > kept.ops.mul + kept.ops.add
 
@@ -147,13 +148,13 @@ def test_narrowest_only_where_cheaper_at_16_registers_by_more_than_narrower_by(m
     dyn = derived("puma560")
     a, b = dyn.program("tau_derivatives"), dyn.narrow_program("tau_derivatives")
     assert b is not None and b is not a
-    assert fp.cost(b) < (1 - derivation.NARROWER_BY) * fp.cost(a)
-    assert derivation._narrowest(a, [a]) is None
-    assert derivation._narrowest(a, [a, b]) is b
-    assert derivation._narrowest(b, [a, b]) is None         # a costs more there
+    assert fp.cost(b) < (1 - code.NARROWER_BY) * fp.cost(a)
+    assert code._narrowest(a, [a]) is None
+    assert code._narrowest(a, [a, b]) is b
+    assert code._narrowest(b, [a, b]) is None         # a costs more there
     ratio = fp.cost(b) / fp.cost(a)
-    monkeypatch.setattr(derivation, "NARROWER_BY", 1 - ratio + 0.01)
-    assert derivation._narrowest(a, [a, b]) is None
+    monkeypatch.setattr(code, "NARROWER_BY", 1 - ratio + 0.01)
+    assert code._narrowest(a, [a, b]) is None
 
 
 def test_a_dtau_that_is_cheapest_at_16_registers_too_has_no_narrow_program():
