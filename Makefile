@@ -34,6 +34,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/derive_scaling.py --json build/bench/derive_scaling.json
 	$(BIN)/python bench/c_bench.py --json build/bench/c_bench.json
 	$(BIN)/python bench/deriv_bench.py --json build/bench/deriv_bench.json
+	$(BIN)/python bench/deriv_bench.py --iso --build build/deriv_bench_iso --json build/bench/deriv_bench_iso.json
 	$(BIN)/python bench/registers_bench.py --json build/bench/registers_bench.json
 	$(BIN)/python bench/numpy_bench.py
 	$(BIN)/python bench/compile_bench.py

@@ -346,6 +346,10 @@ def main(argv=None) -> int:
     ap.add_argument("--robots", nargs="*", default=None)
     ap.add_argument("--build", default="build/deriv_bench")
     ap.add_argument("--json", default=None)
+    ap.add_argument("--iso", action="store_true",
+                    help="build the C of anadyn and CasADi without -ffp-contract=fast, as GCC "
+                         "builds ISO C (-std=c99: no a*b + c contracted into an FMA but those "
+                         "the source writes as fma()); Pinocchio's C++ as always")
     ap.add_argument("--eigen", default=None,
                     help="Eigen's include directory (default: the cmeel-eigen wheel's)")
     args = ap.parse_args(argv)
@@ -357,6 +361,7 @@ def main(argv=None) -> int:
     if not (eigen / "Eigen").exists():
         print("deriv_bench: Eigen headers missing: pip install cmeel-eigen (make bench does)")
         return 1
+    c_flags = [f for f in FLAGS if not (args.iso and f == "-ffp-contract=fast")]
     rng = np.random.default_rng(2026)
     robots = []
     for n in names:
@@ -365,7 +370,7 @@ def main(argv=None) -> int:
         dyn = derive(model)
         progs = c_backend.programs(dyn)
         h, c = c_backend.write(dyn, build / n, progs)
-        if compiled_registers(c, FLAGS) == 16:      # the programs for 16 registers are timed
+        if compiled_registers(c, c_flags) == 16:      # the programs for 16 registers are timed
             progs = [dyn.narrow_program(p.name) or p for p in progs]
         ops = {p.name: dict(mul=p.ops.mul, add=p.ops.add, div=p.ops.div, trig=p.ops.trig)
                for p in progs}
@@ -387,7 +392,8 @@ def main(argv=None) -> int:
     for r in robots:
         for src, tag in ((r["source"], ""), (r["ca_source"], "_casadi")):
             o = build / f"{r['ident']}{tag}.o"
-            subprocess.run(["cc", "-std=c99", *FLAGS, "-w", "-c", src, "-o", str(o)], check=True)
+            subprocess.run(["cc", "-std=c99", *c_flags, "-w", "-c", src, "-o", str(o)],
+                           check=True)
             objs.append(str(o))
     print("deriv_bench: compiling the Pinocchio harness (a few minutes)...", flush=True)
     main_o = build / "deriv_main.o"
@@ -409,8 +415,8 @@ def main(argv=None) -> int:
     rows, moved = runs
     when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     where = machine.line(machine.describe("c++"))
-    print(f"\n{when}; {where}; {' '.join(FLAGS)}; median of {BLOCKS} blocks of "
-          f"{STATES} states\n")
+    print(f"\n{when}; {where}; C {' '.join(c_flags)}, C++ {' '.join(FLAGS)}; median of "
+          f"{BLOCKS} blocks of {STATES} states\n")
     print(tables(robots, rows))
     print("\n" + placement_table(robots, rows, moved))
     errs = {k: max(row[k] for row in rows) for k in rows[0] if k.startswith("err")}
@@ -422,8 +428,8 @@ def main(argv=None) -> int:
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(
-            dict(date=when, machine=where, flags=FLAGS, rows=rows, rows_moved=moved,
-                 ops={r["name"]: r["ops"] for r in robots}), indent=1))
+            dict(date=when, machine=where, flags=FLAGS, c_flags=c_flags, rows=rows,
+                 rows_moved=moved, ops={r["name"]: r["ops"] for r in robots}), indent=1))
     return 0
 
 

@@ -26,6 +26,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+import symengine as se
 
 from anadyn.codegen.printer import Printer
 from anadyn.symbolic.schedule import schedule
@@ -53,6 +54,10 @@ class CPrinter(Printer):
     pi = "3.141592653589793"
     #: print sums of three or more terms in the order of their operands' ready cycles
     order_sums = True
+    #: the macro of the source that takes a·b + c in one rounding (:meth:`_sum` writes each
+    #: product term of a sum into it; ``c_source.j2`` defines it as C99's ``fma`` where
+    #: ``<math.h>`` says that is fast, else as a·b + c); None: products and sums as written
+    fma = "ANADYN_FMA"
 
     def number(self, e) -> str:
         """A number as a C double literal (``2.0``, ``0.5``, ``1e-06``)."""
@@ -75,7 +80,9 @@ class CPrinter(Printer):
     def print(self, e) -> str:
         """As :meth:`Printer.print`, with sign x (Coulomb friction) as
         ``((double)(x > 0.0) - (double)(x < 0.0))``: +1, −1, and 0 at x = 0."""
-        if e.is_Add and len(e.args) >= 3 and self.ready is not None:
+        if e.is_Add and self.ready is not None and (len(e.args) >= 3 or self.fma is not None and
+                                                    any(self._fusable(_unsigned(a)[0])
+                                                        for a in e.args)):
             return self._sum(e)[0]
         if e.is_Function and type(e).__name__ == "sign":
             x = self.print(e.args[0])
@@ -106,22 +113,41 @@ class CPrinter(Printer):
         return max([self.time(a) for a in e.args] + [0]) + CALL
 
     def _sum(self, e) -> tuple[str, int]:
-        """(text, ready cycle) of a sum of three or more terms, added in the order that makes it
-        ready soonest: the two terms ready first are added first, their sum goes back among the
-        terms (so a long sum becomes a tree, and the term of a long chain, the moment of the next
-        body, comes in last)."""
+        """(text, ready cycle) of a sum of three or more terms, or of two of which one is a
+        product to fuse (:meth:`_fusable`), added in the order that makes it ready soonest: the
+        two terms ready first are added first, their sum goes back among the terms (so a long
+        sum becomes a tree, and the term of a long chain, the moment of the next body, comes in
+        last).  With :attr:`fma` each addition of a product term a·b (no division) is one fused
+        a·b + c, as GCC contracts under ``-ffp-contract=fast``, but written out, so that ISO C
+        builds (``-std=c99``, where GCC does not contract) fuse it too: of two products, the
+        one ready later is fused (the other is multiplied meanwhile); a is the product of the
+        factors but the one ready last, b that one.  (A sum of two terms and no product is
+        printed as written: on a Zen 5 the ∂τ of the PUMA 560 ran 2–3 % slower with those in
+        the order of this method, built with contraction.)"""
         import heapq
 
         heap = []
         for k, a in enumerate(e.args):
-            neg = a.is_Mul and a.args[0].is_Number and a.args[0] < 0 or a.is_Number and a < 0
-            b = -a if neg else a
-            heap.append((self.time(a), k, self.print(b), neg, b.is_Add))
+            b, neg = _unsigned(a)
+            heap.append((self.time(a), k, self.print(b), neg, b.is_Add, self._fusable(b)))
         heapq.heapify(heap)
         k = len(heap)
         while len(heap) > 1:
-            t1, _, x, nx, cx = heapq.heappop(heap)
-            t2, _, y, ny, cy = heapq.heappop(heap)
+            first, second = heapq.heappop(heap), heapq.heappop(heap)
+            if second[5] is not None or first[5] is not None:
+                fused, other = (second, first) if second[5] is not None else (first, second)
+                (x, y, t), (t_other, _, z, n_other, c_other, _) = fused[5], other
+                if fused[3] == n_other:                  # ±(x·y + z)
+                    text, neg = f"{self.fma}({x}, {y}, {z})", n_other
+                elif fused[3]:                           # z − x·y
+                    text, neg = f"{self.fma}({_negated(x)}, {y}, {z})", False
+                else:                                    # x·y − z
+                    text, neg = f"{self.fma}({x}, {y}, {_negated(z, c_other)})", False
+                heapq.heappush(heap, (max(t, t_other) + LAT, k, text, neg, False, None))
+                k += 1
+                continue
+            t1, _, x, nx, cx, _ = first
+            t2, _, y, ny, cy, _ = second
             x, y = (f"({x})" if cx else x), (f"({y})" if cy else y)
             if nx == ny:
                 text, neg = f"{x} + {y}", nx
@@ -129,10 +155,47 @@ class CPrinter(Printer):
                 text, neg = f"{x} - {y}", False
             else:
                 text, neg = f"{y} - {x}", False
-            heapq.heappush(heap, (max(t1, t2) + LAT, k, text, neg, True))
+            heapq.heappush(heap, (max(t1, t2) + LAT, k, text, neg, True, None))
             k += 1
-        t, _, text, neg, _ = heap[0]
+        t, _, text, neg, _, _ = heap[0]
         return (f"-({text})" if neg else text), t
+
+    def _fusable(self, b):
+        """(a, b, the cycle both are ready) — the texts of the two factors of a fused a·b + c —
+        of a product term ``b`` (positive; a square, cube or fourth power too) where
+        :attr:`fma` is set and it has no division; else None.  b is the factor ready last (the
+        first of equals), a the product of the others."""
+        if self.fma is None:
+            return None
+        if b.is_Pow and b.args[1].is_Integer and 2 <= int(b.args[1]) <= 4:     # x^k = x^(k−1)·x
+            base, k = b.args[0], int(b.args[1])
+            factors = [base if k == 2 else se.Pow(base, k - 1), base]
+        elif b.is_Mul and not any(f.is_Pow and f.args[1].is_Number and f.args[1] < 0
+                                  for f in b.args):
+            factors = list(b.args)
+        else:
+            return None
+        times = [self.time(f) for f in factors]
+        last = max(range(len(factors)), key=lambda i: (times[i], -i))
+        rest = factors[:last] + factors[last + 1:]
+        x = rest[0] if len(rest) == 1 else se.Mul(*rest)
+        y = factors[last]
+        text = self.print(x)
+        return (f"({text})" if x.is_Add else text), self.print(y), max(self.time(x), times[last])
+
+
+def _unsigned(a):
+    """(|a|, whether a is negative) of a term of a sum: a negative number or a product with a
+    negative numeric factor is printed as its negation, subtracted."""
+    neg = a.is_Mul and a.args[0].is_Number and a.args[0] < 0 or a.is_Number and a < 0
+    return (-a if neg else a), neg
+
+
+def _negated(text: str, compound: bool = False) -> str:
+    """−text: a name or a number with a leading minus, anything else (a sum, ``compound``, a
+    product, a call) as −(text) — GCC folds a negated product or FMA into the FMA that reads
+    it (vfmsub, vfnmadd), where −a·b, parsed (−a)·b, costs a negation of its own."""
+    return f"-{text}" if not compound and re.fullmatch(r"[\w.]+", text) else f"-({text})"
 
 
 LAT, CALL = 4, 20      # cycles of a floating-point addition or multiplication, and of a call
@@ -312,7 +375,9 @@ def render(dyn, progs=None, extras: bool = False, stem: str | None = None) -> tu
                name_width=max([8] + [len(f.name) for f in funcs]),
                guard=f"{c_name(stem).upper()}_H", NAME=prefix.upper(), header=f"{stem}.h",
                sincos=any(f.sincos or (f.narrow is not None and f.narrow.sincos) for f in funcs),
-               narrow=any(f.narrow is not None for f in funcs))
+               narrow=any(f.narrow is not None for f in funcs),
+               fma=any(f"{pr.fma}(" in line for g in funcs for h in (g, g.narrow) if h
+                       for line in h.body))
     return stem, render_template("c_header.j2", **ctx), \
         render_template("c_source.j2", **ctx)
 

@@ -179,8 +179,8 @@ HINV_ORDERS = ("markowitz", "markowitz-fill2", "markowitz-fill4")
 
 
 #: a candidate replaces the cheapest ∂τ that does not fit the instruction cache only if its
-#: estimated code is smaller by more than this fraction (the estimate's error: 3 % r.m.s., 8 % at
-#: most; :mod:`anadyn.symbolic.footprint`)
+#: estimated code is smaller by more than this fraction (the estimate's error: 2.3 % r.m.s.,
+#: 3.8 % at most; :mod:`anadyn.symbolic.footprint`)
 LEANER_BY = 0.05
 
 

@@ -8,8 +8,9 @@ call streams its code from L2 and takes a time that follows its bytes.  Measured
 with contraction into FMAs (GNU C), the one of fewest operations (2048/1705 mul/add, 32.6 KB)
 ran in 290 or 490 ns as its start moved by 16 bytes, an adjoint of the recursion (2258/1872,
 29.3 KB) in 323 ns at each of eight placements; compiled as ISO C99 (``-std=c99``, which in
-GCC turns the contraction off), every candidate exceeds the cache and the times follow the
-bytes: 36.9, 41.2, 44.7, 46.6 KB in 550, 625, 680, 705 ns.
+GCC turns the contraction off) before the C backend wrote its fused multiply–adds out
+(``ANADYN_FMA``), every candidate exceeded the cache and the times followed the bytes: 36.9,
+41.2, 44.7, 46.6 KB in 550, 625, 680, 705 ns.
 
 :func:`footprint` estimates the code of a program as the C backend prints it: its statements in
 the order of :func:`~anadyn.symbolic.schedule.schedule`, the values live between them held in
@@ -18,12 +19,16 @@ given up first (Belady's rule: a value is stored when first given up, loaded aga
 while not held; inputs are loaded from their arrays).  The bytes are then
 
     bytes ≈ BYTES_PER_OPERATION · (multiplications + additions + divisions)
-            + BYTES_PER_ACCESS · (loads + stores),
+            + BYTES_PER_ACCESS · (loads + stores) + BYTES_FIXED,
 
-the two constants fitted by least squares to the ISO C99 build (``-std=c99 -O3 -march=native``,
-GCC 12, AVX-512 with 32 registers) of 26 candidate ∂τ programs of the Panda, iiwa, PUMA 560,
-UR5, random6 and random6-aligned: 3 % error r.m.s., 8 % at most.  :func:`fits`: the estimate
-within L1I_BUDGET, the cache less what the caller's loop and the sine/cosine routine take.
+the three constants fitted by least squares to the ISO C99 build (``-std=c99 -O3
+-march=skylake-avx512``, GCC 12, 32 registers, the products and sums fused as the C backend
+writes them) of the 25 candidate ∂τ programs of the Panda, iiwa, PUMA 560, UR5, random6 and
+random6-aligned (2026-12-24): 2.3 % error r.m.s., 3.8 % at most, and the same against the
+build for this Zen 5 (``-march=native``: 2.2 %, 4.2 %).  BYTES_FIXED is mostly the sine/cosine
+routine inlined into the function.  (Fitted to the unfused code before, without it, the
+estimate was 3 % r.m.s. and 8 % at most off.)  :func:`fits`: the estimate within L1I_BUDGET,
+the cache less what the caller's loop takes.
 
 :func:`cost` estimates the time of a program that fits the cache, for a target of a given
 register file: x86 without AVX-512 has 16 vector registers (``-O2`` with no ``-march``,
@@ -48,9 +53,10 @@ from anadyn.symbolic.schedule import schedule
 REGISTERS = 32
 #: the vector registers of x86 without AVX-512 (SSE2, AVX, AVX2)
 NARROW_REGISTERS = 16
-BYTES_PER_OPERATION = 6.1
-BYTES_PER_ACCESS = 11.6
-#: 32 KiB of L1 instruction cache less 2 KiB for the caller and ``anadyn_sincos``
+BYTES_PER_OPERATION = 4.7
+BYTES_PER_ACCESS = 7.7
+BYTES_FIXED = 1900
+#: 32 KiB of L1 instruction cache less 2 KiB for the caller's loop and what else it runs
 L1I_BUDGET = 30 * 1024
 
 
@@ -67,7 +73,7 @@ class Footprint:
     def code_bytes(self) -> int:
         """The estimated bytes of machine code (module docstring)."""
         return round(BYTES_PER_OPERATION * self.operations
-                     + BYTES_PER_ACCESS * (self.loads + self.stores))
+                     + BYTES_PER_ACCESS * (self.loads + self.stores) + BYTES_FIXED)
 
 
 def statements(prog: Program) -> tuple[list, list]:
@@ -168,4 +174,5 @@ def fits(prog: Program) -> bool:
 
 
 __all__ = ["Footprint", "footprint", "fits", "cost", "spills", "statements", "REGISTERS",
-           "NARROW_REGISTERS", "L1I_BUDGET", "BYTES_PER_OPERATION", "BYTES_PER_ACCESS"]
+           "NARROW_REGISTERS", "L1I_BUDGET", "BYTES_PER_OPERATION", "BYTES_PER_ACCESS",
+           "BYTES_FIXED"]

@@ -230,8 +230,8 @@ bodies:
 
 def test_sums_ordered_by_ready_cycle_keep_their_value():
     """The C printer adds the terms of a sum in the order their operands are ready (a tree for a
-    long sum); at random operand times the printed text still evaluates to the expression,
-    negated sums -(a + b) and nested sums included."""
+    long sum), each product term fused into ANADYN_FMA; at random operand times the printed text
+    still evaluates to the expression, negated sums -(a + b), nested sums and powers included."""
     import math
     import random
 
@@ -244,7 +244,9 @@ def test_sums_ordered_by_ready_cycle_keep_their_value():
     def expr(depth):
         if depth == 0 or rnd.random() < 0.25:
             return rnd.choice(list(xs) + [se.Integer(rnd.randint(-3, 3)), se.Rational(-5, 7)])
-        kind = rnd.choice(["add", "add", "neg", "mul", "div"])
+        kind = rnd.choice(["add", "add", "neg", "mul", "div", "pow"])
+        if kind == "pow":                     # x^k, k ≤ 4, is fused as x^(k−1)·x + c
+            return se.Pow(expr(depth - 1), rnd.randint(2, 4))
         if kind == "add":
             return se.Add(*[expr(depth - 1) for _ in range(rnd.randint(2, 6))])
         if kind == "neg":                     # kept unevaluated, as folded programs have it
@@ -253,13 +255,24 @@ def test_sums_ordered_by_ready_cycle_keep_their_value():
             return se.Mul(*[expr(depth - 1) for _ in range(rnd.randint(2, 3))])
         return expr(depth - 1) / (se.Integer(5) + rnd.choice(xs) ** 2)
 
-    pr = c_backend.CPrinter()
+    # with the products of sums fused into ANADYN_FMA(a, b, c) = a·b + c, and without
+    fused = c_backend.CPrinter()
+    plain = c_backend.CPrinter()
+    plain.fma = None
+    env = {"math": math, fused.fma: lambda a, b, c: a * b + c}
+    calls = 0
     for _ in range(1500):
         e = expr(4)
-        pr.ready = {s: rnd.randint(0, 40) for s in xs}
-        got = eval(pr(e), {"math": math}, vals)
         want = float(e.subs({s: vals[str(s)] for s in xs}))
-        assert abs(got - want) <= 1e-12 * (1 + abs(want)), (e, pr(e))
+        ready = {s: rnd.randint(0, 40) for s in xs}
+        for pr in (fused, plain):
+            pr.ready = ready
+            text = pr(e)
+            got = eval(text, env, vals)
+            assert abs(got - want) <= 1e-12 * (1 + abs(want)), (e, text)
+        assert fused.fma not in pr(e)
+        calls += fused(e).count(fused.fma)
+    assert calls > 1000             # sums of products are fused: a wrong sign would show above
 
 
 def test_sincos_of_large_and_special_angles():
@@ -332,3 +345,66 @@ def test_the_program_is_chosen_by_the_targets_registers(flags, registers, tmp_pa
     if res.returncode:
         pytest.skip(f"the compiler cannot target {flags}: {res.stderr[:200]}")
     assert f"#define ANADYN_REGISTERS {registers}" in res.stdout.splitlines()
+
+
+def _host_has_fma() -> bool:
+    try:
+        return " fma " in f" {Path('/proc/cpuinfo').read_text()} ".replace("\n", " ")
+    except OSError:
+        return False
+
+
+def test_fused_multiply_adds_are_written_out(tmp_path):
+    # every addition of a product term is ANADYN_FMA(a, b, c): with FMA3 (x86-64-v3) GCC inlines
+    # fma() as one instruction even in ISO C, where it contracts nothing itself; -DANADYN_NO_FMA
+    # and a target without FMAs give a product and a sum (no call of libm's fma either way)
+    import ctypes
+    import platform
+    import re
+
+    if platform.machine() not in ("x86_64", "AMD64"):
+        pytest.skip("x86-64 targets")
+    dyn = derived("puma560")
+    _, c = c_backend.write(dyn, tmp_path)
+    assert c.read_text().count("ANADYN_FMA(") > 500
+
+    def asm(*flags):
+        res = subprocess.run([CC, "-std=c99", "-O2", *flags, "-S", "-o", "-", str(c)],
+                             capture_output=True, text=True)
+        if res.returncode:
+            pytest.skip(f"the compiler cannot target {flags}: {res.stderr[:200]}")
+        assert "fma@" not in res.stdout and "call\tfma" not in res.stdout
+        # scalar FMAs (GCC's vectoriser pairs a few products and sums into vfmsubadd…pd
+        # even where it contracts nothing else)
+        return len(re.findall(r"^\s*vfn?m(?:add|sub)\d{3}sd\b", res.stdout, re.M))
+
+    assert asm("-march=x86-64-v3") > 500
+    assert asm("-march=x86-64-v3", "-DANADYN_NO_FMA") == 0
+    assert asm("-march=x86-64") == 0
+    if not _host_has_fma():
+        return
+    # both builds give the closed form's τ and ∂τ; they round differently (fused or not)
+    ev = Evaluator(dyn)
+    q, dq, ddq = random_states(dyn.N, 30, seed=12)
+    want = np.array([ev.tau(x, v, a) for x, v, a in zip(q, dq, ddq)])
+    A, B = ev.tau_derivatives(q, dq, ddq)
+    ptr = ctypes.POINTER(ctypes.c_double)
+    got = {}
+    for tag, flags in (("fma", []), ("plain", ["-DANADYN_NO_FMA"])):
+        lib = tmp_path / f"{tag}.so"
+        subprocess.run([CC, "-std=c99", "-O2", "-march=x86-64-v3", *flags, "-shared", "-fPIC",
+                        str(c), "-o", str(lib), "-lm"], check=True)
+        so = ctypes.CDLL(str(lib))
+        rows = []
+        for x, v, a in zip(q, dq, ddq):
+            tau, d1, d2 = np.zeros(dyn.N), np.zeros((dyn.N, dyn.N)), np.zeros((dyn.N, dyn.N))
+            args = [np.ascontiguousarray(y).ctypes.data_as(ptr) for y in (x, v, a, tau, d1, d2)]
+            so.puma560_tau(*args[:4])
+            so.puma560_tau_derivatives(*args[:3], *args[4:])
+            rows.append(np.concatenate([tau, d1.ravel(), d2.ravel()]))
+        got[tag] = np.array(rows)
+        N2 = dyn.N * dyn.N
+        assert rel_error(got[tag][:, :dyn.N], want, 1.0) < 1e-12
+        assert rel_error(got[tag][:, dyn.N:dyn.N + N2].reshape(A.shape), A, 1.0) < 1e-12
+        assert rel_error(got[tag][:, dyn.N + N2:].reshape(B.shape), B, 1.0) < 1e-12
+    assert not np.array_equal(got["fma"], got["plain"])

@@ -116,8 +116,8 @@ def test_the_arms_dtau_fits_the_instruction_cache(robot):
 @pytest.mark.parametrize("robot", ["puma560", "iiwa14"])
 def test_the_estimate_is_near_what_gcc_makes(robot, tmp_path):
     # the ∂τ built as the constants were fitted (ISO C99, -O3, 32 vector registers: AVX-512,
-    # compiled only, for any x86-64 host), its size read from the object's symbol table
-    # (estimate / size 0.99 and 1.09 on 2026-12-23, GCC 12)
+    # compiled only, for any x86-64 host; its FMAs written out), its size read from the
+    # object's symbol table (estimate / size 1.03 and 1.02 on 2026-12-24, GCC 12)
     dyn = derived(robot)
     prog = dyn.program("tau_derivatives")
     _, c = c_backend.write(dyn, tmp_path, c_backend.programs(dyn, names=("tau_derivatives",)))
@@ -127,7 +127,7 @@ def test_the_estimate_is_near_what_gcc_makes(robot, tmp_path):
     if res.returncode:
         pytest.skip(f"the compiler cannot target AVX-512: {res.stderr[:200]}")
     size = _dtau_size(obj)
-    assert abs(fp.footprint(prog).code_bytes / size - 1) < 0.15, (fp.footprint(prog), size)
+    assert abs(fp.footprint(prog).code_bytes / size - 1) < 0.08, (fp.footprint(prog), size)
 
 
 def _dtau_size(obj) -> int:
@@ -168,8 +168,9 @@ def test_a_dtau_that_is_cheapest_at_16_registers_too_has_no_narrow_program():
 @pytest.mark.parametrize("robot", ["puma560", "iiwa14"])
 def test_the_program_for_16_registers_is_less_code_there(robot, tmp_path):
     # built for x86-64-v3 (AVX2: 16 vector registers), compiled only, once with each program:
-    # the one for 16 keeps fewer values live, so GCC spills fewer and makes less code (0.92 and
-    # 0.85 of the other's on 2026-12-24, GCC 12; the PUMA 560 with its drives)
+    # the one for 16 keeps fewer values live, so GCC spills fewer and makes less code (0.86 and
+    # 0.82 of the other's on 2026-12-24 with the FMAs written out, GCC 12; the PUMA 560 with its
+    # drives)
     dyn = derived(robot)
     _, c = c_backend.write(dyn, tmp_path, c_backend.programs(dyn, names=("tau_derivatives",)))
     sizes = []

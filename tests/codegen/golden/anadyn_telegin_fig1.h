@@ -58,8 +58,8 @@
  *   fd_derivatives    457    297      7      6      0
  *
  * C99, libm only; no allocation, no global state.  H is row-major N x N.
- * With GCC, -std=c99 (any ISO C mode) also turns off fusing a*b + c into one FMA
- * instruction; where the target has FMAs (-march=native), add -ffp-contract=fast.
+ * Each a*b + c is written ANADYN_FMA(a, b, c): one fused multiply-add where <math.h>
+ * says the target has a fast one (FP_FAST_FMA), in ISO C modes too; -DANADYN_NO_FMA: none.
  */
 #ifndef ANADYN_TELEGIN_FIG1_H
 #define ANADYN_TELEGIN_FIG1_H
