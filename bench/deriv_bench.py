@@ -1,7 +1,9 @@
 """make bench: anadyn's closed-form derivatives and tip kinematics vs Pinocchio and CasADi's AD.
 
-For every robot, in one C++ process, with the same compiler flags (-O3 -march=native) and at the
-same random states, it times
+For every robot, in one C++ process, with the same compiler flags (c_bench's FLAGS: -O3
+-march=native -DNDEBUG -ffp-contract=fast; with ``--iso`` the two C sides without
+-ffp-contract=fast, as GCC builds ISO C, where it contracts nothing: anadyn's C still fuses the
+products it writes as ``ANADYN_FMA``, CasADi's none) and at the same random states, it times
 
 * ``<name>_tau_derivatives`` (∂τ/∂q, ∂τ/∂q̇) against ``pinocchio::computeRNEADerivatives`` and
   against CasADi's AD of a robot-specific Newton–Euler compiled to C

@@ -81,7 +81,7 @@ class CPrinter(Printer):
         """As :meth:`Printer.print`, with sign x (Coulomb friction) as
         ``((double)(x > 0.0) - (double)(x < 0.0))``: +1, −1, and 0 at x = 0."""
         if e.is_Add and self.ready is not None and (len(e.args) >= 3 or self.fma is not None and
-                                                    any(self._fusable(_unsigned(a)[0])
+                                                    any(_factors(_unsigned(a)[0])
                                                         for a in e.args)):
             return self._sum(e)[0]
         if e.is_Function and type(e).__name__ == "sign":
@@ -165,15 +165,8 @@ class CPrinter(Printer):
         of a product term ``b`` (positive; a square, cube or fourth power too) where
         :attr:`fma` is set and it has no division; else None.  b is the factor ready last (the
         first of equals), a the product of the others."""
-        if self.fma is None:
-            return None
-        if b.is_Pow and b.args[1].is_Integer and 2 <= int(b.args[1]) <= 4:     # x^k = x^(k−1)·x
-            base, k = b.args[0], int(b.args[1])
-            factors = [base if k == 2 else se.Pow(base, k - 1), base]
-        elif b.is_Mul and not any(f.is_Pow and f.args[1].is_Number and f.args[1] < 0
-                                  for f in b.args):
-            factors = list(b.args)
-        else:
+        factors = None if self.fma is None else _factors(b)
+        if factors is None:
             return None
         times = [self.time(f) for f in factors]
         last = max(range(len(factors)), key=lambda i: (times[i], -i))
@@ -182,6 +175,17 @@ class CPrinter(Printer):
         y = factors[last]
         text = self.print(x)
         return (f"({text})" if x.is_Add else text), self.print(y), max(self.time(x), times[last])
+
+
+def _factors(b):
+    """The factors of a product term ``b`` that can be fused into a·b + c — its arguments, or
+    x^(k−1) and x for x^k, k = 2 … 4 —; None for anything else (a sum, a call, a division)."""
+    if b.is_Pow and b.args[1].is_Integer and 2 <= int(b.args[1]) <= 4:
+        base, k = b.args[0], int(b.args[1])
+        return [base if k == 2 else se.Pow(base, k - 1), base]
+    if b.is_Mul and not any(f.is_Pow and f.args[1].is_Number and f.args[1] < 0 for f in b.args):
+        return list(b.args)
+    return None
 
 
 def _unsigned(a):
