@@ -379,7 +379,8 @@ def test_fused_multiply_adds_are_written_out(tmp_path):
         return len(re.findall(r"^\s*vfn?m(?:add|sub)\d{3}sd\b", res.stdout, re.M))
 
     assert asm("-march=x86-64-v3") > 500
-    assert asm("-march=x86-64-v3", "-DANADYN_NO_FMA") == 0
+    # (-ffp-contract=off: GCC's ISO C default, not clang's, which contracts a·b + c itself)
+    assert asm("-march=x86-64-v3", "-DANADYN_NO_FMA", "-ffp-contract=off") == 0
     assert asm("-march=x86-64") == 0
     if not _host_has_fma():
         return
@@ -390,7 +391,7 @@ def test_fused_multiply_adds_are_written_out(tmp_path):
     A, B = ev.tau_derivatives(q, dq, ddq)
     ptr = ctypes.POINTER(ctypes.c_double)
     got = {}
-    for tag, flags in (("fma", []), ("plain", ["-DANADYN_NO_FMA"])):
+    for tag, flags in (("fma", []), ("plain", ["-DANADYN_NO_FMA", "-ffp-contract=off"])):
         lib = tmp_path / f"{tag}.so"
         subprocess.run([CC, "-std=c99", "-O2", "-march=x86-64-v3", *flags, "-shared", "-fPIC",
                         str(c), "-o", str(lib), "-lm"], check=True)
