@@ -54,8 +54,9 @@ def standard_programs(st: Stages, reuse, step, aside: bool = False) -> tuple:
     with oblique axes that twin's alone, below TWIN_ONLY_FROM bodies); τ's best without the
     Denavit–Hartenberg twin where
     that twin won τ as the extra candidate of a chain without oblique axes, else None).  With
-    ``aside`` (from ASIDE_FROM bodies on) the programs of TWIN_ONLY are None (:func:`twin_form3`'s
-    in their place, :func:`_derive_paused`) and the first twin has no channels."""
+    ``aside`` (from ASIDE_FROM bodies on) the programs of TWIN_ONLY are None
+    (:func:`~anadyn.derivation.twin_form3`'s in their place,
+    :func:`~anadyn.derivation._derive_paused`) and the first twin has no channels."""
     from anadyn.dynamics.functions import standard_functions
     from anadyn.dynamics.regroup import has_oblique_axes, reframe, regroup, shift_poles
     from anadyn.symbolic.program import build, build_together, weight
