@@ -1,10 +1,13 @@
 """make bench: the JAX backend vmapped over a large batch, against the vectorised batch C.
 
-For each robot, B random states (default 10⁶; ``--states``): the per-state time of
-``jax.jit(jax.vmap(tau))`` of the module ``anadyn derive --jax`` writes (64-bit, the arrays
-already on the device, ``block_until_ready``) and of ``anadyn.compile(robot).tau`` (the
-vectorised batch C, one call over the batch), best of 5 after a warm-up, both in this process,
-and the largest difference between the two relative to the largest |τ|.
+For each robot and each of τ, H and q̈ (``--functions``), B random states (default 10⁶;
+``--states``): the per-state time of ``jax.jit(jax.vmap(f))`` of the module ``anadyn derive
+--jax`` writes (64-bit, the arrays already on the device, ``block_until_ready``) and of
+``anadyn.compile(robot).f`` (the vectorised batch C, one call over the batch), best of 5 after a
+warm-up, both in this process, and the largest difference between the two relative to the
+largest |f|.  ``dtau`` (on B/10 states) is JAX's reverse-mode ``jax.jacrev(tau, (0, 1))``
+against the closed-form ∂τ/∂q, ∂τ/∂q̇ of the C (``tau_derivatives``, a loop of the scalar
+function).
 
 JAX runs on whatever device it finds: a GPU when one is installed (``jax[cuda12]``), else the
 CPU — the header line says which.  The figures of the issue asked for a GPU; without one they
@@ -36,6 +39,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--states", type=int, default=1_000_000)
     ap.add_argument("--robots", nargs="*", default=ROBOTS)
+    ap.add_argument("--functions", nargs="*", default=["tau", "H", "fd", "dtau"],
+                    choices=["tau", "H", "fd", "dtau"])
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
     try:
@@ -61,26 +66,34 @@ def main(argv=None) -> int:
         arm = anadyn.compile(dyn)
         mod = load_module(jax_backend.render(dyn, title=name), f"jax_{name.replace('-', '_')}")
         N = dyn.N
-        q, dq, ddq = (rng.uniform(-1, 1, (a.states, N)) for _ in range(3))
-        args = [jax.device_put(x) for x in (q, dq, ddq)]
-        p = list(arm.p) if dyn.params else None
-        f = jax.jit(jax.vmap(mod.tau if p is None else
-                             (lambda x, v, w: mod.tau(x, v, w, np.array(p)))))
-        t_jax = warm_best(lambda: f(*args).block_until_ready())
-        t_c = warm_best(lambda: arm.tau(q, dq, ddq))
-        err = float(np.abs(np.asarray(f(*args)) - arm.tau(q, dq, ddq)).max()
-                    / np.abs(arm.tau(q, dq, ddq)).max())
-        rows.append(dict(robot=name, N=N, jax_ns=1e9 * t_jax / a.states,
-                         c_ns=1e9 * t_c / a.states, batch=arm.batch, err=err,
-                         device=device.platform))
-        r = rows[-1]
-        print(f"  {name}: jax {r['jax_ns']:.1f} ns/state, C ({r['batch']}) {r['c_ns']:.1f} "
-              f"ns/state, jax/C {r['jax_ns'] / r['c_ns']:.2f}, max rel diff {err:.1e}",
-              flush=True)
-    print("\n| robot | JAX jit(vmap) ns/state | batch C ns/state | JAX / C | max diff |")
-    print("|---|---|---|---|---|")
+        x = [rng.uniform(-1, 1, (a.states, N)) for _ in range(3)]
+        p = [np.array(arm.p)] if dyn.params else []
+        for fn in a.functions:
+            B = a.states // 10 if fn == "dtau" else a.states
+            args = [v[:B] for v in (x[:1] if fn == "H" else x)]
+            on_device = [jax.device_put(v) for v in args]
+            if fn == "dtau":
+                f = jax.jit(jax.vmap(jax.jacrev(lambda *s: mod.tau(*s, *p), argnums=(0, 1))))
+                c = arm.tau_derivatives
+            else:
+                g = getattr(mod, fn)
+                f = jax.jit(jax.vmap(lambda *s, g=g: g(*s, *p)))
+                c = getattr(arm, fn)
+            t_jax = warm_best(lambda: jax.block_until_ready(f(*on_device)))
+            t_c = warm_best(lambda: c(*args))
+            ref, got = np.asarray(c(*args)), np.asarray(f(*on_device))
+            err = float(np.abs(got - ref).max() / np.abs(ref).max())
+            rows.append(dict(robot=name, N=N, function=fn, states=B, jax_ns=1e9 * t_jax / B,
+                             c_ns=1e9 * t_c / B, batch=arm.batch if fn != "dtau" else "scalar",
+                             err=err, device=device.platform))
+            r = rows[-1]
+            print(f"  {name} {fn}: jax {r['jax_ns']:.1f} ns/state, C ({r['batch']}) "
+                  f"{r['c_ns']:.1f} ns/state, jax/C {r['jax_ns'] / r['c_ns']:.2f}, "
+                  f"max rel diff {err:.1e}", flush=True)
+    print("\n| robot | function | JAX jit(vmap) ns/state | batch C ns/state | JAX / C | max diff |")
+    print("|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['robot']} | {r['jax_ns']:.1f} | {r['c_ns']:.1f} | "
+        print(f"| {r['robot']} | {r['function']} | {r['jax_ns']:.1f} | {r['c_ns']:.1f} | "
               f"{r['jax_ns'] / r['c_ns']:.2f} | {r['err']:.1e} |")
     if a.json:
         Path(a.json).parent.mkdir(parents=True, exist_ok=True)

@@ -11,10 +11,21 @@ Each program (:mod:`anadyn.symbolic.program`) becomes a module-level function of
 
 ``p`` (the vector of the model's symbolic parameters) is the last argument, defaulting to
 ``P_DEFAULT`` when the model gives every parameter a value, and absent for a model without
-parameters.  The bodies are straight-line: reads, scalar assignments and one ``jnp.stack`` (no
-in-place writes), so ``jax.jit``, ``jax.vmap`` (batches) and ``jax.grad``/``jax.jacobian`` apply.
-The module switches JAX to 64-bit floats (``jax_enable_x64``) when imported and imports nothing
-but JAX.
+parameters.  The bodies are straight-line: the inputs' elements read by ``_split``, scalar
+assignments, and the outputs put in place by ``_assemble`` (no in-place writes), so ``jax.jit``,
+``jax.vmap`` (batches) and ``jax.grad``/``jax.jacobian`` apply.  The module switches JAX to
+64-bit floats (``jax_enable_x64``) when imported and imports nothing but JAX.
+
+``_assemble`` (in the template) writes the output array as a chain of selects on the element
+index, ``out = where(k == i, y_i, out)``, a matrix as the selects of its rows, not as
+``jnp.stack``: XLA:CPU's fusion emitters (JAX 0.10) evaluate the shared graph again for every
+operand of a concatenate fused with it, so a stacked Panda τ under ``jit(vmap(...))`` took
+10.6 µs per state, and with the selects it takes 34 ns (``bench/jax_batch_bench.py``).  A
+select, unlike a sum of one-hot products, leaves a non-finite element where it is.  For the
+same reason ``_split`` (a ``jax.custom_jvp``) reads a vector's elements by slices, and their
+tangents by masked sums, Σ_k [k = i] ẋ_k: reverse mode transposes those into a sum of masked
+vectors, where it transposed the slices into a sum of pads (``jax.jacrev`` of the Panda's τ
+under ``vmap``: 37 µs per state with slices, 1.0 µs with the masked sums).
 """
 from __future__ import annotations
 
@@ -45,18 +56,23 @@ def render(dyn, programs=None, *, title: str, p_default=None) -> str:
     functions = []
     for prog in programs:
         names = {str(x) for x, _, _ in prog.reads} | {str(x) for x, _ in prog.assignments}
-        pr.avoid({"jax", "jnp", "p", "out", "P_DEFAULT", "N", "PARAMS", *prog.inputs,
-                  prog.name, *keyword.kwlist}, names)
+        pr.avoid({"jax", "jnp", "p", "_assemble", "_row", "_split", "_split_jvp", "P_DEFAULT", "N",
+                  "PARAMS", *prog.inputs, *(f"_{a}" for a in (*prog.inputs, "p")), prog.name,
+                  *keyword.kwlist}, names)
         body = [f"{a} = jnp.asarray({a}, dtype=jnp.float64)" for a in prog.inputs]
         if n_p:
             body.append("p = jnp.asarray(p, dtype=jnp.float64)")
-        body += [f"{pr(x)} = {a}[{i}]" for x, a, i in prog.reads]
+        split = []
+        for x, a, i in prog.reads:
+            if a not in split:
+                split.append(a)
+                body.append(f"_{a} = _split({a})")
+            body.append(f"{pr(x)} = _{a}[{i}]")
         body += [f"{pr(x)} = {pr(e)}" for x, e in prog.assignments]
         outs = [pr(e) if e != 0 else "0.0" for e in prog.outputs]
-        body.append("out = jnp.stack([")
+        body.append(f"return _assemble({tuple(prog.shape)!r}, [")
         body += [f"    {o}," for o in outs]
-        body.append("])" if len(prog.shape) == 1 else f"]).reshape({tuple(prog.shape)!r})")
-        body.append("return out")
+        body.append("])")
         functions.append(dict(name=prog.name, args=", ".join(list(prog.inputs) + p_arg),
                               shape=tuple(prog.shape), doc=prog.doc, body=body))
     return render_template("jax_module.j2", functions=functions, **ctx)

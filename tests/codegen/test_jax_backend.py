@@ -109,6 +109,7 @@ def test_jax_jacobian(name):
     p = [np.array(p_vector(dyn, vals))] if dyn.params else []
     mod, num = module(dyn), numpy_module(dyn)
     jac = jax.jit(jax.jacobian(mod.tau, argnums=(0, 1, 2)))
+    fwd = jax.jit(jax.jacfwd(mod.tau, argnums=(0, 1, 2)))
     T = jax.grad(lambda q, dq: 0.5 * dq @ mod.H(q, *p) @ dq, argnums=1)
     for x in states(dyn.N, 2, seed=4):
         Jq, Jdq, Jddq = jac(*x, *p)
@@ -116,7 +117,25 @@ def test_jax_jacobian(name):
         assert close(Jq, Fq, 1e-11) and close(Jdq, Fdq, 1e-11)
         H = mod.H(x[0], *p)
         assert close(Jddq, H, 1e-12)
+        assert all(close(a, b, 1e-12) for a, b in zip(fwd(*x, *p), (Jq, Jdq, Jddq)))
         assert close(T(x[0], x[1]), H @ x[1], 1e-12)
+
+
+def test_second_derivatives_through_the_reads():
+    """jax.hessian of w·τ(q, q̇, q̈) with respect to q (forward over reverse, through the
+    custom JVP of the reads) equals central differences of jax.grad, 1e-6 relative."""
+    dyn = derived("puma560")
+    mod = module(dyn)
+    q, dq, ddq = states(dyn.N, 1, seed=7)[0]
+    w = np.linspace(0.5, 1.5, dyn.N)
+
+    def f(x):
+        return w @ mod.tau(x, dq, ddq)
+
+    hess, grad = jax.jit(jax.hessian(f)), jax.jit(jax.grad(f))
+    eps = 1e-5
+    fd = np.array([(grad(q + eps * e) - grad(q - eps * e)) / (2 * eps) for e in np.eye(dyn.N)])
+    assert close(hess(q), fd, 1e-6) and close(hess(q), hess(q).T, 1e-12)
 
 
 def test_the_module_needs_only_jax_and_enables_64_bit(monkeypatch):
@@ -131,3 +150,24 @@ def test_the_module_needs_only_jax_and_enables_64_bit(monkeypatch):
     assert [ln for ln in src.splitlines() if ln.startswith(("import", "from"))] == \
         ["import jax", "import jax.numpy as jnp"]
     assert jax.config.jax_enable_x64 and mod.G(np.zeros(4)).dtype == np.float64
+
+
+def test_outputs_are_selected_into_place_not_concatenated():
+    """Every function, its jacrev and its jacfwd, under jit(vmap(...)), lower without a
+    concatenate or a pad (XLA:CPU's fusion emitters evaluate the shared graph again for each
+    operand of a fused concatenate: 10.6 µs against 34 ns per state for the Panda's τ, and
+    37 µs against 1.0 µs for its jacrev, where the slices' transposes were pads);
+    ``_assemble`` leaves a non-finite element where it is, literal zeros as zeros, and lays
+    the values out row-major."""
+    dyn = derived("puma560")
+    mod = module(dyn)
+    for prog in framework.select(dyn):
+        cols = [np.zeros((3, dyn.N)) for _ in prog.inputs]
+        f = getattr(mod, prog.name)
+        argnums = tuple(range(len(prog.inputs)))
+        for g in (f, jax.jacrev(f, argnums), jax.jacfwd(f, argnums)):
+            hlo = jax.jit(jax.vmap(g)).lower(*cols).as_text()
+            assert "concatenate" not in hlo and "stablehlo.pad" not in hlo, prog.name
+    out = np.asarray(mod._assemble((2, 3), [np.inf, 1.0, 0.0, -2.0, np.nan, 0.0]))
+    assert out.shape == (2, 3) and out[0, 0] == np.inf and np.isnan(out[1, 1])
+    assert list(out[0, 1:]) == [1.0, 0.0] and out[1, 0] == -2.0 and out[1, 2] == 0.0
