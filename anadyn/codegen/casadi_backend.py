@@ -10,6 +10,9 @@ name, ready for CasADi's Opti, ``nlpsol`` or acados:
     fd(q, dq, Q[, p]) -> ddq           q̈ = H⁻¹(Q − h − G (− F))
     fk(q[, p]) -> T,  jacobian(q[, p]) -> J   (where the derivation has them)
 
+and any other program asked for by name; one of several outputs (``tau_derivatives``,
+``fd_derivatives``, ``fk_jacobian``) has one output per part, named after it.
+
 Inputs are column vectors (``N``×1, ``p`` of len(PARAMS)); ``p`` is the last input, present
 only when the model keeps symbolic parameters.  Matrix outputs are built element by element
 (``out[i, j] = …``), so CasADi's column-major storage never transposes them.  The module
@@ -18,6 +21,7 @@ imports nothing but CasADi.
 from __future__ import annotations
 
 import keyword
+import math
 
 from anadyn.codegen import framework
 from anadyn.codegen.printer import Printer
@@ -50,19 +54,25 @@ def render(dyn, programs=None, *, title: str, p_default=None) -> str:
         args = list(prog.inputs) + (["p"] if n_p else [])
         names = {str(x) for x, _, _ in prog.reads} | {str(x) for x, _ in prog.assignments}
         pr.avoid({"ca", "p", "out", "P_DEFAULT", "N", "PARAMS", *prog.inputs, prog.name,
-                  f"_{prog.name}", *keyword.kwlist}, names)
+                  f"_{prog.name}", *(pname for pname, _ in prog.parts), *keyword.kwlist}, names)
         body = [f'{a} = ca.SX.sym("{a}", {ctx["N"]})' for a in prog.inputs]
         if n_p:
             body.append(f'p = ca.SX.sym("p", {n_p})')
         body += [f"{pr(x)} = {a}[{i}]" for x, a, i in prog.reads]
         body += [f"{pr(x)} = {pr(e)}" for x, e in prog.assignments]
-        body.append(f"out = ca.SX.zeros({', '.join(map(str, _shape2(prog.shape)))})")
-        body += [f"out[{framework.index(idx, prog.shape)}] = {pr(e)}"
-                 for idx, e in enumerate(prog.outputs) if e != 0]
-        body.append(f'return ca.Function("{prog.name}", [{", ".join(args)}], [out], '
-                    f'{args!r}, [{out!r}])'.replace("'", '"'))
+        parts = prog.out_parts
+        outs = [out] if len(parts) == 1 else [pname for pname, _, _ in parts]
+        for var, (_, shape, first) in zip(["out"] if len(parts) == 1 else outs, parts):
+            body.append(f"{var} = ca.SX.zeros({', '.join(map(str, _shape2(shape)))})")
+            body += [f"{var}[{framework.index(idx, shape)}] = {pr(e)}"
+                     for idx, e in enumerate(prog.outputs[first:first + math.prod(shape)])
+                     if e != 0]
+        body.append(f'return ca.Function("{prog.name}", [{", ".join(args)}], '
+                    f'[{", ".join(["out"] if len(parts) == 1 else outs)}], '
+                    f'{args!r}, {outs!r})'.replace("'", '"'))
+        returns = ", ".join(f"{o}, shape {tuple(sh)!r}" for o, (_, sh, _) in zip(outs, parts))
         functions.append(dict(name=prog.name, signature=f"{prog.name}({', '.join(args)}) -> "
-                              f"{out}, shape {tuple(prog.shape)!r}", doc=prog.doc, body=body))
+                              f"{returns}", doc=prog.doc, body=body))
     return render_template("casadi_module.j2", functions=functions, **ctx)
 
 

@@ -9,6 +9,9 @@ Each program (:mod:`anadyn.symbolic.program`) becomes a module-level function of
     fd(q, dq, Q[, p]) -> (N,)          q̈ = H⁻¹(Q − h − G (− F))
     fk(q[, p]), jacobian(q[, p])       (where the derivation has them)
 
+and any other program asked for by name; one of several outputs (``tau_derivatives``,
+``fd_derivatives``, ``fk_jacobian``) returns the tuple of its parts.
+
 ``p`` (the vector of the model's symbolic parameters) is the last argument, defaulting to
 ``P_DEFAULT`` when the model gives every parameter a value, and absent for a model without
 parameters.  The bodies are straight-line: the inputs' elements read by ``_split``, scalar
@@ -30,6 +33,7 @@ under ``vmap``: 37 µs per state with slices, 1.0 µs with the masked sums).
 from __future__ import annotations
 
 import keyword
+import math
 
 from anadyn.codegen import framework
 from anadyn.codegen.printer import Printer
@@ -58,7 +62,7 @@ def render(dyn, programs=None, *, title: str, p_default=None) -> str:
         names = {str(x) for x, _, _ in prog.reads} | {str(x) for x, _ in prog.assignments}
         pr.avoid({"jax", "jnp", "p", "_assemble", "_row", "_split", "_split_jvp", "P_DEFAULT", "N",
                   "PARAMS", *prog.inputs, *(f"_{a}" for a in (*prog.inputs, "p")), prog.name,
-                  *keyword.kwlist}, names)
+                  *(pname for pname, _ in prog.parts), *keyword.kwlist}, names)
         body = [f"{a} = jnp.asarray({a}, dtype=jnp.float64)" for a in prog.inputs]
         if n_p:
             body.append("p = jnp.asarray(p, dtype=jnp.float64)")
@@ -70,9 +74,17 @@ def render(dyn, programs=None, *, title: str, p_default=None) -> str:
             body.append(f"{pr(x)} = _{a}[{i}]")
         body += [f"{pr(x)} = {pr(e)}" for x, e in prog.assignments]
         outs = [pr(e) if e != 0 else "0.0" for e in prog.outputs]
-        body.append(f"return _assemble({tuple(prog.shape)!r}, [")
-        body += [f"    {o}," for o in outs]
-        body.append("])")
+        parts = prog.out_parts
+        for pname, shape, first in parts:
+            size = math.prod(shape)
+            body.append(f"{'return' if len(parts) == 1 else pname + ' ='} "
+                        f"_assemble({tuple(shape)!r}, [")
+            body += [f"    {o}," for o in outs[first:first + size]]
+            body.append("])")
+        if len(parts) > 1:
+            body.append(f"return {', '.join(pname for pname, _, _ in parts)}")
+        returns = (f"shape {tuple(prog.shape)!r}" if len(parts) == 1 else
+                   "(" + ", ".join(f"{pname} {tuple(sh)!r}" for pname, sh, _ in parts) + ")")
         functions.append(dict(name=prog.name, args=", ".join(list(prog.inputs) + p_arg),
-                              shape=tuple(prog.shape), doc=prog.doc, body=body))
+                              returns=returns, doc=prog.doc, body=body))
     return render_template("jax_module.j2", functions=functions, **ctx)

@@ -175,3 +175,22 @@ def test_worked_example_reaches_the_goal():
     qs, dqs = r["x"][:, :N], r["x"][:, N:]
     assert (qs >= lo - 1e-6).all() and (qs <= hi + 1e-6).all()
     assert (np.abs(dqs) <= dqmax + 1e-6).all()
+
+
+def test_a_program_of_several_outputs_returns_them_by_name():
+    """The closed-form derivatives and fk_jacobian, asked for by name, are Functions of one
+    output per part (∂τ/∂q, ∂τ/∂q̇; ∂q̈/∂q, ∂q̈/∂q̇, H⁻¹; T, J), each equal to the NumPy
+    module's (1e-12), in its shape."""
+    dyn = derived("puma560")
+    names = ["tau_derivatives", "fd_derivatives", "fk_jacobian"]
+    mod = load_module(casadi_backend.render(dyn, names, title="t"), "parts")
+    num = numpy_module(dyn)
+    q, dq, ddq = states(dyn.N, 1, seed=3)[0]
+    for name in names:
+        prog, f = dyn.program(name), getattr(mod, name)
+        args = [dict(q=q, dq=dq, ddq=ddq, Q=ddq)[a] for a in prog.inputs]
+        assert f.name_out() == [pname for pname, _ in prog.parts]
+        got = f(*args)
+        for k, ((_, shape), want) in enumerate(zip(prog.parts, getattr(num, name)(*args))):
+            assert f.size_out(k) == tuple(shape)
+            assert close(np.array(got[k], dtype=float), want, 1e-12), (name, k)

@@ -171,3 +171,24 @@ def test_outputs_are_selected_into_place_not_concatenated():
     out = np.asarray(mod._assemble((2, 3), [np.inf, 1.0, 0.0, -2.0, np.nan, 0.0]))
     assert out.shape == (2, 3) and out[0, 0] == np.inf and np.isnan(out[1, 1])
     assert list(out[0, 1:]) == [1.0, 0.0] and out[1, 0] == -2.0 and out[1, 2] == 0.0
+
+
+def test_a_program_of_several_outputs_returns_a_tuple():
+    """The closed-form derivatives and fk_jacobian, asked for by name, return one array per
+    part, each equal to the NumPy module's (1e-12), under jit(vmap) too."""
+    dyn = derived("puma560")
+    names = ["tau_derivatives", "fd_derivatives", "fk_jacobian"]
+    mod = load_module(jax_backend.render(dyn, names, title="t"), "parts")
+    num = numpy_module(dyn)
+    batch = states(dyn.N, 3, seed=3)
+    for name in names:
+        prog = dyn.program(name)
+        cols = [np.array([dict(q=q, dq=dq, ddq=ddq, Q=ddq)[a] for q, dq, ddq in batch])
+                for a in prog.inputs]
+        want = getattr(num, name)(*cols)
+        one = getattr(mod, name)(*[c[0] for c in cols])
+        many = jax.jit(jax.vmap(getattr(mod, name)))(*cols)
+        assert isinstance(one, tuple) and len(one) == len(prog.parts) == len(want)
+        for (_, shape), a, b, w in zip(prog.parts, one, many, want):
+            assert a.shape == tuple(shape) and close(a, w[0], 1e-12), name
+            assert close(b, w, 1e-12), name
