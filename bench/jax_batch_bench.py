@@ -6,8 +6,7 @@ For each robot and each of τ, H and q̈ (``--functions``), B random states (def
 ``anadyn.compile(robot).f`` (the vectorised batch C, one call over the batch), best of 5 after a
 warm-up, both in this process, and the largest difference between the two relative to the
 largest |f|.  ``dtau`` (on B/10 states) is JAX's reverse-mode ``jax.jacrev(tau, (0, 1))``
-against the closed-form ∂τ/∂q, ∂τ/∂q̇ of the C (``tau_derivatives``, a loop of the scalar
-function).
+against the closed-form ∂τ/∂q, ∂τ/∂q̇ of the batch C (``tau_derivatives``).
 
 JAX runs on whatever device it finds: a GPU when one is installed (``jax[cuda12]``), else the
 CPU — the header line says which.  The figures of the issue asked for a GPU; without one they
@@ -84,8 +83,8 @@ def main(argv=None) -> int:
             ref, got = np.asarray(c(*args)), np.asarray(f(*on_device))
             err = float(np.abs(got - ref).max() / np.abs(ref).max())
             rows.append(dict(robot=name, N=N, function=fn, states=B, jax_ns=1e9 * t_jax / B,
-                             c_ns=1e9 * t_c / B, batch=arm.batch if fn != "dtau" else "scalar",
-                             err=err, device=device.platform))
+                             c_ns=1e9 * t_c / B, batch=arm.batch, err=err,
+                             device=device.platform))
             r = rows[-1]
             print(f"  {name} {fn}: jax {r['jax_ns']:.1f} ns/state, C ({r['batch']}) "
                   f"{r['c_ns']:.1f} ns/state, jax/C {r['jax_ns'] / r['c_ns']:.2f}, "

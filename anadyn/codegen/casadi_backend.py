@@ -61,16 +61,16 @@ def render(dyn, programs=None, *, title: str, p_default=None) -> str:
         body += [f"{pr(x)} = {a}[{i}]" for x, a, i in prog.reads]
         body += [f"{pr(x)} = {pr(e)}" for x, e in prog.assignments]
         parts = prog.out_parts
-        outs = [out] if len(parts) == 1 else [pname for pname, _, _ in parts]
-        for var, (_, shape, first) in zip(["out"] if len(parts) == 1 else outs, parts):
+        variables = ["out"] if len(parts) == 1 else [pname for pname, _, _ in parts]
+        out_names = [out] if len(parts) == 1 else variables
+        for var, (_, shape, first) in zip(variables, parts):
             body.append(f"{var} = ca.SX.zeros({', '.join(map(str, _shape2(shape)))})")
             body += [f"{var}[{framework.index(idx, shape)}] = {pr(e)}"
                      for idx, e in enumerate(prog.outputs[first:first + math.prod(shape)])
                      if e != 0]
         body.append(f'return ca.Function("{prog.name}", [{", ".join(args)}], '
-                    f'[{", ".join(["out"] if len(parts) == 1 else outs)}], '
-                    f'{args!r}, {outs!r})'.replace("'", '"'))
-        returns = ", ".join(f"{o}, shape {tuple(sh)!r}" for o, (_, sh, _) in zip(outs, parts))
+                    f'[{", ".join(variables)}], {args!r}, {out_names!r})'.replace("'", '"'))
+        returns = ", ".join(f"{o}, shape {tuple(sh)!r}" for o, (_, sh, _) in zip(out_names, parts))
         functions.append(dict(name=prog.name, signature=f"{prog.name}({', '.join(args)}) -> "
                               f"{returns}", doc=prog.doc, body=body))
     return render_template("casadi_module.j2", functions=functions, **ctx)
